@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(pampc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Floating-point type of the firmware build: float (the board's default) or double.
+set(PAMPC_SCALAR "double" CACHE STRING "Scalar type of the firmware app: float or double")
+set_property(CACHE PAMPC_SCALAR PROPERTY STRINGS float double)
+
+option(PAMPC_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(PAMPC_BUILD_SIM "Build the Bullet software-in-the-loop rig (host only)" ON)
+option(PAMPC_BUILD_BENCH "Build the Google Benchmark suites" ON)
+option(PAMPC_WITH_IPOPT "Build the Ipopt cross-check tests (host only)" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# Compile rules of firmware code: no exceptions, no RTTI, warnings are errors, and Eigen may
+# not allocate (EIGEN_NO_MALLOC makes any dynamic Eigen allocation assert).
+add_library(pampc_firmware_rules INTERFACE)
+target_compile_options(pampc_firmware_rules INTERFACE
+  -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic -Werror)
+target_compile_definitions(pampc_firmware_rules INTERFACE EIGEN_NO_MALLOC EIGEN_NO_IO)
+target_include_directories(pampc_firmware_rules INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(pampc_firmware_rules INTERFACE Eigen3::Eigen)
+
+# Host-side rules: warnings on, exceptions allowed.
+add_library(pampc_host_rules INTERFACE)
+target_compile_options(pampc_host_rules INTERFACE -Wall -Wextra)
+target_include_directories(pampc_host_rules INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(pampc_host_rules INTERFACE Eigen3::Eigen)
+
+add_subdirectory(firmware)
+add_subdirectory(hal)
+if(PAMPC_BUILD_SIM AND NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(sim)
+endif()
+if(PAMPC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PAMPC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+add_subdirectory(toolchain)

@@ -1,0 +1,71 @@
+// Quadrotor dynamics of paper Eq. 3 with mass-normalised thrust:
+//   p' = v,  v' = g + R(q) [0, 0, c],  q' = 1/2 Lambda(w) q  (Lambda as printed in the paper)
+// which is q' = 1/2 q (x) [0, w] for body rates w. The quaternion is not renormalised here;
+// the integrator's caller decides when to renormalise.
+#pragma once
+
+#include "firmware/common/types.hpp"
+#include "firmware/model/state_layout.hpp"
+
+namespace pampc {
+
+template <typename S>
+struct QuadrotorDynamics {
+  using State = Vec<S, kNx>;
+  using Input = Vec<S, kNu>;
+  using StateJac = Mat<S, kNx, kNx>;
+  using InputJac = Mat<S, kNx, kNu>;
+
+  S gravity_m_s2 = S(9.81);
+
+  // xdot = f(x, u)
+  void evaluate(const State& x, const Input& u, State& xdot) const {
+    const S qw = x[sx::kQuat], qx = x[sx::kQuat + 1], qy = x[sx::kQuat + 2], qz = x[sx::kQuat + 3];
+    const S c = u[su::kThrust], wx = u[su::kRate], wy = u[su::kRate + 1], wz = u[su::kRate + 2];
+    xdot.template segment<3>(sx::kPos) = x.template segment<3>(sx::kVel);
+    // 1/2 q (x) [0, w]
+    xdot[sx::kQuat + 0] = S(0.5) * (-qx * wx - qy * wy - qz * wz);
+    xdot[sx::kQuat + 1] = S(0.5) * (qw * wx + qy * wz - qz * wy);
+    xdot[sx::kQuat + 2] = S(0.5) * (qw * wy - qx * wz + qz * wx);
+    xdot[sx::kQuat + 3] = S(0.5) * (qw * wz + qx * wy - qy * wx);
+    // R(q) e_z * c  (third column of R)
+    xdot[sx::kVel + 0] = S(2) * (qw * qy + qx * qz) * c;
+    xdot[sx::kVel + 1] = S(2) * (qy * qz - qw * qx) * c;
+    xdot[sx::kVel + 2] = (S(1) - S(2) * (qx * qx + qy * qy)) * c - gravity_m_s2;
+  }
+
+  // xdot and its exact Jacobians A = df/dx, B = df/du (dense storage, sparse content).
+  void evaluateWithJacobians(const State& x, const Input& u, State& xdot, StateJac& dfdx,
+                             InputJac& dfdu) const {
+    evaluate(x, u, xdot);
+    const S qw = x[sx::kQuat], qx = x[sx::kQuat + 1], qy = x[sx::kQuat + 2], qz = x[sx::kQuat + 3];
+    const S c = u[su::kThrust], wx = u[su::kRate], wy = u[su::kRate + 1], wz = u[su::kRate + 2];
+    dfdx.setZero();
+    dfdu.setZero();
+    dfdx.template block<3, 3>(sx::kPos, sx::kVel).setIdentity();
+    // d q' / d q = 1/2 Lambda(w)
+    const int q = sx::kQuat;
+    dfdx(q + 0, q + 1) = S(-0.5) * wx; dfdx(q + 0, q + 2) = S(-0.5) * wy; dfdx(q + 0, q + 3) = S(-0.5) * wz;
+    dfdx(q + 1, q + 0) = S(0.5) * wx;  dfdx(q + 1, q + 2) = S(0.5) * wz;  dfdx(q + 1, q + 3) = S(-0.5) * wy;
+    dfdx(q + 2, q + 0) = S(0.5) * wy;  dfdx(q + 2, q + 1) = S(-0.5) * wz; dfdx(q + 2, q + 3) = S(0.5) * wx;
+    dfdx(q + 3, q + 0) = S(0.5) * wz;  dfdx(q + 3, q + 1) = S(0.5) * wy;  dfdx(q + 3, q + 2) = S(-0.5) * wx;
+    // d q' / d w
+    const int w = su::kRate;
+    dfdu(q + 0, w + 0) = S(-0.5) * qx; dfdu(q + 0, w + 1) = S(-0.5) * qy; dfdu(q + 0, w + 2) = S(-0.5) * qz;
+    dfdu(q + 1, w + 0) = S(0.5) * qw;  dfdu(q + 1, w + 1) = S(-0.5) * qz; dfdu(q + 1, w + 2) = S(0.5) * qy;
+    dfdu(q + 2, w + 0) = S(0.5) * qz;  dfdu(q + 2, w + 1) = S(0.5) * qw;  dfdu(q + 2, w + 2) = S(-0.5) * qx;
+    dfdu(q + 3, w + 0) = S(-0.5) * qy; dfdu(q + 3, w + 1) = S(0.5) * qx;  dfdu(q + 3, w + 2) = S(0.5) * qw;
+    // d v' / d q and d v' / d c
+    const int v = sx::kVel;
+    dfdx(v + 0, q + 0) = S(2) * qy * c; dfdx(v + 0, q + 1) = S(2) * qz * c;
+    dfdx(v + 0, q + 2) = S(2) * qw * c; dfdx(v + 0, q + 3) = S(2) * qx * c;
+    dfdx(v + 1, q + 0) = S(-2) * qx * c; dfdx(v + 1, q + 1) = S(-2) * qw * c;
+    dfdx(v + 1, q + 2) = S(2) * qz * c;  dfdx(v + 1, q + 3) = S(2) * qy * c;
+    dfdx(v + 2, q + 1) = S(-4) * qx * c; dfdx(v + 2, q + 2) = S(-4) * qy * c;
+    dfdu(v + 0, su::kThrust) = S(2) * (qw * qy + qx * qz);
+    dfdu(v + 1, su::kThrust) = S(2) * (qy * qz - qw * qx);
+    dfdu(v + 2, su::kThrust) = S(1) - S(2) * (qx * qx + qy * qy);
+  }
+};
+
+}  // namespace pampc

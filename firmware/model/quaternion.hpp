@@ -1,0 +1,79 @@
+// Unit-quaternion algebra on plain 4-vectors stored (w, x, y, z), Hamilton convention.
+// q rotates body-frame vectors into the world frame: v_W = rotate(q, v_B) = R(q) v_B.
+// (The paper prints the transpose of R(q) as "Q"; we use the standard R(q) and test it.)
+#pragma once
+
+#include <cmath>
+
+#include "firmware/common/types.hpp"
+
+namespace pampc {
+namespace quat {
+
+template <typename S>
+Vec4<S> identity() {
+  return Vec4<S>(S(1), S(0), S(0), S(0));
+}
+
+template <typename S>
+Vec4<S> multiply(const Vec4<S>& a, const Vec4<S>& b) {
+  return Vec4<S>(a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+                 a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+                 a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+                 a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]);
+}
+
+template <typename S>
+Vec4<S> conjugate(const Vec4<S>& q) {
+  return Vec4<S>(q[0], -q[1], -q[2], -q[3]);
+}
+
+// Rotation matrix R(q) (body -> world) of a unit quaternion.
+template <typename S>
+Mat3<S> toRotationMatrix(const Vec4<S>& q) {
+  const S w = q[0], x = q[1], y = q[2], z = q[3];
+  Mat3<S> r;
+  r << S(1) - S(2) * (y * y + z * z), S(2) * (x * y - w * z), S(2) * (x * z + w * y),
+      S(2) * (x * y + w * z), S(1) - S(2) * (x * x + z * z), S(2) * (y * z - w * x),
+      S(2) * (x * z - w * y), S(2) * (y * z + w * x), S(1) - S(2) * (x * x + y * y);
+  return r;
+}
+
+template <typename S>
+Vec3<S> rotate(const Vec4<S>& q, const Vec3<S>& v) {
+  return toRotationMatrix(q) * v;
+}
+
+// Returns false (and leaves q unchanged) when the norm is not finite or is too small to trust.
+template <typename S>
+bool normalise(Vec4<S>& q) {
+  const S n = q.norm();
+  if (!(n > S(1e-6)) || !std::isfinite(n)) return false;
+  q /= n;
+  return true;
+}
+
+// q and -q are the same attitude. Returns the representative of q in the hemisphere of ref
+// (non-negative dot product), so differences against ref are small.
+template <typename S>
+Vec4<S> alignHemisphere(const Vec4<S>& q, const Vec4<S>& ref) {
+  return (q.dot(ref) < S(0)) ? Vec4<S>(-q) : q;
+}
+
+// Quaternion from yaw about world z (rad).
+template <typename S>
+Vec4<S> fromYaw(S yaw_rad) {
+  return Vec4<S>(std::cos(yaw_rad / S(2)), S(0), S(0), std::sin(yaw_rad / S(2)));
+}
+
+// Quaternion from an axis-angle rotation vector (rad).
+template <typename S>
+Vec4<S> fromRotationVector(const Vec3<S>& rv) {
+  const S angle = rv.norm();
+  if (angle < S(1e-12)) return Vec4<S>(S(1), rv[0] / S(2), rv[1] / S(2), rv[2] / S(2)).normalized();
+  const S s = std::sin(angle / S(2)) / angle;
+  return Vec4<S>(std::cos(angle / S(2)), rv[0] * s, rv[1] * s, rv[2] * s);
+}
+
+}  // namespace quat
+}  // namespace pampc

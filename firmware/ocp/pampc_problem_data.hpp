@@ -1,0 +1,70 @@
+// Plain data that defines one PAMPC optimal control problem: weights, bounds, camera, horizon,
+// and the per-node references. The controller (firmware/control) validates and fills it; the
+// OCP (firmware/ocp/pampc_ocp.hpp) turns it into residuals for the solver.
+// Names follow the public reference implementation's parameter file where one exists.
+// Units: thrust is MASS-NORMALISED (m/s^2) everywhere, never newtons.
+#pragma once
+
+#include <array>
+
+#include "firmware/common/types.hpp"
+#include "firmware/model/state_layout.hpp"
+
+namespace pampc {
+
+template <typename S>
+struct PampcWeights {
+  S Q_pos_xy = S(200);             // 1/m^2
+  S Q_pos_z = S(500);              // 1/m^2
+  S Q_attitude = S(50);            // on the quaternion residual (dimensionless)
+  S Q_velocity = S(10);            // s^2/m^2
+  S Q_perception = S(20);          // on the normalised image position (u/fx, v/fy), see pampc_ocp.hpp
+  S Q_perception_velocity = S(1);  // on the normalised image velocity (1/s)
+  S R_thrust = S(1);               // s^4/m^2
+  S R_pitchroll = S(1);            // s^2/rad^2
+  S R_yaw = S(1);                  // s^2/rad^2
+  // Optional exponential scaling of the stage weights along the horizon: W_i = W * exp(-decay * t_i).
+  S state_cost_exponential = S(0);       // 1/s
+  S perception_cost_exponential = S(0);  // 1/s
+  S terminal_state_scale = S(1);   // terminal weight = stage state weight * this
+};
+
+template <typename S>
+struct PampcBounds {
+  S min_thrust = S(2.0);         // m/s^2 (mass-normalised)
+  S max_thrust = S(19.62);       // m/s^2; thrust-to-weight 2 for the paper's vehicle
+  S max_bodyrate_xy = S(6.0);    // rad/s
+  S max_bodyrate_z = S(2.0);     // rad/s
+  S max_velocity = S(6.0);       // m/s per world axis (soft bound)
+  S velocity_slack_weight = S(1000);  // quadratic slack penalty of the soft velocity bound
+};
+
+template <typename S>
+struct PampcCamera {
+  Vec3<S> p_B_C = Vec3<S>::Zero();  // camera position in body frame (m)
+  // camera orientation in body frame (w, x, y, z); default 45 deg pitched down (DESIGN.md frames)
+  Vec4<S> q_B_C = Vec4<S>(S(0.2705981), S(-0.6532815), S(0.6532815), S(-0.2705981));
+  S fx = S(260);  // px
+  S fy = S(260);  // px
+  S min_depth_m = S(0.1);  // projection denominator floor, see model/camera_projection.hpp
+};
+
+// The point of interest at one node: world position and velocity (moving point), and the
+// weight of each of up to K_MAX points (weights 0 switch a point off).
+template <typename S, int K_MAX>
+struct PoiSet {
+  std::array<Vec3<S>, K_MAX> position_w{};    // m
+  std::array<Vec3<S>, K_MAX> velocity_w{};    // m/s
+  std::array<S, K_MAX> weight{};             // relative weight (multiplies Q_perception*)
+  int count = 0;
+};
+
+// Reference for one shooting node (time t_i in the controller's own clock).
+template <typename S>
+struct NodeReference {
+  Vec<S, kNx> x_ref = Vec<S, kNx>::Zero();  // position, attitude (unit q), velocity
+  Vec<S, kNu> u_ref = Vec<S, kNu>::Zero();  // feed-forward thrust (m/s^2) and body rates
+  bool free_heading = false;                // true: no yaw cost at this node
+};
+
+}  // namespace pampc

@@ -1,0 +1,1 @@
+# The Bullet SIL rig (host only). Populated by the SIL work.

@@ -1,0 +1,11 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_subdirectory(support)
+# Each suite lives in its own folder with its own CMakeLists.txt.
+file(GLOB _suite_cmake ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
+foreach(f ${_suite_cmake})
+  get_filename_component(d ${f} DIRECTORY)
+  if(NOT d STREQUAL "${CMAKE_CURRENT_SOURCE_DIR}/support")
+    add_subdirectory(${d})
+  endif()
+endforeach()

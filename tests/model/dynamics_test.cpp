@@ -1,0 +1,101 @@
+#include "firmware/model/quadrotor_dynamics.hpp"
+
+#include <gtest/gtest.h>
+
+#include "firmware/model/quaternion.hpp"
+
+namespace pampc {
+namespace {
+
+using State = Vec<double, kNx>;
+using Input = Vec<double, kNu>;
+
+State hoverState() {
+  State x = State::Zero();
+  x.segment<4>(sx::kQuat) = quat::identity<double>();
+  return x;
+}
+
+TEST(QuadrotorDynamics, HoverThrustEqualToGravityHoldsVelocity) {
+  QuadrotorDynamics<double> f;
+  State xdot;
+  f.evaluate(hoverState(), Input(9.81, 0, 0, 0), xdot);
+  EXPECT_LT(xdot.norm(), 1e-12);
+}
+
+TEST(QuadrotorDynamics, ZeroThrustIsFreeFall) {
+  QuadrotorDynamics<double> f;
+  State x = hoverState();
+  x.segment<3>(sx::kVel) << 1, 2, 3;
+  State xdot;
+  f.evaluate(x, Input::Zero(), xdot);
+  EXPECT_NEAR(xdot[sx::kVel + 2], -9.81, 1e-12);
+  EXPECT_EQ(xdot.segment<3>(sx::kPos), x.segment<3>(sx::kVel));
+}
+
+TEST(QuadrotorDynamics, PureYawRateMatchesKnownRotation) {
+  QuadrotorDynamics<double> f;
+  const double yaw = 0.7, wz = 1.3;
+  State x = hoverState();
+  x.segment<4>(sx::kQuat) = quat::fromYaw(yaw);
+  State xdot;
+  f.evaluate(x, Input(9.81, 0, 0, wz), xdot);
+  // d/dt (cos(psi/2), 0, 0, sin(psi/2)) = wz/2 (-sin, 0, 0, cos)
+  EXPECT_NEAR(xdot[sx::kQuat + 0], -0.5 * wz * std::sin(yaw / 2), 1e-12);
+  EXPECT_NEAR(xdot[sx::kQuat + 3], 0.5 * wz * std::cos(yaw / 2), 1e-12);
+}
+
+TEST(QuadrotorDynamics, ThrustPointsAlongRotatedBodyZ) {
+  QuadrotorDynamics<double> f;
+  State x = hoverState();
+  const Vec4<double> q = quat::fromRotationVector(Vec3<double>(0.2, -0.4, 0.1));
+  x.segment<4>(sx::kQuat) = q;
+  State xdot;
+  f.evaluate(x, Input(12, 0, 0, 0), xdot);
+  const Vec3<double> expected = quat::rotate(q, Vec3<double>(0, 0, 12)) - Vec3<double>(0, 0, 9.81);
+  EXPECT_LT((xdot.segment<3>(sx::kVel) - expected).norm(), 1e-12);
+}
+
+template <typename S>
+void checkJacobiansAgainstCentralDifferences(double tol, double step) {
+  QuadrotorDynamics<S> f;
+  std::srand(7);
+  for (int k = 0; k < 1000; ++k) {
+    Vec<S, kNx> x = Vec<S, kNx>::Random();
+    Vec4<S> q = x.template segment<4>(sx::kQuat);
+    quat::normalise(q);
+    x.template segment<4>(sx::kQuat) = q;
+    Vec<S, kNu> u = Vec<S, kNu>::Random();
+    u[0] += S(10);
+    Vec<S, kNx> xdot;
+    Mat<S, kNx, kNx> A;
+    Mat<S, kNx, kNu> B;
+    f.evaluateWithJacobians(x, u, xdot, A, B);
+    Mat<S, kNx, kNx + kNu> fd;
+    for (int j = 0; j < kNx + kNu; ++j) {
+      Vec<S, kNx> xp = x, xm = x;
+      Vec<S, kNu> up = u, um = u;
+      if (j < kNx) { xp[j] += S(step); xm[j] -= S(step); }
+      else { up[j - kNx] += S(step); um[j - kNx] -= S(step); }
+      Vec<S, kNx> fp, fm;
+      f.evaluate(xp, up, fp);
+      f.evaluate(xm, um, fm);
+      fd.col(j) = (fp - fm) / S(2 * step);
+    }
+    Mat<S, kNx, kNx + kNu> an;
+    an << A, B;
+    const double scale = 1.0 + double(fd.norm());
+    ASSERT_LT(double((an - fd).norm()) / scale, tol) << "sample " << k;
+  }
+}
+
+TEST(QuadrotorDynamics, JacobiansMatchCentralDifferencesInDouble) {
+  checkJacobiansAgainstCentralDifferences<double>(1e-6, 1e-6);
+}
+
+TEST(QuadrotorDynamics, JacobiansMatchCentralDifferencesInFloat) {
+  checkJacobiansAgainstCentralDifferences<float>(1e-3, 1e-2);
+}
+
+}  // namespace
+}  // namespace pampc

@@ -1,0 +1,50 @@
+#include "firmware/model/quaternion.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace pampc {
+namespace {
+
+TEST(Quaternion, RotationMatrixMatchesEigenForRandomUnitQuaternions) {
+  for (int k = 0; k < 100; ++k) {
+    Vec4<double> q = Vec4<double>::Random();
+    ASSERT_TRUE(quat::normalise(q));
+    const Eigen::Quaterniond eq(q[0], q[1], q[2], q[3]);
+    EXPECT_LT((quat::toRotationMatrix(q) - eq.toRotationMatrix()).norm(), 1e-12);
+  }
+}
+
+TEST(Quaternion, ProductComposesRotations) {
+  Vec4<double> a = Vec4<double>::Random(), b = Vec4<double>::Random();
+  ASSERT_TRUE(quat::normalise(a));
+  ASSERT_TRUE(quat::normalise(b));
+  const Vec3<double> v(0.3, -1.2, 2.0);
+  EXPECT_LT((quat::rotate(quat::multiply(a, b), v) - quat::rotate(a, quat::rotate(b, v))).norm(), 1e-12);
+  EXPECT_LT((quat::multiply(a, quat::conjugate(a)) - quat::identity<double>()).norm(), 1e-12);
+}
+
+TEST(Quaternion, HemisphereAlignmentFlipsOnlyTheFarSign) {
+  const Vec4<double> ref = quat::fromYaw(0.3);
+  const Vec4<double> q = quat::fromYaw(0.5);
+  EXPECT_EQ(quat::alignHemisphere(Vec4<double>(-q), ref), q);
+  EXPECT_EQ(quat::alignHemisphere(q, ref), q);
+}
+
+TEST(Quaternion, NormaliseRefusesZeroAndNaN) {
+  Vec4<double> z = Vec4<double>::Zero();
+  EXPECT_FALSE(quat::normalise(z));
+  Vec4<double> n(NAN, 0, 0, 1);
+  EXPECT_FALSE(quat::normalise(n));
+  EXPECT_TRUE(std::isnan(n[0]));  // left unchanged, the caller decides
+}
+
+TEST(Quaternion, YawOfNinetyDegreesTurnsForwardIntoLeft) {
+  const Vec3<double> left = quat::rotate(quat::fromYaw(M_PI / 2), Vec3<double>(1, 0, 0));
+  EXPECT_NEAR(left[0], 0.0, 1e-12);
+  EXPECT_NEAR(left[1], 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace pampc
