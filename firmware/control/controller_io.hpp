@@ -1,0 +1,73 @@
+// Plain messages that cross the controller's boundary. Every message carries its timestamp
+// (seconds on the controller's monotonic clock) and its validity. The HAL produces and
+// consumes exactly these types, on the board and in the SIL.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "firmware/common/status.hpp"
+#include "firmware/common/types.hpp"
+#include "firmware/model/state_layout.hpp"
+
+namespace pampc {
+
+template <typename S>
+struct StateEstimate {
+  S stamp_s = S(0);                          // time of validity of the estimate
+  Vec<S, kNx> x = Vec<S, kNx>::Zero();       // p (m), q (w,x,y,z), v (m/s), world frame
+  Vec3<S> bodyrate_rad_s = Vec3<S>::Zero();  // measured body rates (for the rate loop)
+  bool valid = false;                        // false: the estimator says it is lost
+};
+
+// The point of interest as the perception front end sees it: the world position of the tracked
+// features' centroid (or a fixed / moving point), with its velocity.
+template <typename S>
+struct PoiMeasurement {
+  S stamp_s = S(0);
+  Vec3<S> position_w = Vec3<S>::Zero();  // m
+  Vec3<S> velocity_w = Vec3<S>::Zero();  // m/s
+  std::uint16_t tracked_features = 0;    // how many features the front end tracks now
+  bool valid = false;                    // false: no point of interest this tick
+};
+
+// Which law produced a command.
+enum class CommandSource : std::uint8_t {
+  kPampc = 0,           // fresh solver output
+  kShiftedSolution,     // last valid solution, shifted in time (fallback while fresh)
+  kHoverHold,           // conservative hover / attitude-hold law (fallback)
+  kIdle,                // not armed / not initialised: minimum thrust, zero rates
+};
+
+// Why the controller fell back this tick (bit set).
+enum FallbackReason : std::uint16_t {
+  kFallbackNone = 0,
+  kFallbackSolverFailed = 1u << 0,
+  kFallbackEstimateNonFinite = 1u << 1,
+  kFallbackEstimateStale = 1u << 2,
+  kFallbackEstimateInvalid = 1u << 3,
+  kFallbackDeadlineOverrun = 1u << 4,
+  kFallbackReferenceNonFinite = 1u << 5,
+};
+
+// Collective thrust + body rates: the form of rpg_quadrotor_control's ControlCommand and of
+// PX4's offboard body-rate setpoint. Always finite and within the configured bounds.
+template <typename S>
+struct RateCommand {
+  S stamp_s = S(0);
+  S thrust_m_s2 = S(0);                      // mass-normalised collective thrust
+  Vec3<S> bodyrate_rad_s = Vec3<S>::Zero();  // body frame
+  CommandSource source = CommandSource::kIdle;
+  std::uint16_t fallback_reasons = kFallbackNone;
+  Status solver_status = Status::kNotInitialised;
+};
+
+// Four rotor thrusts (N) for the motors, X configuration, after the mixer.
+template <typename S>
+struct MotorCommand {
+  S stamp_s = S(0);
+  std::array<S, 4> thrust_n{};
+  bool saturated = false;
+};
+
+}  // namespace pampc
