@@ -17,6 +17,16 @@ option(PAMPC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PAMPC_BUILD_SIM "Build the Bullet software-in-the-loop rig (host only)" ON)
 option(PAMPC_BUILD_BENCH "Build the Google Benchmark suites" ON)
 option(PAMPC_WITH_IPOPT "Build the Ipopt cross-check tests (host only)" ON)
+# A cross build (toolchain/armhf-snapdragon.cmake, toolchain/aarch64.cmake) builds the firmware
+# library and its unit suites only: the Bullet SIL, the benchmarks and the Ipopt cross-checks
+# need host libraries that the cross sysroots do not have.
+if(CMAKE_CROSSCOMPILING)
+  set(PAMPC_BUILD_SIM OFF)
+  set(PAMPC_BUILD_BENCH OFF)
+  set(PAMPC_WITH_IPOPT OFF)
+  message(STATUS "pampc: cross build for ${CMAKE_SYSTEM_PROCESSOR}: SIL, benchmarks and Ipopt suites off; "
+                 "tests run through: ${CMAKE_CROSSCOMPILING_EMULATOR}")
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
