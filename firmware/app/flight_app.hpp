@@ -1,0 +1,251 @@
+// The board's main loop logic, independent of the board: the same object runs on the linux
+// HAL (hal/linux) and on the SIL HAL (hal/sim). It owns the controllers; the HAL objects are
+// owned by the caller. Make it a static object (it holds the controller's workspace); nothing
+// here allocates, reads a clock other than the HAL's, or does I/O.
+//
+// Threading: controlTick() and rateTick() must be called from one thread (or serialised by the
+// caller): the rate loop reads the last command without a lock. The board's loop runs the
+// control tick at 100 Hz and, with an on-board rate loop, rate ticks in between; the SIL calls
+// both in lock-step simulated time.
+//
+// Controller / RateLoop are the control helper's PampcController<S> and BodyRateController<S>
+// (see flight_app_types.hpp for FlightApp<S>); tests substitute doubles. What the app needs:
+//   Controller: Status initialise(const StateEstimate<S>&);
+//               void setHoverReference(const Vec3<S>&, S yaw_rad, bool free_heading);
+//               RateCommand<S> feedback(const StateEstimate<S>&, const PoiMeasurement<S>&, S t_s);
+//               Status prepare(S t_s);
+//               optional: void reportDeadlineOverrun();  (called before feedback of the tick
+//               after an overrun, so the controller can fall back and count it)
+//   RateLoop:   MotorCommand<S> update(const RateCommand<S>&, const Vec3<S>& rate_rad_s, S dt_s);
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+#include <utility>
+
+#include "firmware/app/tick_log.hpp"
+#include "firmware/common/status.hpp"
+#include "firmware/control/controller_io.hpp"
+#include "firmware/ocp/pampc_problem_data.hpp"
+#include "hal/interfaces/clock.hpp"
+#include "hal/interfaces/command_sink.hpp"
+#include "hal/interfaces/estimate_source.hpp"
+#include "hal/interfaces/gyro_source.hpp"
+#include "hal/interfaces/log_sink.hpp"
+#include "hal/interfaces/motor_output.hpp"
+#include "hal/interfaces/poi_source.hpp"
+
+namespace pampc {
+namespace app {
+
+template <typename S>
+struct FlightAppConfig {
+  // feedback + preparation longer than this is an overrun: reported to the controller before
+  // the next tick's feedback (it then falls back) and counted. 8 ms leaves 2 ms of a 100 Hz tick.
+  S compute_budget_s = S(0.008);
+  // Hover at the first valid estimate (position, yaw) unless setHoverReference() was called.
+  bool hover_at_first_estimate = true;
+  // Camera model of the logged image position of the point of interest (log only: the
+  // controller's own camera parameters drive the control). Keep equal to the controller's.
+  PampcCamera<S> camera{};
+};
+
+// What the HAL gives the app. clock, estimates, pois and commands are required; motors may be
+// null when an external flight controller closes the rate loop; gyro may be null (the rate loop
+// then uses the estimate's body rate); log may be null (no logging).
+template <typename S>
+struct FlightAppHal {
+  const hal::Clock* clock = nullptr;
+  hal::EstimateSource<S>* estimates = nullptr;
+  hal::PoiSource<S>* pois = nullptr;
+  hal::CommandSink<S>* commands = nullptr;
+  hal::MotorOutput<S>* motors = nullptr;
+  hal::GyroSource<S>* gyro = nullptr;
+  hal::LogSink<S>* log = nullptr;
+};
+
+struct FlightAppCounters {
+  std::uint32_t control_ticks = 0;
+  std::uint32_t rate_ticks = 0;           // rate ticks that wrote the motors
+  std::uint32_t rate_ticks_skipped = 0;   // external rate loop, no motors, or a bad dt
+  std::uint32_t rate_ticks_without_gyro = 0;  // no valid rate measurement: feed-forward only
+  std::uint32_t overruns = 0;             // ticks whose compute exceeded the budget
+  std::uint32_t external_overruns = 0;    // overruns reported by the loop runner
+  std::uint32_t commands_replaced = 0;    // non-finite controller outputs replaced (must stay 0)
+  std::uint32_t command_send_errors = 0;
+  std::uint32_t motor_write_errors = 0;
+  std::uint32_t init_attempts = 0;
+  std::uint32_t init_failures = 0;
+  std::uint32_t prepare_failures = 0;
+};
+
+namespace detail {
+template <class C, class = void>
+struct HasReportDeadlineOverrun : std::false_type {};
+template <class C>
+struct HasReportDeadlineOverrun<C, std::void_t<decltype(std::declval<C&>().reportDeadlineOverrun())>>
+    : std::true_type {};
+}  // namespace detail
+
+template <typename S, class Controller, class RateLoop>
+class FlightAppT {
+ public:
+  FlightAppT(const FlightAppHal<S>& hal, const FlightAppConfig<S>& config = FlightAppConfig<S>())
+      : hal_(hal), config_(config) {}
+
+  // Configure these before the first tick (their own validated configure()).
+  Controller& controller() { return controller_; }
+  RateLoop& rateLoop() { return rate_loop_; }
+
+  // Status::kNonFiniteInput when not finite; otherwise forwarded to the controller now.
+  Status setHoverReference(const Vec3<S>& position_m, S yaw_rad, bool free_heading) {
+    if (!position_m.allFinite() || !std::isfinite(yaw_rad)) return Status::kNonFiniteInput;
+    controller_.setHoverReference(position_m, yaw_rad, free_heading);
+    reference_set_ = true;
+    return Status::kOk;
+  }
+
+  // One control tick (100 Hz) at tick time t_now_s (HAL time base): read inputs -> feedback ->
+  // command out -> preparation for the next tick -> log record.
+  void controlTick(S t_now_s) {
+    const std::int64_t t0_ns = hal_.clock->now_ns();
+    hal::LogRecord<S> rec{};
+    rec.tick_index = counters_.control_ticks;
+    rec.t_tick_s = t_now_s;
+
+    const StateEstimate<S> est = hal_.estimates->latestEstimate();
+    const PoiMeasurement<S> poi = hal_.pois->latestPoi();
+    last_estimate_ = est;
+
+    if (!initialised_ && est.valid && est.x.allFinite()) {
+      initialiseController(est);
+      if (initialised_) rec.flags |= hal::kLogFlagControllerInitTick;
+    }
+
+    if (overrun_pending_) {
+      reportOverrunToController();
+      rec.flags |= hal::kLogFlagOverrunReported;
+      overrun_pending_ = false;
+    }
+
+    RateCommand<S> cmd = controller_.feedback(est, poi, t_now_s);
+    if (!isFinite(cmd)) {  // last line of defence: nothing non-finite leaves the app
+      cmd = safeReplacement(t_now_s);
+      ++counters_.commands_replaced;
+      rec.flags |= hal::kLogFlagCommandReplaced;
+    }
+    if (hal_.commands->sendCommand(cmd) != Status::kOk) ++counters_.command_send_errors;
+    last_command_ = cmd;
+    const std::int64_t t1_ns = hal_.clock->now_ns();
+
+    const Status prep = controller_.prepare(t_now_s);
+    if (!isUsable(prep)) ++counters_.prepare_failures;
+    const std::int64_t t2_ns = hal_.clock->now_ns();
+
+    // The record is pushed after the preparation so that it carries the tick's full timing.
+    fillEstimate(rec, est);
+    fillCommand(rec, cmd);
+    fillPoi(rec, est, poi, config_.camera);
+    rec.prepare_status = static_cast<std::uint8_t>(prep);
+    rec.feedback_us = static_cast<float>(t1_ns - t0_ns) * 1e-3f;
+    rec.prepare_us = static_cast<float>(t2_ns - t1_ns) * 1e-3f;
+    rec.total_us = static_cast<float>(t2_ns - t0_ns) * 1e-3f;
+
+    // The tick that initialised the controller (solve to convergence) is expected to be long.
+    const bool init_tick = (rec.flags & hal::kLogFlagControllerInitTick) != 0;
+    if (!init_tick && static_cast<double>(t2_ns - t0_ns) * 1e-9 > static_cast<double>(config_.compute_budget_s)) {
+      overrun_pending_ = true;
+      ++counters_.overruns;
+      rec.flags |= hal::kLogFlagOverrun;
+    }
+    if (hal_.log != nullptr) (void)hal_.log->pushRecord(rec);  // drops are counted by the sink
+    ++counters_.control_ticks;
+  }
+
+  // One body-rate tick (>= 500 Hz): last command -> rate controller -> motors. Skipped when an
+  // external flight controller closes the rate loop or there is no motor output.
+  void rateTick(S t_now_s, S dt_s) {
+    if (hal_.motors == nullptr || hal_.commands->closesRateLoop() || !std::isfinite(dt_s) ||
+        !(dt_s > S(0))) {
+      ++counters_.rate_ticks_skipped;
+      return;
+    }
+    Vec3<S> rate_rad_s = last_command_.bodyrate_rad_s;  // no measurement: feed-forward only
+    bool measured = false;
+    if (hal_.gyro != nullptr) {
+      const hal::GyroSample<S> g = hal_.gyro->latestGyro();
+      if (g.valid && g.rate_rad_s.allFinite()) {
+        rate_rad_s = g.rate_rad_s;
+        measured = true;
+      }
+    } else if (last_estimate_.valid && last_estimate_.bodyrate_rad_s.allFinite()) {
+      rate_rad_s = last_estimate_.bodyrate_rad_s;
+      measured = true;
+    }
+    if (!measured) ++counters_.rate_ticks_without_gyro;
+    MotorCommand<S> motors = rate_loop_.update(last_command_, rate_rad_s, dt_s);
+    motors.stamp_s = t_now_s;
+    if (hal_.motors->writeMotors(motors) != Status::kOk) ++counters_.motor_write_errors;
+    ++counters_.rate_ticks;
+  }
+
+  // The loop runner saw this tick start or end after its deadline: treated like a compute
+  // overrun (reported to the controller before the next feedback).
+  void reportOverrun() {
+    overrun_pending_ = true;
+    ++counters_.external_overruns;
+  }
+
+  bool controllerInitialised() const { return initialised_; }
+  const RateCommand<S>& lastCommand() const { return last_command_; }
+  const FlightAppCounters& counters() const { return counters_; }
+  const FlightAppConfig<S>& config() const { return config_; }
+
+ private:
+  void initialiseController(const StateEstimate<S>& est) {
+    ++counters_.init_attempts;
+    if (config_.hover_at_first_estimate && !reference_set_) {
+      const Vec4<S> q = est.x.template segment<4>(sx::kQuat);
+      controller_.setHoverReference(Vec3<S>(est.x.template segment<3>(sx::kPos)), yawOf(q), false);
+      reference_set_ = true;
+    }
+    const Status s = controller_.initialise(est);
+    if (s == Status::kOk) {
+      initialised_ = true;
+    } else {
+      ++counters_.init_failures;
+    }
+  }
+
+  void reportOverrunToController() {
+    if constexpr (detail::HasReportDeadlineOverrun<Controller>::value) controller_.reportDeadlineOverrun();
+  }
+
+  // Used only if the controller ever returned a non-finite command (it must not): the last sent
+  // thrust if it was finite, else zero, with zero body rates.
+  RateCommand<S> safeReplacement(S t_now_s) const {
+    RateCommand<S> c;
+    c.stamp_s = t_now_s;
+    c.thrust_m_s2 = std::isfinite(last_command_.thrust_m_s2) ? last_command_.thrust_m_s2 : S(0);
+    c.bodyrate_rad_s.setZero();
+    c.source = CommandSource::kHoverHold;
+    c.fallback_reasons = kFallbackSolverFailed;
+    c.solver_status = Status::kNonFiniteResult;
+    return c;
+  }
+
+  FlightAppHal<S> hal_;
+  FlightAppConfig<S> config_;
+  Controller controller_{};
+  RateLoop rate_loop_{};
+  StateEstimate<S> last_estimate_{};
+  RateCommand<S> last_command_{};
+  FlightAppCounters counters_{};
+  bool initialised_ = false;
+  bool reference_set_ = false;
+  bool overrun_pending_ = false;
+};
+
+}  // namespace app
+}  // namespace pampc

@@ -1,0 +1,127 @@
+// The board's I/O to the estimator and the flight controller over MAVLink v2 / UDP, in PX4's
+// offboard convention. Implements the HAL's EstimateSource, PoiSource and CommandSink.
+//
+//   in : ODOMETRY (331)  -> latestEstimate()      PAMPC_POI (44100) -> latestPoi()
+//   out: SET_ATTITUDE_TARGET (82) on every sendCommand(), HEARTBEAT (0) once per
+//        heartbeat_period_s, sent from inside sendCommand().
+//
+// No thread of its own: the socket is non-blocking and is drained when the loop asks for the
+// estimate; setpoints and heartbeats go out only when the loop calls sendCommand(). So the
+// setpoint stream (PX4's proof of life for offboard mode) stops when the control loop stops:
+// a hung solver cannot be hidden by a heartbeat thread.
+//
+// Timeouts (HAL clock):
+//   estimate_timeout_s : no ODOMETRY for this long -> latestEstimate().valid = false, so the
+//                        app falls back (its own staleness check may be tighter).
+//   command_timeout_s  : no valid estimate for this long -> SET_ATTITUDE_TARGET is no longer
+//                        sent (heartbeats go on: the companion is alive, but it commands
+//                        nothing). PX4 then leaves offboard after its COM_OF_LOSS_T (1 s
+//                        default) and runs its failsafe. Streaming resumes with the estimate.
+// PX4 wants offboard setpoints faster than 2 Hz; the 100 Hz control loop gives 100 Hz.
+#pragma once
+
+#include <cstdint>
+
+#include <netinet/in.h>
+
+#include "firmware/common/status.hpp"
+#include "hal/interfaces/clock.hpp"
+#include "hal/interfaces/command_sink.hpp"
+#include "hal/interfaces/estimate_source.hpp"
+#include "hal/interfaces/poi_source.hpp"
+#include "hal/linux/mavlink/frame.hpp"
+#include "hal/linux/mavlink/px4_adapter.hpp"
+
+namespace pampc {
+namespace mavlink {
+
+template <typename S>
+struct UdpLinkParams {
+  const char* bind_address = "0.0.0.0";  // IPv4 dotted quad
+  std::uint16_t bind_port = 14540;       // PX4's default offboard-API port on the companion
+  const char* remote_address = nullptr;  // nullptr: answer whoever sent the last valid frame
+  std::uint16_t remote_port = 14580;     // used with remote_address
+  std::uint8_t sysid = 1;                // our MAVLink system id (same system as the vehicle)
+  std::uint8_t compid = 191;             // MAV_COMP_ID_ONBOARD_COMPUTER
+  std::uint8_t target_system = 1;        // PX4's system / component id
+  std::uint8_t target_component = 1;
+  double estimate_timeout_s = 0.1;
+  double command_timeout_s = 0.5;        // < COM_OF_LOSS_T (1 s): we stop before PX4 gives up
+  double heartbeat_period_s = 1.0;
+  int max_datagrams_per_poll = 64;       // bounds the work of one poll
+  Px4ThrustMap<S> thrust_map{};
+};
+
+struct UdpLinkCounters {
+  std::uint32_t datagrams_in = 0;
+  std::uint32_t odometry_in = 0;
+  std::uint32_t odometry_rejected = 0;    // conversion refused (frame, non-finite)
+  std::uint32_t poi_in = 0;
+  std::uint32_t poi_rejected = 0;
+  std::uint32_t setpoints_out = 0;
+  std::uint32_t heartbeats_out = 0;
+  std::uint32_t commands_withheld = 0;    // sendCommand() calls that sent no setpoint (timeout)
+  std::uint32_t commands_rejected = 0;    // non-finite command refused
+  std::uint32_t send_errors = 0;          // sendto failed / would block / no peer yet
+};
+
+template <typename S>
+class UdpBoardIo final : public hal::EstimateSource<S>,
+                         public hal::PoiSource<S>,
+                         public hal::CommandSink<S> {
+ public:
+  explicit UdpBoardIo(const hal::Clock& clock) : clock_(clock) {}
+  ~UdpBoardIo();
+  UdpBoardIo(const UdpBoardIo&) = delete;
+  UdpBoardIo& operator=(const UdpBoardIo&) = delete;
+
+  // Opens and binds the socket. kInvalidArgument for a bad address / parameter or when the
+  // socket cannot be bound (errno() tells why).
+  Status open(const UdpLinkParams<S>& params);
+  void close();
+  bool isOpen() const { return fd_ >= 0; }
+  int lastErrno() const { return last_errno_; }
+  std::uint16_t boundPort() const { return bound_port_; }
+
+  // Drains the socket (non-blocking, bounded). latestEstimate() and latestPoi() call it.
+  void poll();
+
+  StateEstimate<S> latestEstimate() override;
+  PoiMeasurement<S> latestPoi() override;
+  Status sendCommand(const RateCommand<S>& cmd) override;
+  bool closesRateLoop() const override { return true; }
+
+  // True while setpoints go out (a valid estimate within command_timeout_s).
+  bool commanding() const;
+  const UdpLinkCounters& counters() const { return counters_; }
+  const ParserStats& parserStats() const { return parser_.stats(); }
+
+ private:
+  void handleFrame(const Frame& frame, const sockaddr_in& from);
+  bool sendFrame(const std::uint8_t* data, std::size_t n);
+
+  const hal::Clock& clock_;
+  UdpLinkParams<S> params_{};
+  int fd_ = -1;
+  int last_errno_ = 0;
+  std::uint16_t bound_port_ = 0;
+  sockaddr_in remote_{};
+  bool have_remote_ = false;
+  bool fixed_remote_ = false;
+
+  Parser parser_{};
+  Encoder encoder_{1, 191};
+  StateEstimate<S> estimate_{};
+  double estimate_rx_s_ = -1.0;        // HAL time of the last accepted ODOMETRY
+  double valid_estimate_rx_s_ = -1.0;  // ... of the last one that was valid
+  PoiMeasurement<S> poi_{};
+  double poi_rx_s_ = -1.0;
+  double last_heartbeat_s_ = -1e300;
+  UdpLinkCounters counters_{};
+};
+
+extern template class UdpBoardIo<float>;
+extern template class UdpBoardIo<double>;
+
+}  // namespace mavlink
+}  // namespace pampc
