@@ -1,0 +1,327 @@
+// Gauss-Newton SQP with the real-time iteration (RTI) scheme, multiple shooting.
+//
+// One control tick:   feedback(x_hat)  -> command = input(0)
+//                     shift()           (warm start for the next tick)
+//                     prepare()         (integrate, linearise, QP prepare: no x_hat needed)
+//
+// prepare() builds the QP of firmware/solver/ocp_qp.hpp around the current trajectories
+// (x_i, u_i): A_i, B_i from the RK4 sensitivities, defects b_i = F(x_i, u_i) - x_{i+1},
+// Gauss-Newton Hessian J'WJ and gradient J'Wr of the residuals, input bounds and soft state
+// bounds shifted to steps; then qp.prepare(). feedback() embeds dx0 = x_hat - x_0, solves the
+// QP and applies the full step (x, u) += (dx, du).
+//
+// Quaternion norm: the NLP's map F is the plain RK4 map, which does not keep |q| = 1 exactly
+// (about 1e-5 per 0.1 s step at 6 rad/s). Projecting every node after each step
+// (settings.normalise_nodes) keeps |q| = 1 but then the iteration cannot converge below that
+// drift, because projection and dynamics disagree; by default only the initial state is
+// normalised and the nodes follow F, so solveToConvergence reaches the NLP's KKT point (the one
+// Ipopt finds). x_0 is re-anchored to the estimate every tick, so the drift stays bounded.
+//
+// Failure semantics: the step is written into a second buffer and becomes the active one only
+// when it is finite, so after any failure the previous valid trajectories stay readable through
+// state()/input(); the next QP then starts cold (resetWorkingSet()).
+//
+// Memory: everything is a fixed-size member sized by Ocp::kNmax; no heap. The object is large
+// (hundreds of kB at N_max = 80): make it static or a member of a static object.
+#pragma once
+
+#include <array>
+#include <cmath>
+
+#include "firmware/common/status.hpp"
+#include "firmware/common/types.hpp"
+#include "firmware/solver/gauss_newton.hpp"
+#include "firmware/solver/ocp_concept.hpp"
+#include "firmware/solver/ocp_qp.hpp"
+#include "firmware/solver/rk4_integrator.hpp"
+
+#if __has_include("firmware/solver/riccati_qp.hpp")
+#include "firmware/solver/riccati_qp.hpp"
+#define PAMPC_HAVE_RICCATI_QP 1
+#endif
+
+namespace pampc {
+
+#ifdef PAMPC_HAVE_RICCATI_QP
+template <class Ocp>
+using DefaultQpFor = RiccatiQpSolver<typename Ocp::Scalar, Ocp::kNx, Ocp::kNu, Ocp::kNsb, Ocp::kNmax>;
+#endif
+
+template <class Ocp
+#ifdef PAMPC_HAVE_RICCATI_QP
+          ,
+          class Qp = DefaultQpFor<Ocp>
+#else
+          ,
+          class Qp
+#endif
+          >
+class SqpRti {
+  static_assert(OcpDimensionsAreValid<Ocp>::value, "invalid OCP dimensions");
+
+ public:
+  using S = typename Ocp::Scalar;
+  static constexpr int NX = Ocp::kNx;
+  static constexpr int NU = Ocp::kNu;
+  static constexpr int NY = Ocp::kNy;
+  static constexpr int NYN = Ocp::kNyN;
+  static constexpr int NSB = Ocp::kNsb;
+  static constexpr int NMAX = Ocp::kNmax;
+  static constexpr int NSB1 = NSB > 0 ? NSB : 1;
+  using State = Vec<S, NX>;
+  using Input = Vec<S, NU>;
+  using QpData = OcpQpData<S, NX, NU, NSB, NMAX>;
+  using QpSolution = OcpQpSolution<S, NX, NU, NMAX>;
+  using Integrator = Rk4Integrator<Ocp>;
+
+  struct Settings {
+    bool normalise_nodes = false;  // project every node after each step (see header comment)
+  };
+  Settings settings;
+
+  // Forward simulation of a constant (hover) input from x0; the QP starts cold.
+  Status initialise(const Ocp& ocp, const State& x0, const Input& u_hover) {
+    initialised_ = false;
+    prepared_ = false;
+    const int n = ocp.horizonNodes();
+    if (n < 1 || n > NMAX || !(ocp.dt() > S(0)) || ocp.integratorSubsteps() < 1)
+      return Status::kInvalidArgument;
+    if (!x0.allFinite() || !u_hover.allFinite() || !ocp.isFinite()) return Status::kNonFiniteInput;
+    Traj& t = traj_[active_];
+    t.x[0] = x0;
+    ocp.normaliseState(t.x[0]);
+    for (int i = 0; i < n; ++i) {
+      t.u[i] = u_hover;
+      Integrator::simulate(ocp, t.x[i], t.u[i], t.x[i + 1]);
+    }
+    if (!trajectoryFinite(t, n)) return Status::kNonFiniteResult;
+    n_ = n;
+    qp_.resetWorkingSet();
+    initialised_ = true;
+    return Status::kOk;
+  }
+
+  // Linearisation around the current trajectories and the QP's preparation phase.
+  Status prepare(const Ocp& ocp) {
+    prepared_ = false;
+    if (!initialised_) return prepare_status_ = Status::kNotInitialised;
+    if (!ocp.isFinite()) return prepare_status_ = Status::kNonFiniteInput;
+    const Status hs = adoptHorizon(ocp);
+    if (hs != Status::kOk) return prepare_status_ = hs;
+    const Traj& t = traj_[active_];
+    const int n = n_;
+    qp_data_.horizon_nodes = n;
+
+    Vec<S, NY> r, w;
+    Mat<S, NY, NX> rx;
+    Mat<S, NY, NU> ru;
+    Vec<S, NSB1> slb, sub;
+    Input lb, ub;
+    State x_next;
+    S check = S(0);  // NaN/Inf anywhere in the data propagates into this sum
+    for (int k = 0; k < NSB; ++k) qp_data_.soft_index[k] = ocp.softStateIndex(k);
+    softPenalty(ocp);
+
+    for (int i = 0; i < n; ++i) {
+      Integrator::simulateWithSensitivities(ocp, t.x[i], t.u[i], x_next, qp_data_.A[i],
+                                            qp_data_.B[i]);
+      qp_data_.b[i] = x_next - t.x[i + 1];
+
+      ocp.stageResidual(i, t.x[i], t.u[i], r, rx, ru);
+      ocp.stageWeight(i, w);
+      gn_.reset();
+      gn_.addResidual(r, rx, &ru, w);
+      gn_.finish();
+      qp_data_.Q[i] = gn_.H.template topLeftCorner<NX, NX>();
+      qp_data_.S_ux[i] = gn_.H.template bottomLeftCorner<NU, NX>();
+      qp_data_.R[i] = gn_.H.template bottomRightCorner<NU, NU>();
+      qp_data_.q[i] = gn_.g.template head<NX>();
+      qp_data_.r[i] = gn_.g.template tail<NU>();
+
+      ocp.inputBounds(i, lb, ub);
+      qp_data_.du_lb[i] = lb - t.u[i];
+      qp_data_.du_ub[i] = ub - t.u[i];
+      softBounds(ocp, i, t.x[i], slb, sub);
+
+      check += qp_data_.b[i].sum() + qp_data_.A[i].sum() + qp_data_.B[i].sum() +
+               gn_.g.sum() + gn_.H.diagonal().sum();
+    }
+    {
+      Vec<S, NYN> rn, wn;
+      Mat<S, NYN, NX> rnx;
+      ocp.terminalResidual(t.x[n], rn, rnx);
+      ocp.terminalWeight(wn);
+      gn_.reset();
+      gn_.addResidual(rn, rnx, static_cast<const Mat<S, NYN, NU>*>(nullptr), wn);
+      gn_.finish();
+      qp_data_.Q[n] = gn_.H.template topLeftCorner<NX, NX>();
+      qp_data_.q[n] = gn_.g.template head<NX>();
+      softBounds(ocp, n, t.x[n], slb, sub);
+      check += gn_.g.sum() + gn_.H.diagonal().sum();
+    }
+    if (!std::isfinite(check)) {
+      qp_.resetWorkingSet();
+      return prepare_status_ = Status::kNonFiniteResult;
+    }
+    const Status qs = qp_.prepare(qp_data_);
+    if (!isUsable(qs)) {
+      qp_.resetWorkingSet();
+      return prepare_status_ = qs;
+    }
+    prepared_ = true;
+    return prepare_status_ = Status::kOk;
+  }
+
+  // Solves the prepared QP for dx0 = x_hat - x_0 and applies the full step.
+  Status feedback(const Ocp& ocp, const State& x_hat) {
+    if (!initialised_) return Status::kNotInitialised;
+    if (!x_hat.allFinite()) return Status::kNonFiniteInput;  // prepared QP stays valid
+    if (!prepared_) return isUsable(prepare_status_) ? Status::kNotInitialised : prepare_status_;
+    const Traj& t = traj_[active_];
+    const State dx0 = x_hat - t.x[0];
+    const Status qs = qp_.solve(qp_data_, dx0, sol_);
+    qp_iterations_ = sol_.iterations;
+    if (!isUsable(qs)) {
+      qp_.resetWorkingSet();
+      return qs;
+    }
+    Traj& c = traj_[1 - active_];
+    const int n = n_;
+    S check = S(0), step = S(0);
+    for (int i = 0; i <= n; ++i) {
+      c.x[i] = t.x[i] + sol_.dx[i];
+      if (settings.normalise_nodes) ocp.normaliseState(c.x[i]);
+      check += c.x[i].sum();
+      step = std::max(step, sol_.dx[i].cwiseAbs().maxCoeff());
+    }
+    for (int i = 0; i < n; ++i) {
+      c.u[i] = t.u[i] + sol_.du[i];
+      check += c.u[i].sum();
+      step = std::max(step, sol_.du[i].cwiseAbs().maxCoeff());
+    }
+    if (!std::isfinite(check) || !std::isfinite(step)) {
+      qp_.resetWorkingSet();
+      return Status::kNonFiniteResult;
+    }
+    active_ = 1 - active_;
+    prepared_ = false;  // the linearisation belongs to the old trajectories
+    step_norm_ = step;
+    return qs;
+  }
+
+  // Drops node 0 and appends a node by simulating the last input; shifts the QP working set.
+  void shift(const Ocp& ocp) {
+    if (!initialised_) return;
+    Traj& t = traj_[active_];
+    const int n = n_;
+    for (int i = 0; i < n; ++i) t.x[i] = t.x[i + 1];
+    for (int i = 0; i + 1 < n; ++i) t.u[i] = t.u[i + 1];
+    State x_next;
+    Integrator::simulate(ocp, t.x[n - 1], t.u[n - 1], x_next);
+    if (x_next.allFinite()) t.x[n] = x_next;  // else keep the old end node (still finite)
+    prepared_ = false;
+    qp_.shiftWorkingSet();
+  }
+
+  // Full SQP: prepare/feedback with the same x_hat until the step's max-norm is below tol.
+  Status solveToConvergence(const Ocp& ocp, const State& x_hat, int max_iterations, S tol) {
+    if (!x_hat.allFinite()) return Status::kNonFiniteInput;
+    for (int it = 0; it < max_iterations; ++it) {
+      const Status ps = prepare(ocp);
+      if (!isUsable(ps)) return ps;
+      const Status fs = feedback(ocp, x_hat);
+      sqp_iterations_ = it + 1;
+      if (!isUsable(fs)) return fs;
+      if (step_norm_ < tol && fs == Status::kOk) return Status::kOk;
+    }
+    return Status::kMaxIterations;
+  }
+
+  const State& state(int i) const { return traj_[active_].x[i]; }
+  const Input& input(int i) const { return traj_[active_].u[i]; }
+  int horizonNodes() const { return n_; }
+  bool isInitialised() const { return initialised_; }
+  S lastStepNorm() const { return step_norm_; }  // max |dx|, |du| of the last applied step
+  int lastQpIterations() const { return qp_iterations_; }
+  int lastSqpIterations() const { return sqp_iterations_; }
+  const QpData& qpData() const { return qp_data_; }
+  const QpSolution& qpSolution() const { return sol_; }
+  Qp& qp() { return qp_; }
+  const Qp& qp() const { return qp_; }
+
+ private:
+  struct Traj {
+    std::array<State, NMAX + 1> x;  // [N+1] shooting nodes
+    std::array<Input, NMAX> u;      // [N]   piecewise-constant inputs
+  };
+
+  static bool trajectoryFinite(const Traj& t, int n) {
+    S acc = S(0);
+    for (int i = 0; i <= n; ++i) acc += t.x[i].sum();
+    for (int i = 0; i < n; ++i) acc += t.u[i].sum();
+    return std::isfinite(acc);
+  }
+
+  // Accepts a changed runtime horizon: a longer one is filled by simulating the last input.
+  Status adoptHorizon(const Ocp& ocp) {
+    const int n = ocp.horizonNodes();
+    if (n < 1 || n > NMAX || !(ocp.dt() > S(0)) || ocp.integratorSubsteps() < 1)
+      return Status::kInvalidArgument;
+    if (n == n_) return Status::kOk;
+    Traj& t = traj_[active_];
+    for (int i = n_; i < n; ++i) {
+      t.u[i] = t.u[n_ - 1];
+      Integrator::simulate(ocp, t.x[i], t.u[i], t.x[i + 1]);
+    }
+    n_ = n;
+    qp_.resetWorkingSet();
+    return trajectoryFinite(t, n) ? Status::kOk : Status::kNonFiniteResult;
+  }
+
+  void softPenalty(const Ocp& ocp) {
+    if constexpr (NSB > 0) {
+      Vec<S, NSB> rho;
+      ocp.softStatePenalty(rho);
+      qp_data_.soft_rho = rho;
+    } else {
+      (void)ocp;
+      qp_data_.soft_rho.setOnes();
+    }
+  }
+
+  void softBounds(const Ocp& ocp, int i, const State& x, Vec<S, NSB1>& lb, Vec<S, NSB1>& ub) {
+    if constexpr (NSB > 0) {
+      Vec<S, NSB> l, u;
+      ocp.softStateBounds(i, l, u);
+      for (int k = 0; k < NSB; ++k) {
+        const S xk = x[qp_data_.soft_index[k]];
+        lb[k] = l[k] - xk;
+        ub[k] = u[k] - xk;
+      }
+      qp_data_.xs_lb[i] = lb;
+      qp_data_.xs_ub[i] = ub;
+    } else {
+      (void)ocp;
+      (void)i;
+      (void)x;
+      (void)lb;
+      (void)ub;
+    }
+  }
+
+  std::array<Traj, 2> traj_;  // active and candidate trajectories
+  int active_ = 0;
+  int n_ = 0;
+  bool initialised_ = false;
+  bool prepared_ = false;
+  Status prepare_status_ = Status::kNotInitialised;
+  S step_norm_ = S(0);
+  int qp_iterations_ = 0;
+  int sqp_iterations_ = 0;
+  GaussNewtonStage<S, NX, NU> gn_;
+  QpData qp_data_;
+  QpSolution sol_;
+  Qp qp_;
+};
+
+}  // namespace pampc
