@@ -57,9 +57,32 @@ struct RateCommand {
   S stamp_s = S(0);
   S thrust_m_s2 = S(0);                      // mass-normalised collective thrust
   Vec3<S> bodyrate_rad_s = Vec3<S>::Zero();  // body frame
+  // Feed-forward body angular acceleration (rad/s^2, body frame) for the rate loop: the slope of
+  // the planned rates over the first shooting interval. Zero when the fallback law commands.
+  Vec3<S> angular_accel_rad_s2 = Vec3<S>::Zero();
   CommandSource source = CommandSource::kIdle;
   std::uint16_t fallback_reasons = kFallbackNone;
   Status solver_status = Status::kNotInitialised;
+};
+
+// What the controller did, counted since configure(). One tick = one feedback() call; a
+// fallback tick increments every counter whose reason bit was set in that tick's command.
+struct ControllerCounters {
+  std::uint32_t ticks = 0;
+  std::uint32_t pampc_ticks = 0;            // source kPampc
+  std::uint32_t shifted_solution_ticks = 0;  // source kShiftedSolution
+  std::uint32_t hover_hold_ticks = 0;       // source kHoverHold
+  std::uint32_t idle_ticks = 0;             // source kIdle (not initialised)
+  std::uint32_t solver_failures = 0;        // kFallbackSolverFailed
+  std::uint32_t estimate_non_finite = 0;    // kFallbackEstimateNonFinite
+  std::uint32_t estimate_stale = 0;         // kFallbackEstimateStale
+  std::uint32_t estimate_invalid = 0;       // kFallbackEstimateInvalid
+  std::uint32_t deadline_overruns = 0;      // kFallbackDeadlineOverrun
+  std::uint32_t reference_non_finite = 0;   // kFallbackReferenceNonFinite
+  std::uint32_t poi_dropped = 0;            // ticks whose point of interest was unusable (no fallback)
+  std::uint32_t prepare_failures = 0;       // prepare() returned a non-usable status
+  std::uint32_t reinitialisations = 0;      // solver re-initialised from the estimate
+  std::uint32_t output_clamped = 0;         // output edge had to clamp a command into bounds
 };
 
 // Four rotor thrusts (N) for the motors, X configuration, after the mixer.

@@ -1,0 +1,14 @@
+// Explicit instantiations of the control components (both scalar types), so they are compiled
+// with the firmware rules once and the tests / app link them.
+#include "firmware/control/body_rate_controller.hpp"
+#include "firmware/control/mixer.hpp"
+#include "firmware/control/reference_generator.hpp"
+
+namespace pampc {
+template class QuadXMixer<float>;
+template class QuadXMixer<double>;
+template class BodyRateController<float>;
+template class BodyRateController<double>;
+template class ReferenceGenerator<float>;
+template class ReferenceGenerator<double>;
+}  // namespace pampc

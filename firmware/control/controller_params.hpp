@@ -1,0 +1,387 @@
+// Parameters of the PAMPC controller, their defaults and units, and their validation.
+//
+//   ControllerParams<S> p;                       // documented defaults (the paper's vehicle)
+//   Status s = setParameter(p, "Q_perception", 30.0);   // by the DESIGN.md name
+//   const char* why = nullptr;
+//   if (validate(p, &why) != Status::kOk) { ... why is a static, readable string ... }
+//
+// Thrust is MASS-NORMALISED (m/s^2) everywhere in this file, never newtons.
+#pragma once
+
+#include <cmath>
+#include <cstring>
+
+#include "firmware/common/status.hpp"
+#include "firmware/common/types.hpp"
+#include "firmware/ocp/pampc_problem_data.hpp"
+
+namespace pampc {
+
+// The conservative fallback law (hover / attitude hold), see hover_hold_law.hpp.
+template <typename S>
+struct HoverHoldGains {
+  S attitude_gain_1_s = S(4.0);     // body rate per rad of tilt error (1/s)
+  S velocity_gain_1_s = S(1.0);     // damping of the measured velocity (m/s^2 per m/s); 0 = pure attitude hold
+  S max_tilt_rad = S(0.35);         // tilt the damping term may request (~20 deg)
+  S max_bodyrate_rad_s = S(2.0);    // |w| per axis of the fallback command (also <= the bounds)
+};
+
+template <typename S>
+struct ControllerParams {
+  PampcWeights<S> weights;  // cost weights, names as the public reference parameter file
+  PampcBounds<S> bounds;    // thrust (m/s^2) and body-rate (rad/s) limits, soft velocity bound
+  PampcCamera<S> camera;    // extrinsics p_B_C (m), q_B_C (w,x,y,z), focal lengths (px)
+
+  S horizon_s = S(2.0);  // prediction horizon t_h (s); horizon_s / dt_s nodes, <= N_MAX
+  S dt_s = S(0.1);       // shooting interval (s)
+  S control_period_s = S(0.01);  // tick period of the caller (s): the solution is shifted by
+                                 // round(control_period_s / dt_s) nodes per tick (0 at 100 Hz, dt 0.1)
+  bool perception_enabled = true;  // false: no image-position / image-velocity cost at all
+
+  S gravity_m_s2 = S(9.81);  // the hover thrust (m/s^2) of the mass-normalised model
+
+  // Latency compensation: the estimate is predicted forward over this time with the model and
+  // the planned inputs before it is embedded (s). 0 = off.
+  S latency_compensation_s = S(0.0);
+  // An estimate older than this (t_now - stamp) is stale: fallback (s).
+  S estimate_stale_timeout_s = S(0.05);
+  // The last valid solution is replayed (shifted in time) while younger than this (s); after it
+  // the hover / attitude-hold law commands and the solver is re-initialised on recovery.
+  S shifted_solution_max_age_s = S(0.2);
+  // |q| of the estimate may differ from 1 by this much before the estimate is refused.
+  S estimate_quaternion_norm_tolerance = S(0.1);
+
+  // initialise(): SQP iterations and tolerance of the solve to convergence.
+  int init_max_iterations = 20;
+  S init_tolerance = S(1e-4);
+
+  HoverHoldGains<S> hover_hold;
+};
+
+namespace detail {
+template <typename S>
+bool finite(S v) {
+  return std::isfinite(v);
+}
+template <typename S, int R>
+bool finite(const Vec<S, R>& v) {
+  return v.allFinite();
+}
+}  // namespace detail
+
+// Number of shooting nodes of p (rounded); -1 when horizon_s / dt_s is not an integer.
+template <typename S>
+int horizonNodes(const ControllerParams<S>& p) {
+  if (!(p.dt_s > S(0)) || !std::isfinite(p.horizon_s / p.dt_s)) return -1;
+  const S ratio = p.horizon_s / p.dt_s;
+  const S rounded = std::round(ratio);
+  // 1e-4 relative: float holds 2.0 / 0.1 = 20.000002
+  if (std::fabs(ratio - rounded) > S(1e-4) * (S(1) + rounded)) return -1;
+  if (rounded > S(1e6)) return -1;
+  return static_cast<int>(rounded);
+}
+
+// Checks every parameter. Returns kOk, or kNonFiniteInput / kInvalidArgument with *reason set to
+// a static string naming the first bad parameter (reason may be null).
+template <typename S>
+Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
+  const char* dummy = nullptr;
+  const char** why = reason ? reason : &dummy;
+  *why = "ok";
+  using detail::finite;
+  const PampcWeights<S>& w = p.weights;
+  const PampcBounds<S>& b = p.bounds;
+  const PampcCamera<S>& c = p.camera;
+  const HoverHoldGains<S>& h = p.hover_hold;
+
+  // 1. Finiteness of everything, first, so later comparisons never see NaN.
+  const S scalars[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity, w.Q_perception,
+                       w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
+                       w.state_cost_exponential, w.perception_cost_exponential,
+                       w.terminal_state_scale, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
+                       b.max_bodyrate_z, b.max_velocity, b.velocity_slack_weight, c.fx, c.fy,
+                       c.min_depth_m, p.horizon_s, p.dt_s, p.control_period_s, p.gravity_m_s2,
+                       p.latency_compensation_s, p.estimate_stale_timeout_s,
+                       p.shifted_solution_max_age_s, p.estimate_quaternion_norm_tolerance,
+                       p.init_tolerance, h.attitude_gain_1_s,
+                       h.velocity_gain_1_s, h.max_tilt_rad, h.max_bodyrate_rad_s};
+  for (S v : scalars) {
+    if (!finite(v)) {
+      *why = "a parameter is NaN or infinite";
+      return Status::kNonFiniteInput;
+    }
+  }
+  if (!finite(c.p_B_C) || !finite(c.q_B_C)) {
+    *why = "camera extrinsics p_B_C / q_B_C are NaN or infinite";
+    return Status::kNonFiniteInput;
+  }
+
+  // 2. Weights: a negative weight makes the cost non-convex (Gauss-Newton Hessian indefinite).
+  const S weights[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity, w.Q_perception,
+                       w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
+                       w.terminal_state_scale};
+  for (S v : weights) {
+    if (v < S(0)) {
+      *why = "a cost weight (Q_* / R_* / terminal_state_scale) is negative";
+      return Status::kInvalidArgument;
+    }
+  }
+  if (!(w.R_thrust > S(0)) || !(w.R_pitchroll > S(0)) || !(w.R_yaw > S(0))) {
+    *why = "input weights R_thrust, R_pitchroll, R_yaw must be > 0 (QP needs R positive definite)";
+    return Status::kInvalidArgument;
+  }
+  if (w.state_cost_exponential < S(-10) || w.state_cost_exponential > S(10) ||
+      w.perception_cost_exponential < S(-10) || w.perception_cost_exponential > S(10)) {
+    *why = "exponential weight scaling must lie in [-10, 10] 1/s";
+    return Status::kInvalidArgument;
+  }
+
+  // 3. Bounds.
+  if (b.min_thrust < S(0)) {
+    *why = "min_thrust must be >= 0 (m/s^2, mass-normalised)";
+    return Status::kInvalidArgument;
+  }
+  if (b.min_thrust > b.max_thrust) {
+    *why = "min_thrust must not exceed max_thrust";
+    return Status::kInvalidArgument;
+  }
+  if (!(b.max_thrust > p.gravity_m_s2 * S(1.05))) {
+    *why = "max_thrust must exceed the hover thrust (gravity) by at least 5%";
+    return Status::kInvalidArgument;
+  }
+  if (!(b.min_thrust < p.gravity_m_s2)) {
+    *why = "min_thrust must be below the hover thrust (gravity)";
+    return Status::kInvalidArgument;
+  }
+  if (!(b.max_bodyrate_xy > S(0)) || !(b.max_bodyrate_z > S(0))) {
+    *why = "max_bodyrate_xy and max_bodyrate_z must be > 0 rad/s";
+    return Status::kInvalidArgument;
+  }
+  if (!(b.max_velocity > S(0))) {
+    *why = "max_velocity must be > 0 m/s";
+    return Status::kInvalidArgument;
+  }
+  if (!(b.velocity_slack_weight > S(0))) {
+    *why = "velocity_slack_weight must be > 0";
+    return Status::kInvalidArgument;
+  }
+
+  // 4. Camera.
+  if (!(c.fx > S(0)) || !(c.fy > S(0))) {
+    *why = "focal lengths fx, fy must be > 0 px";
+    return Status::kInvalidArgument;
+  }
+  if (!(c.min_depth_m > S(0))) {
+    *why = "camera min_depth_m must be > 0 m";
+    return Status::kInvalidArgument;
+  }
+  if (std::fabs(c.q_B_C.norm() - S(1)) > S(1e-3)) {
+    *why = "q_B_C must be a unit quaternion (|q| within 1e-3 of 1)";
+    return Status::kInvalidArgument;
+  }
+
+  // 5. Horizon and timing.
+  if (!(p.dt_s > S(0))) {
+    *why = "dt_s must be > 0 s";
+    return Status::kInvalidArgument;
+  }
+  if (!(p.horizon_s > S(0))) {
+    *why = "horizon_s must be > 0 s";
+    return Status::kInvalidArgument;
+  }
+  const int nodes = horizonNodes(p);
+  if (nodes < 0) {
+    *why = "horizon_s / dt_s must be an integer number of nodes";
+    return Status::kInvalidArgument;
+  }
+  if (nodes < 1 || nodes > n_max) {
+    *why = "horizon_s / dt_s nodes must lie in [1, N_MAX]";
+    return Status::kInvalidArgument;
+  }
+  if (!(p.control_period_s > S(0))) {
+    *why = "control_period_s must be > 0 s";
+    return Status::kInvalidArgument;
+  }
+  if (!(p.gravity_m_s2 > S(0))) {
+    *why = "gravity_m_s2 must be > 0";
+    return Status::kInvalidArgument;
+  }
+  if (p.latency_compensation_s < S(0) || p.latency_compensation_s > p.dt_s) {
+    *why = "latency_compensation_s must lie in [0, dt_s]";
+    return Status::kInvalidArgument;
+  }
+  if (!(p.estimate_stale_timeout_s > S(0))) {
+    *why = "estimate_stale_timeout_s must be > 0 s";
+    return Status::kInvalidArgument;
+  }
+  if (p.shifted_solution_max_age_s < S(0) || p.shifted_solution_max_age_s > p.horizon_s) {
+    *why = "shifted_solution_max_age_s must lie in [0, horizon_s]";
+    return Status::kInvalidArgument;
+  }
+  if (!(p.estimate_quaternion_norm_tolerance > S(0)) ||
+      p.estimate_quaternion_norm_tolerance > S(0.5)) {
+    *why = "estimate_quaternion_norm_tolerance must lie in (0, 0.5]";
+    return Status::kInvalidArgument;
+  }
+  if (p.init_max_iterations < 1 || p.init_max_iterations > 1000 || !(p.init_tolerance > S(0))) {
+    *why = "init_max_iterations must lie in [1, 1000] and init_tolerance be > 0";
+    return Status::kInvalidArgument;
+  }
+
+  // 6. Fallback law.
+  if (h.attitude_gain_1_s < S(0) || h.velocity_gain_1_s < S(0)) {
+    *why = "hover_hold gains must be >= 0";
+    return Status::kInvalidArgument;
+  }
+  if (!(h.max_tilt_rad > S(0)) || h.max_tilt_rad > S(1.2)) {
+    *why = "hover_hold max_tilt_rad must lie in (0, 1.2]";
+    return Status::kInvalidArgument;
+  }
+  if (!(h.max_bodyrate_rad_s > S(0))) {
+    *why = "hover_hold max_bodyrate_rad_s must be > 0";
+    return Status::kInvalidArgument;
+  }
+  return Status::kOk;
+}
+
+// The default horizon capacity of PampcController (N_MAX = 40).
+constexpr int kDefaultHorizonCapacity = 40;
+
+template <typename S>
+Status validate(const ControllerParams<S>& p, const char** reason) {
+  return validate(p, kDefaultHorizonCapacity, reason);
+}
+
+// ---- Name-based access (SIL `--set controller.X=v`, parameter store) ----------------------
+// Scalar names: every PampcWeights / PampcBounds member by its own name, camera fx, fy,
+// min_depth_m, and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1), gravity_m_s2,
+// latency_compensation_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
+// estimate_quaternion_norm_tolerance, init_max_iterations, init_tolerance,
+// hover_hold.attitude_gain_1_s, hover_hold.velocity_gain_1_s,
+// hover_hold.max_tilt_rad, hover_hold.max_bodyrate_rad_s; components p_B_C.x|y|z and
+// q_B_C.w|x|y|z. Vectors: p_B_C (3), q_B_C (4) through setParameterVector().
+// Setters do not validate (a value may only be consistent with the next one): call
+// validate() / PampcController::configure() on the complete set.
+namespace detail {
+
+template <typename S>
+S* scalarSlot(ControllerParams<S>& p, const char* name) {
+  struct Entry {
+    const char* name;
+    S* slot;
+  };
+  PampcWeights<S>& w = p.weights;
+  PampcBounds<S>& b = p.bounds;
+  PampcCamera<S>& c = p.camera;
+  HoverHoldGains<S>& h = p.hover_hold;
+  const Entry table[] = {
+      {"Q_pos_xy", &w.Q_pos_xy},
+      {"Q_pos_z", &w.Q_pos_z},
+      {"Q_attitude", &w.Q_attitude},
+      {"Q_velocity", &w.Q_velocity},
+      {"Q_perception", &w.Q_perception},
+      {"Q_perception_velocity", &w.Q_perception_velocity},
+      {"R_thrust", &w.R_thrust},
+      {"R_pitchroll", &w.R_pitchroll},
+      {"R_yaw", &w.R_yaw},
+      {"state_cost_exponential", &w.state_cost_exponential},
+      {"perception_cost_exponential", &w.perception_cost_exponential},
+      {"terminal_state_scale", &w.terminal_state_scale},
+      {"min_thrust", &b.min_thrust},
+      {"max_thrust", &b.max_thrust},
+      {"max_bodyrate_xy", &b.max_bodyrate_xy},
+      {"max_bodyrate_z", &b.max_bodyrate_z},
+      {"max_velocity", &b.max_velocity},
+      {"velocity_slack_weight", &b.velocity_slack_weight},
+      {"fx", &c.fx},
+      {"fy", &c.fy},
+      {"min_depth_m", &c.min_depth_m},
+      {"p_B_C.x", &c.p_B_C[0]},
+      {"p_B_C.y", &c.p_B_C[1]},
+      {"p_B_C.z", &c.p_B_C[2]},
+      {"q_B_C.w", &c.q_B_C[0]},
+      {"q_B_C.x", &c.q_B_C[1]},
+      {"q_B_C.y", &c.q_B_C[2]},
+      {"q_B_C.z", &c.q_B_C[3]},
+      {"horizon_s", &p.horizon_s},
+      {"dt_s", &p.dt_s},
+      {"control_period_s", &p.control_period_s},
+      {"gravity_m_s2", &p.gravity_m_s2},
+      {"latency_compensation_s", &p.latency_compensation_s},
+      {"estimate_stale_timeout_s", &p.estimate_stale_timeout_s},
+      {"shifted_solution_max_age_s", &p.shifted_solution_max_age_s},
+      {"estimate_quaternion_norm_tolerance", &p.estimate_quaternion_norm_tolerance},
+      {"init_tolerance", &p.init_tolerance},
+      {"hover_hold.attitude_gain_1_s", &h.attitude_gain_1_s},
+      {"hover_hold.velocity_gain_1_s", &h.velocity_gain_1_s},
+      {"hover_hold.max_tilt_rad", &h.max_tilt_rad},
+      {"hover_hold.max_bodyrate_rad_s", &h.max_bodyrate_rad_s},
+  };
+  for (const Entry& e : table) {
+    if (std::strcmp(e.name, name) == 0) return e.slot;
+  }
+  return nullptr;
+}
+
+}  // namespace detail
+
+// Sets one scalar parameter by name. kInvalidArgument for an unknown name, kNonFiniteInput for
+// NaN/Inf (the set is left unchanged in both cases).
+template <typename S>
+Status setParameter(ControllerParams<S>& p, const char* name, double value) {
+  if (name == nullptr) return Status::kInvalidArgument;
+  if (!std::isfinite(value)) return Status::kNonFiniteInput;
+  if (std::strcmp(name, "perception_enabled") == 0) {
+    if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
+    p.perception_enabled = (value != 0.0);
+    return Status::kOk;
+  }
+  if (std::strcmp(name, "init_max_iterations") == 0) {
+    if (value != std::floor(value) || value < 1.0 || value > 1000.0) return Status::kInvalidArgument;
+    p.init_max_iterations = static_cast<int>(value);
+    return Status::kOk;
+  }
+  S* slot = detail::scalarSlot(p, name);
+  if (slot == nullptr) return Status::kInvalidArgument;
+  *slot = static_cast<S>(value);
+  return Status::kOk;
+}
+
+// Reads one scalar parameter by name (same names as setParameter). False for an unknown name.
+template <typename S>
+bool getParameter(const ControllerParams<S>& p, const char* name, double* value) {
+  if (name == nullptr || value == nullptr) return false;
+  if (std::strcmp(name, "perception_enabled") == 0) {
+    *value = p.perception_enabled ? 1.0 : 0.0;
+    return true;
+  }
+  if (std::strcmp(name, "init_max_iterations") == 0) {
+    *value = static_cast<double>(p.init_max_iterations);
+    return true;
+  }
+  S* slot = detail::scalarSlot(const_cast<ControllerParams<S>&>(p), name);
+  if (slot == nullptr) return false;
+  *value = static_cast<double>(*slot);
+  return true;
+}
+
+// Sets a vector parameter: "p_B_C" (3 values, m) or "q_B_C" (4 values, w x y z).
+template <typename S>
+Status setParameterVector(ControllerParams<S>& p, const char* name, const double* values,
+                          int count) {
+  if (name == nullptr || values == nullptr) return Status::kInvalidArgument;
+  for (int i = 0; i < count; ++i) {
+    if (!std::isfinite(values[i])) return Status::kNonFiniteInput;
+  }
+  if (std::strcmp(name, "p_B_C") == 0 && count == 3) {
+    for (int i = 0; i < 3; ++i) p.camera.p_B_C[i] = static_cast<S>(values[i]);
+    return Status::kOk;
+  }
+  if (std::strcmp(name, "q_B_C") == 0 && count == 4) {
+    for (int i = 0; i < 4; ++i) p.camera.q_B_C[i] = static_cast<S>(values[i]);
+    return Status::kOk;
+  }
+  return Status::kInvalidArgument;
+}
+
+}  // namespace pampc

@@ -1,0 +1,10 @@
+# Control suite: parameters, references, fallback law, body-rate loop + mixer (control_tests),
+# and the PAMPC controller on the model (controller_tests, needs the OCP and the SQP solver).
+add_executable(control_tests
+  controller_params_test.cpp
+  mixer_test.cpp
+  body_rate_controller_test.cpp
+  reference_generator_test.cpp
+  hover_hold_law_test.cpp)
+target_link_libraries(control_tests PRIVATE pampc_firmware GTest::gtest_main)
+gtest_discover_tests(control_tests DISCOVERY_MODE PRE_TEST)

@@ -1,0 +1,219 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "firmware/control/controller_params.hpp"
+
+namespace pampc {
+namespace {
+
+template <typename S>
+class ControllerParamsTest : public ::testing::Test {};
+using Scalars = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(ControllerParamsTest, Scalars);
+
+template <typename S>
+void expectRefused(const ControllerParams<S>& p, Status expected, const char* must_mention) {
+  const char* why = nullptr;
+  EXPECT_EQ(validate(p, &why), expected);
+  ASSERT_NE(why, nullptr);
+  EXPECT_NE(std::strstr(why, must_mention), nullptr) << "reason was: " << why;
+}
+
+TYPED_TEST(ControllerParamsTest, DefaultsAreValidAndGiveTwentyNodes) {
+  using S = TypeParam;
+  ControllerParams<S> p;
+  const char* why = nullptr;
+  EXPECT_EQ(validate(p, &why), Status::kOk) << why;
+  EXPECT_EQ(horizonNodes(p), 20);
+  EXPECT_NEAR(p.camera.q_B_C.norm(), S(1), S(1e-6));
+}
+
+TYPED_TEST(ControllerParamsTest, RefusesNanOrInfinityInEveryScalarAndVector) {
+  using S = TypeParam;
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  const S inf = std::numeric_limits<S>::infinity();
+  {
+    ControllerParams<S> p;
+    p.weights.Q_perception = nan;
+    expectRefused(p, Status::kNonFiniteInput, "NaN");
+  }
+  {
+    ControllerParams<S> p;
+    p.bounds.max_thrust = inf;
+    expectRefused(p, Status::kNonFiniteInput, "NaN");
+  }
+  {
+    ControllerParams<S> p;
+    p.hover_hold.max_tilt_rad = nan;
+    expectRefused(p, Status::kNonFiniteInput, "NaN");
+  }
+  {
+    ControllerParams<S> p;
+    p.camera.q_B_C[2] = nan;
+    expectRefused(p, Status::kNonFiniteInput, "q_B_C");
+  }
+  {
+    ControllerParams<S> p;
+    p.camera.p_B_C[0] = -inf;
+    expectRefused(p, Status::kNonFiniteInput, "p_B_C");
+  }
+}
+
+TYPED_TEST(ControllerParamsTest, RefusesThrustBoundsOutOfOrderOrNegative) {
+  using S = TypeParam;
+  ControllerParams<S> p;
+  p.bounds.min_thrust = S(15);
+  p.bounds.max_thrust = S(12);
+  expectRefused(p, Status::kInvalidArgument, "min_thrust must not exceed max_thrust");
+  ControllerParams<S> q;
+  q.bounds.min_thrust = S(-1);
+  expectRefused(q, Status::kInvalidArgument, "min_thrust must be >= 0");
+  ControllerParams<S> r;
+  r.bounds.max_thrust = S(9.0);  // cannot hover
+  expectRefused(r, Status::kInvalidArgument, "max_thrust must exceed the hover thrust");
+}
+
+TYPED_TEST(ControllerParamsTest, RefusesNegativeWeights) {
+  using S = TypeParam;
+  for (const char* name : {"Q_pos_xy", "Q_pos_z", "Q_attitude", "Q_velocity", "Q_perception",
+                           "Q_perception_velocity", "R_thrust", "R_pitchroll", "R_yaw"}) {
+    ControllerParams<S> p;
+    ASSERT_EQ(setParameter(p, name, -0.5), Status::kOk) << name;
+    expectRefused(p, Status::kInvalidArgument, "negative");
+  }
+}
+
+TYPED_TEST(ControllerParamsTest, RefusesNonPositiveIntervalAndBadHorizons) {
+  using S = TypeParam;
+  {
+    ControllerParams<S> p;
+    p.dt_s = S(0);
+    expectRefused(p, Status::kInvalidArgument, "dt_s must be > 0");
+  }
+  {
+    ControllerParams<S> p;
+    p.dt_s = S(-0.1);
+    expectRefused(p, Status::kInvalidArgument, "dt_s must be > 0");
+  }
+  {
+    ControllerParams<S> p;
+    p.horizon_s = S(2.05);  // 20.5 nodes
+    expectRefused(p, Status::kInvalidArgument, "integer number of nodes");
+  }
+  {
+    ControllerParams<S> p;
+    p.horizon_s = S(4.1);  // 41 nodes > N_MAX = 40
+    expectRefused(p, Status::kInvalidArgument, "N_MAX");
+  }
+  {
+    ControllerParams<S> p;
+    p.horizon_s = S(4.0);  // exactly 40 nodes: allowed
+    const char* why = nullptr;
+    EXPECT_EQ(validate(p, &why), Status::kOk) << why;
+    EXPECT_EQ(validate(p, 30, &why), Status::kInvalidArgument);  // smaller capacity
+  }
+}
+
+TYPED_TEST(ControllerParamsTest, RefusesNonUnitCameraQuaternionAndBadFocalLength) {
+  using S = TypeParam;
+  {
+    ControllerParams<S> p;
+    p.camera.q_B_C = Vec4<S>(S(1), S(0.1), S(0), S(0));
+    expectRefused(p, Status::kInvalidArgument, "unit quaternion");
+  }
+  {
+    ControllerParams<S> p;
+    p.camera.fx = S(0);
+    expectRefused(p, Status::kInvalidArgument, "focal");
+  }
+  {
+    ControllerParams<S> p;
+    p.camera.fy = S(-260);
+    expectRefused(p, Status::kInvalidArgument, "focal");
+  }
+}
+
+TYPED_TEST(ControllerParamsTest, RefusesBadTimingAndFallbackSettings) {
+  using S = TypeParam;
+  {
+    ControllerParams<S> p;
+    p.latency_compensation_s = S(-0.01);
+    expectRefused(p, Status::kInvalidArgument, "latency_compensation_s");
+  }
+  {
+    ControllerParams<S> p;
+    p.estimate_stale_timeout_s = S(0);
+    expectRefused(p, Status::kInvalidArgument, "estimate_stale_timeout_s");
+  }
+  {
+    ControllerParams<S> p;
+    p.shifted_solution_max_age_s = S(5);  // beyond the horizon: nothing left to replay
+    expectRefused(p, Status::kInvalidArgument, "shifted_solution_max_age_s");
+  }
+  {
+    ControllerParams<S> p;
+    p.bounds.max_bodyrate_xy = S(0);
+    expectRefused(p, Status::kInvalidArgument, "max_bodyrate");
+  }
+  {
+    ControllerParams<S> p;
+    p.hover_hold.attitude_gain_1_s = S(-1);
+    expectRefused(p, Status::kInvalidArgument, "hover_hold");
+  }
+}
+
+TYPED_TEST(ControllerParamsTest, SetsEveryDesignNameAndReadsItBack) {
+  using S = TypeParam;
+  ControllerParams<S> p;
+  const char* names[] = {"Q_pos_xy", "Q_pos_z", "Q_attitude", "Q_velocity", "Q_perception",
+                         "Q_perception_velocity", "R_thrust", "R_pitchroll", "R_yaw",
+                         "max_bodyrate_xy", "max_bodyrate_z", "min_thrust", "max_thrust",
+                         "max_velocity", "horizon_s", "dt_s", "latency_compensation_s",
+                         "estimate_stale_timeout_s", "shifted_solution_max_age_s"};
+  double value = 0.25;
+  for (const char* name : names) {
+    ASSERT_EQ(setParameter(p, name, value), Status::kOk) << name;
+    double back = -1;
+    ASSERT_TRUE(getParameter(p, name, &back)) << name;
+    EXPECT_NEAR(back, value, 1e-6) << name;
+    value += 0.5;
+  }
+  EXPECT_NEAR(p.weights.Q_perception, S(0.25 + 4 * 0.5), S(1e-6));
+  EXPECT_NEAR(p.bounds.max_thrust, S(0.25 + 12 * 0.5), S(1e-6));
+  EXPECT_NEAR(p.dt_s, S(0.25 + 15 * 0.5), S(1e-6));
+}
+
+TYPED_TEST(ControllerParamsTest, SetterRefusesUnknownNamesAndNanAndLeavesTheSetUnchanged) {
+  using S = TypeParam;
+  ControllerParams<S> p;
+  EXPECT_EQ(setParameter(p, "Q_banana", 1.0), Status::kInvalidArgument);
+  EXPECT_EQ(setParameter(p, "Q_perception", std::nan("")), Status::kNonFiniteInput);
+  EXPECT_EQ(setParameter(p, "perception_enabled", 0.5), Status::kInvalidArgument);
+  EXPECT_EQ(setParameter(p, "Q_perception", 20.0), Status::kOk);
+  EXPECT_EQ(p.weights.Q_perception, S(20));
+  EXPECT_TRUE(p.perception_enabled);
+  EXPECT_EQ(setParameter(p, "perception_enabled", 0.0), Status::kOk);
+  EXPECT_FALSE(p.perception_enabled);
+}
+
+TYPED_TEST(ControllerParamsTest, SetsCameraExtrinsicsAsVectorsAndComponents) {
+  using S = TypeParam;
+  ControllerParams<S> p;
+  const double q30[4] = {0.3535534, -0.6123724, 0.6123724, -0.3535534};
+  ASSERT_EQ(setParameterVector(p, "q_B_C", q30, 4), Status::kOk);
+  EXPECT_NEAR(p.camera.q_B_C[1], S(-0.6123724), S(1e-6));
+  const double pbc[3] = {0.05, 0.0, -0.02};
+  ASSERT_EQ(setParameterVector(p, "p_B_C", pbc, 3), Status::kOk);
+  EXPECT_NEAR(p.camera.p_B_C[2], S(-0.02), S(1e-7));
+  EXPECT_EQ(setParameterVector(p, "q_B_C", pbc, 3), Status::kInvalidArgument);  // wrong length
+  ASSERT_EQ(setParameter(p, "p_B_C.y", 0.01), Status::kOk);
+  EXPECT_NEAR(p.camera.p_B_C[1], S(0.01), S(1e-7));
+  const char* why = nullptr;
+  EXPECT_EQ(validate(p, &why), Status::kOk) << why;
+}
+
+}  // namespace
+}  // namespace pampc
