@@ -1,0 +1,21 @@
+# SIL suites (host only: Bullet, yaml-cpp, wall-clock timing).
+if(CMAKE_CROSSCOMPILING)
+  return()
+endif()
+if(NOT TARGET pampc_sim_core)
+  return()
+endif()
+
+# Open-loop physics, camera, VIO model, scenarios: fast, no controller.
+add_executable(sil_physics_test physics_test.cpp camera_vio_test.cpp scenario_test.cpp)
+target_link_libraries(sil_physics_test PRIVATE pampc_sim_core GTest::gtest_main)
+target_compile_definitions(sil_physics_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(sil_physics_test DISCOVERY_MODE PRE_TEST)
+
+# Closed loop: every scenario flown once per binary, results shared by the assertions.
+if(PAMPC_SIL_CLOSED_LOOP)
+  add_executable(sil_flight_test flight_test.cpp)
+  target_link_libraries(sil_flight_test PRIVATE pampc_sil_runner GTest::gtest)
+  target_compile_definitions(sil_flight_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(sil_flight_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
+endif()
