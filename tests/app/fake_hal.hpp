@@ -1,0 +1,116 @@
+// Test doubles of the HAL interfaces for the app tests. No heap: they can live inside an
+// AllocationScope. Every call that matters is appended to a shared event trace (one char each),
+// so tests can check the order of feedback / command / prepare / log within a tick.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "hal/interfaces/clock.hpp"
+#include "hal/interfaces/command_sink.hpp"
+#include "hal/interfaces/estimate_source.hpp"
+#include "hal/interfaces/gyro_source.hpp"
+#include "hal/interfaces/log_sink.hpp"
+#include "hal/interfaces/motor_output.hpp"
+#include "hal/interfaces/poi_source.hpp"
+
+namespace pampc {
+namespace test {
+
+struct EventTrace {
+  static constexpr int kCapacity = 64;
+  char events[kCapacity + 1] = {};
+  int count = 0;
+  void add(char e) {
+    if (count < kCapacity) events[count++] = e;
+  }
+  void clear() { *this = EventTrace{}; }
+};
+
+// Each read advances time by step_ns (a stand-in for compute time between reads).
+class FakeClock final : public hal::Clock {
+ public:
+  std::int64_t now_ns() const override {
+    const std::int64_t t = t_ns;
+    t_ns += step_ns;
+    return t;
+  }
+  mutable std::int64_t t_ns = 0;
+  std::int64_t step_ns = 1000;  // 1 us per read
+};
+
+template <typename S>
+class FakeEstimates final : public hal::EstimateSource<S> {
+ public:
+  StateEstimate<S> latestEstimate() override { return next; }
+  StateEstimate<S> next{};
+};
+
+template <typename S>
+class FakePois final : public hal::PoiSource<S> {
+ public:
+  PoiMeasurement<S> latestPoi() override { return next; }
+  PoiMeasurement<S> next{};
+};
+
+template <typename S>
+class FakeGyro final : public hal::GyroSource<S> {
+ public:
+  hal::GyroSample<S> latestGyro() override { return next; }
+  hal::GyroSample<S> next{};
+};
+
+template <typename S>
+class FakeCommands final : public hal::CommandSink<S> {
+ public:
+  explicit FakeCommands(EventTrace* trace = nullptr) : trace_(trace) {}
+  Status sendCommand(const RateCommand<S>& cmd) override {
+    if (trace_) trace_->add('C');
+    last = cmd;
+    ++count;
+    if (!std::isfinite(cmd.thrust_m_s2) || !cmd.bodyrate_rad_s.allFinite()) ++non_finite;
+    return Status::kOk;
+  }
+  bool closesRateLoop() const override { return external_rate_loop; }
+  RateCommand<S> last{};
+  std::uint32_t count = 0;
+  std::uint32_t non_finite = 0;
+  bool external_rate_loop = false;
+
+ private:
+  EventTrace* trace_;
+};
+
+template <typename S>
+class FakeMotors final : public hal::MotorOutput<S> {
+ public:
+  Status writeMotors(const MotorCommand<S>& cmd) override {
+    last = cmd;
+    ++count;
+    return Status::kOk;
+  }
+  MotorCommand<S> last{};
+  std::uint32_t count = 0;
+};
+
+// Keeps the last record and counts them (fixed storage: no heap).
+template <typename S>
+class FakeLog final : public hal::LogSink<S> {
+ public:
+  explicit FakeLog(EventTrace* trace = nullptr) : trace_(trace) {}
+  bool pushRecord(const hal::LogRecord<S>& r) override {
+    if (trace_) trace_->add('L');
+    last = r;
+    ++count;
+    return true;
+  }
+  std::uint32_t droppedRecords() const override { return 0; }
+  hal::LogRecord<S> last{};
+  std::uint32_t count = 0;
+
+ private:
+  EventTrace* trace_;
+};
+
+}  // namespace test
+}  // namespace pampc
