@@ -192,6 +192,9 @@ constexpr MessageDef<10> kPampcPoiDef{"PAMPC_POI", 44100, {
 static_assert(kHeartbeatDef.crcExtra() == 50, "HEARTBEAT field table");
 static_assert(kSetAttitudeTargetDef.crcExtra() == 49, "SET_ATTITUDE_TARGET field table");
 static_assert(kOdometryDef.crcExtra() == 91, "ODOMETRY field table");
+// PAMPC_POI: 204, as mavlink-mappings-gen computes it from hal/linux/mavlink/pampc.xml (test
+// MavlinkCrosscheck.AgainstNodeMavlink); pinned here so the table cannot drift from the XML.
+static_assert(kPampcPoiDef.crcExtra() == 204, "PAMPC_POI field table (see pampc.xml)");
 static_assert(kHeartbeatDef.maxLength() == 9, "HEARTBEAT length");
 static_assert(kSetAttitudeTargetDef.minLength() == 39 && kSetAttitudeTargetDef.maxLength() == 51, "");
 static_assert(kOdometryDef.minLength() == 230 && kOdometryDef.maxLength() == 233, "ODOMETRY length");

@@ -1,0 +1,28 @@
+# MAVLink board I/O: codec, PX4 adapter, UDP link, and the cross-check against node-mavlink.
+# Host only: sockets, and node/npm for the independent implementation.
+if(CMAKE_CROSSCOMPILING)
+  return()
+endif()
+if(NOT TARGET pampc_mavlink)
+  return()  # hal/linux/mavlink not added (hal/linux/CMakeLists.txt lacks add_subdirectory(mavlink))
+endif()
+
+add_executable(mavlink_tests codec_test.cpp px4_adapter_test.cpp udp_board_io_test.cpp)
+target_link_libraries(mavlink_tests PRIVATE pampc_mavlink pampc_alloc_counter GTest::gtest_main)
+gtest_discover_tests(mavlink_tests DISCOVERY_MODE PRE_TEST)
+
+# Cross-check against node-mavlink + mavlink-mappings (an independent implementation).
+# Set-up: npm install into <build>/npm (fixture). If node/npm or the registry is missing, the
+# set-up test FAILS and the cross-check is not run (reported as failed, never silently skipped).
+add_executable(mavlink_crosscheck_tool crosscheck_tool.cpp)
+target_link_libraries(mavlink_crosscheck_tool PRIVATE pampc_mavlink)
+
+set(PAMPC_NPM_PREFIX ${CMAKE_BINARY_DIR}/npm)
+add_test(NAME MavlinkCrosscheck.NpmSetup
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/npm_setup.sh ${PAMPC_NPM_PREFIX})
+set_tests_properties(MavlinkCrosscheck.NpmSetup PROPERTIES FIXTURES_SETUP mavlink_npm TIMEOUT 300)
+add_test(NAME MavlinkCrosscheck.AgainstNodeMavlink
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/crosscheck.sh $<TARGET_FILE:mavlink_crosscheck_tool>
+          ${CMAKE_CURRENT_SOURCE_DIR}/crosscheck.js ${PAMPC_NPM_PREFIX}
+          ${PROJECT_SOURCE_DIR}/hal/linux/mavlink/pampc.xml ${CMAKE_CURRENT_BINARY_DIR}/crosscheck)
+set_tests_properties(MavlinkCrosscheck.AgainstNodeMavlink PROPERTIES FIXTURES_REQUIRED mavlink_npm TIMEOUT 120)

@@ -1,0 +1,272 @@
+// PX4 adapter: NED/FRD <-> ENU/FLU frames, attitude, body rates, the thrust map and the
+// SET_ATTITUDE_TARGET type mask. Expected values come from explicit rotation matrices and from
+// physical cases worked out by hand, never from the adapter itself.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "firmware/model/quaternion.hpp"
+#include "hal/linux/mavlink/px4_adapter.hpp"
+
+namespace pampc {
+namespace mavlink {
+namespace {
+
+template <typename S>
+class Px4Adapter : public ::testing::Test {
+ protected:
+  static S tol() { return std::is_same<S, float>::value ? S(2e-5) : S(1e-6); }
+};
+using Scalars = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(Px4Adapter, Scalars);
+
+// T_W: NED coordinates -> ENU coordinates; T_B: FLU <-> FRD, written out element by element.
+template <typename S>
+Mat3<S> worldNedToEnu() {
+  Mat3<S> t;
+  t << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  return t;
+}
+template <typename S>
+Mat3<S> bodyFluToFrd() {
+  Mat3<S> t;
+  t << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  return t;
+}
+
+// A PX4 attitude from ZYX Euler angles (yaw about down, then pitch, then roll), as PX4 defines it.
+template <typename S>
+Vec4<S> nedFromEuler(S roll, S pitch, S yaw) {
+  const Eigen::Quaternion<S> q = Eigen::AngleAxis<S>(yaw, Vec3<S>::UnitZ()) *
+                                 Eigen::AngleAxis<S>(pitch, Vec3<S>::UnitY()) *
+                                 Eigen::AngleAxis<S>(roll, Vec3<S>::UnitX());
+  return Vec4<S>(q.w(), q.x(), q.y(), q.z());
+}
+
+template <typename S>
+Odometry levelOdometry() {
+  Odometry m;
+  for (float& c : m.pose_covariance) c = 0.0f;
+  m.frame_id = kMavFrameLocalNed;
+  m.child_frame_id = kMavFrameBodyFrd;
+  m.quality = 100;
+  return m;
+}
+
+template <typename S>
+void setQ(Odometry& m, const Vec4<S>& q) {
+  for (int i = 0; i < 4; ++i) m.q[i] = float(q[i]);
+}
+
+TYPED_TEST(Px4Adapter, PositionNorthEastDownBecomesEastNorthUp) {
+  using S = TypeParam;
+  Odometry m = levelOdometry<S>();
+  m.x = 1.0f;   // 1 m north
+  m.y = 2.0f;   // 2 m east
+  m.z = -3.0f;  // 3 m up
+  StateEstimate<S> est;
+  ASSERT_EQ(odometryToEstimate(m, S(0.5), est), Status::kOk);
+  EXPECT_NEAR(est.x[0], S(2), this->tol());  // east
+  EXPECT_NEAR(est.x[1], S(1), this->tol());  // north
+  EXPECT_NEAR(est.x[2], S(3), this->tol());  // up
+  EXPECT_EQ(est.stamp_s, S(0.5));
+  EXPECT_TRUE(est.valid);
+}
+
+TYPED_TEST(Px4Adapter, LevelFacingNorthIsOurYawOfPlusNinetyDegrees) {
+  using S = TypeParam;
+  Odometry m = levelOdometry<S>();
+  setQ(m, nedFromEuler<S>(0, 0, 0));
+  StateEstimate<S> est;
+  ASSERT_EQ(odometryToEstimate(m, S(0), est), Status::kOk);
+  const Vec4<S> q = est.x.template segment<4>(sx::kQuat);
+  const Vec4<S> expected = quat::fromYaw(S(M_PI / 2));
+  EXPECT_LT((quat::alignHemisphere(q, expected) - expected).norm(), this->tol());
+
+  // Facing east in PX4 (yaw +90 deg, clockwise from north seen from above) is our yaw 0.
+  setQ(m, nedFromEuler<S>(0, 0, S(M_PI / 2)));
+  ASSERT_EQ(odometryToEstimate(m, S(0), est), Status::kOk);
+  const Vec4<S> q2 = est.x.template segment<4>(sx::kQuat);
+  EXPECT_LT((quat::alignHemisphere(q2, quat::identity<S>()) - quat::identity<S>()).norm(), this->tol());
+}
+
+TYPED_TEST(Px4Adapter, NoseUpPitchFacingNorthPointsTheBodyAxisNorthAndUp) {
+  using S = TypeParam;
+  const S pitch = S(10 * M_PI / 180);  // PX4: positive pitch = nose up
+  Odometry m = levelOdometry<S>();
+  setQ(m, nedFromEuler<S>(0, pitch, 0));
+  StateEstimate<S> est;
+  ASSERT_EQ(odometryToEstimate(m, S(0), est), Status::kOk);
+  const Vec4<S> q = est.x.template segment<4>(sx::kQuat);
+  const Vec3<S> forward = quat::rotate(q, Vec3<S>(1, 0, 0));
+  EXPECT_NEAR(forward[0], S(0), this->tol());
+  EXPECT_NEAR(forward[1], std::cos(pitch), this->tol());
+  EXPECT_NEAR(forward[2], std::sin(pitch), this->tol());
+  // Our body y (left) of a vehicle facing north points west = -x in ENU.
+  const Vec3<S> left = quat::rotate(q, Vec3<S>(0, 1, 0));
+  EXPECT_NEAR(left[0], S(-1), this->tol());
+}
+
+TYPED_TEST(Px4Adapter, AttitudeMatchesTheFrameChangeOnRandomTestVectors) {
+  using S = TypeParam;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Mat3<S> tw = worldNedToEnu<S>(), tb = bodyFluToFrd<S>();
+  for (int k = 0; k < 200; ++k) {
+    Vec4<S> q_ned(S(u(rng)), S(u(rng)), S(u(rng)), S(u(rng)));
+    ASSERT_TRUE(quat::normalise(q_ned));
+    const Vec4<S> q_enu = frames::attitudeNedFrdToEnuFlu(q_ned);
+    EXPECT_NEAR(q_enu.norm(), S(1), this->tol());
+    for (int j = 0; j < 3; ++j) {
+      const Vec3<S> v_flu(S(u(rng)), S(u(rng)), S(u(rng)));
+      // v_enu = T_W R_ned (T_B v_flu): rotate the FLU vector as PX4 would, change frames.
+      const Vec3<S> expected = tw * (quat::toRotationMatrix(q_ned) * (tb * v_flu));
+      EXPECT_LT((quat::rotate(q_enu, v_flu) - expected).norm(), this->tol());
+    }
+    const Vec4<S> back = frames::attitudeEnuFluToNedFrd(q_enu);
+    EXPECT_LT((quat::alignHemisphere(back, q_ned) - q_ned).norm(), this->tol());
+  }
+}
+
+TYPED_TEST(Px4Adapter, BodyVelocityAndRatesConvertToWorldEnuAndFlu) {
+  using S = TypeParam;
+  Odometry m = levelOdometry<S>();
+  setQ(m, nedFromEuler<S>(0, 0, S(M_PI / 2)));  // facing east
+  m.vx = 2.0f;   // forward
+  m.vy = 0.5f;   // right
+  m.vz = -1.0f;  // up (FRD z down)
+  m.rollspeed = 0.1f;
+  m.pitchspeed = 0.2f;
+  m.yawspeed = 0.3f;  // clockwise seen from above
+  StateEstimate<S> est;
+  ASSERT_EQ(odometryToEstimate(m, S(0), est), Status::kOk);
+  // facing east: forward = +x (east), right = south = -y, up = +z
+  EXPECT_NEAR(est.x[sx::kVel + 0], S(2), this->tol());
+  EXPECT_NEAR(est.x[sx::kVel + 1], S(-0.5), this->tol());
+  EXPECT_NEAR(est.x[sx::kVel + 2], S(1), this->tol());
+  EXPECT_NEAR(est.bodyrate_rad_s[0], S(0.1), this->tol());
+  EXPECT_NEAR(est.bodyrate_rad_s[1], S(-0.2), this->tol());
+  EXPECT_NEAR(est.bodyrate_rad_s[2], S(-0.3), this->tol());  // clockwise = negative about up
+
+  // Velocity given in the world frame (child_frame_id LOCAL_NED) converts without rotation.
+  m.child_frame_id = kMavFrameLocalNed;
+  m.vx = 1.0f; m.vy = 2.0f; m.vz = 3.0f;
+  ASSERT_EQ(odometryToEstimate(m, S(0), est), Status::kOk);
+  EXPECT_NEAR(est.x[sx::kVel + 0], S(2), this->tol());
+  EXPECT_NEAR(est.x[sx::kVel + 1], S(1), this->tol());
+  EXPECT_NEAR(est.x[sx::kVel + 2], S(-3), this->tol());
+}
+
+TYPED_TEST(Px4Adapter, EstimateToOdometryIsTheInverse) {
+  using S = TypeParam;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (int k = 0; k < 50; ++k) {
+    StateEstimate<S> est;
+    est.valid = true;
+    for (int i = 0; i < kNx; ++i) est.x[i] = S(u(rng));
+    Vec4<S> q = est.x.template segment<4>(sx::kQuat);
+    ASSERT_TRUE(quat::normalise(q));
+    if (q[0] < 0) q = -q;
+    est.x.template segment<4>(sx::kQuat) = q;
+    est.bodyrate_rad_s = Vec3<S>(S(u(rng)), S(u(rng)), S(u(rng)));
+    StateEstimate<S> back;
+    ASSERT_EQ(odometryToEstimate(estimateToOdometry(est, 123), S(1), back), Status::kOk);
+    EXPECT_LT((back.x - est.x).norm(), S(10) * this->tol());
+    EXPECT_LT((back.bodyrate_rad_s - est.bodyrate_rad_s).norm(), this->tol());
+  }
+}
+
+TYPED_TEST(Px4Adapter, RejectsNonFiniteInputsForeignFramesAndFlagsFailedQuality) {
+  using S = TypeParam;
+  StateEstimate<S> est;
+  est.stamp_s = S(-7);
+  Odometry m = levelOdometry<S>();
+  m.vx = NAN;
+  EXPECT_EQ(odometryToEstimate(m, S(0), est), Status::kNonFiniteInput);
+  m = levelOdometry<S>();
+  m.q[0] = 0.5f;  // not a unit quaternion
+  EXPECT_EQ(odometryToEstimate(m, S(0), est), Status::kNonFiniteInput);
+  m = levelOdometry<S>();
+  m.frame_id = 20;  // MAV_FRAME_LOCAL_FRD: not converted
+  EXPECT_EQ(odometryToEstimate(m, S(0), est), Status::kInvalidArgument);
+  EXPECT_EQ(est.stamp_s, S(-7));  // untouched on error
+  m = levelOdometry<S>();
+  m.quality = -1;
+  ASSERT_EQ(odometryToEstimate(m, S(0), est), Status::kOk);
+  EXPECT_FALSE(est.valid);
+}
+
+TYPED_TEST(Px4Adapter, PoiConvertsFromNedAndCarriesValidityAndCount) {
+  using S = TypeParam;
+  PampcPoi m;
+  m.x = 4.0f; m.y = -1.0f; m.z = 0.5f;
+  m.vx = 0.1f; m.vy = 0.2f; m.vz = 0.3f;
+  m.tracked_features = 37;
+  m.flags = kPoiFlagValid;
+  PoiMeasurement<S> poi;
+  ASSERT_EQ(poiToMeasurement(m, S(2), poi), Status::kOk);
+  EXPECT_NEAR(poi.position_w[0], S(-1), this->tol());
+  EXPECT_NEAR(poi.position_w[1], S(4), this->tol());
+  EXPECT_NEAR(poi.position_w[2], S(-0.5), this->tol());
+  EXPECT_NEAR(poi.velocity_w[0], S(0.2), this->tol());
+  EXPECT_NEAR(poi.velocity_w[2], S(-0.3), this->tol());
+  EXPECT_EQ(poi.tracked_features, 37);
+  EXPECT_TRUE(poi.valid);
+  m.flags = 0;
+  ASSERT_EQ(poiToMeasurement(m, S(2), poi), Status::kOk);
+  EXPECT_FALSE(poi.valid);
+  m.x = INFINITY;
+  EXPECT_EQ(poiToMeasurement(m, S(2), poi), Status::kNonFiniteInput);
+}
+
+TYPED_TEST(Px4Adapter, AttitudeTargetAsksForBodyRatesAndThrustOnly) {
+  using S = TypeParam;
+  RateCommand<S> cmd;
+  cmd.thrust_m_s2 = S(9.81);
+  cmd.bodyrate_rad_s = Vec3<S>(S(0.4), S(-0.5), S(0.6));
+  Px4ThrustMap<S> map;
+  map.hover_thrust_normalised = S(0.35);
+  SetAttitudeTarget sp;
+  ASSERT_EQ(rateCommandToAttitudeTarget(cmd, map, 1234, 1, 1, sp), Status::kOk);
+  EXPECT_EQ(sp.type_mask, 128);  // attitude ignored ...
+  EXPECT_EQ(sp.type_mask & (1 | 2 | 4), 0);  // ... roll, pitch, yaw rates used ...
+  EXPECT_EQ(sp.type_mask & 64, 0);           // ... and thrust used
+  EXPECT_NEAR(sp.body_roll_rate, 0.4f, 1e-6f);
+  EXPECT_NEAR(sp.body_pitch_rate, 0.5f, 1e-6f);  // FLU -0.5 about left = FRD +0.5 about right
+  EXPECT_NEAR(sp.body_yaw_rate, -0.6f, 1e-6f);
+  EXPECT_NEAR(sp.thrust, 0.35f, 1e-6f);  // hover thrust at c = g
+  EXPECT_EQ(sp.time_boot_ms, 1234u);
+
+  RateCommand<S> back;
+  ASSERT_EQ(attitudeTargetToRateCommand(sp, map, S(0), back), Status::kOk);
+  EXPECT_NEAR(back.thrust_m_s2, S(9.81), S(1e-4));
+  EXPECT_LT((back.bodyrate_rad_s - cmd.bodyrate_rad_s).norm(), S(1e-6));
+
+  sp.type_mask = 128 | 2;  // pitch-rate ignore set: PX4 would not apply body rates
+  EXPECT_EQ(attitudeTargetToRateCommand(sp, map, S(0), back), Status::kInvalidArgument);
+
+  cmd.bodyrate_rad_s[1] = S(NAN);
+  EXPECT_EQ(rateCommandToAttitudeTarget(cmd, map, 0, 1, 1, sp), Status::kNonFiniteInput);
+}
+
+TYPED_TEST(Px4Adapter, ThrustMapIsLinearThroughHoverAndClamped) {
+  using S = TypeParam;
+  Px4ThrustMap<S> map;
+  map.hover_thrust_normalised = S(0.4);
+  EXPECT_NEAR(map.toNormalised(S(0)), S(0), S(1e-6));
+  EXPECT_NEAR(map.toNormalised(S(9.81)), S(0.4), S(1e-6));
+  EXPECT_NEAR(map.toNormalised(S(2 * 9.81)), S(0.8), S(1e-6));
+  EXPECT_NEAR(map.toNormalised(S(4.905)), S(0.2), S(1e-6));
+  EXPECT_EQ(map.toNormalised(S(100)), S(1));
+  EXPECT_EQ(map.toNormalised(S(-1)), S(0));
+  map.hover_thrust_normalised = S(0);
+  EXPECT_FALSE(map.isValid());
+  map.hover_thrust_normalised = S(1.2);
+  EXPECT_FALSE(map.isValid());
+}
+
+}  // namespace
+}  // namespace mavlink
+}  // namespace pampc
