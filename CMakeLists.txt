@@ -35,7 +35,12 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_library(pampc_firmware_rules INTERFACE)
 target_compile_options(pampc_firmware_rules INTERFACE
   -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic -Werror)
-target_compile_definitions(pampc_firmware_rules INTERFACE EIGEN_NO_MALLOC EIGEN_NO_IO)
+target_compile_definitions(pampc_firmware_rules INTERFACE EIGEN_NO_MALLOC EIGEN_NO_IO
+  # Every product of fixed-size matrices uses Eigen's coefficient-based kernels, never the
+  # cache-blocked GEMM/GEMV path: that path sizes a workspace that falls back to malloc (the
+  # symbol check found malloc/free in the armhf build of the QP), and our matrices are far
+  # below the sizes where blocking pays off.
+  EIGEN_CACHEFRIENDLY_PRODUCT_THRESHOLD=1000000)
 target_include_directories(pampc_firmware_rules INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(pampc_firmware_rules INTERFACE Eigen3::Eigen)
 
