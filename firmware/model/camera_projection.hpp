@@ -1,0 +1,251 @@
+// The perception chain of paper Eq. 4-6: a point of interest seen by the body-mounted camera.
+//
+//   p_c     = R_CB (R(q)^T (p_f - p) - p_B_C)                       (Eq. 4; R_CB = R(q_B_C)^T)
+//   s       = (fx p_cx / z_eff(p_cz), fy p_cy / z_eff(p_cz))        (Eq. 5 with a depth floor)
+//   p_c_dot = -w_c x p_c - v_c + R_CW v_f                           (replaces the loose Eq. 8-9)
+//             with w_c = R_CB w (camera angular velocity, camera frame) and
+//             v_c = R_CB (R^T v + w x p_B_C) (camera linear velocity, camera frame)
+//   s_dot   = d s / d t, the exact time derivative of s above (chain rule through z_eff)
+//
+// Frames (DESIGN.md): world and body x forward, y left, z up; camera z along the optical axis,
+// x to the image's right, y to the image's bottom. q_B_C rotates camera vectors into the body.
+//
+// Depth floor (deliberate decision, replaces the reference code's "p_cz + 0.1" bias, which is
+// singular 0.1 m behind the camera and flips sign beyond):
+//   z_eff(z) = z                 for z >= 2a
+//            = a + z^2 / (4a)    for 0 <= z < 2a
+//            = a                 for z < 0,          a = min_depth_m > 0
+// z_eff is C1 and >= a everywhere, so s and s_dot are finite, continuous and never singular for
+// any point; in front at depth >= 2a it is exactly the pinhole model. Behind the camera s keeps
+// the sign of (p_cx, p_cy) (no flip) with |s| <= f |p_c,xy| / a. `in_front` (p_cz > 0) is
+// reported for visibility checks; it does not change the residual.
+// Limitation to know: behind the camera d s / d p_cz = 0, so the projection alone gives no
+// gradient that turns the camera towards a point straight behind it.
+//
+// The quaternion need not be unit: R(q) is the polynomial formula of quat::toRotationMatrix, so
+// p_c and s are smooth in q (what finite differences see). p_c_dot assumes the kinematics of a
+// unit quaternion (R' = R [w]x), which the dynamics preserve.
+//
+// Focal lengths are parameters: fx = fy = 1 gives normalised image coordinates (the OCP's choice).
+#pragma once
+
+#include <cmath>
+
+#include "firmware/common/status.hpp"
+#include "firmware/common/types.hpp"
+#include "firmware/model/quaternion.hpp"
+#include "firmware/model/state_layout.hpp"
+
+namespace pampc {
+
+// z_eff and its first two derivatives (C1 depth floor, see the file comment).
+template <typename S>
+struct DepthFloor {
+  S value;
+  S d1;  // d z_eff / d z (continuous)
+  S d2;  // d^2 z_eff / d z^2 (piecewise constant)
+};
+
+template <typename S>
+DepthFloor<S> depthFloor(S z_m, S min_depth_m) {
+  const S a = min_depth_m;
+  if (z_m >= S(2) * a) return {z_m, S(1), S(0)};
+  if (z_m >= S(0)) return {a + z_m * z_m / (S(4) * a), z_m / (S(2) * a), S(1) / (S(2) * a)};
+  return {a, S(0), S(0)};
+}
+
+// d (R(q) y) / d q and d (R(q)^T y) / d q (3x4, columns w, x, y, z) for the polynomial R(q):
+//   R(q) y   = y + 2 w (v x y) + 2 v x (v x y)
+//   R(q)^T y = y - 2 w (v x y) + 2 v x (v x y),   v = (qx, qy, qz)
+template <typename S>
+Mat<S, 3, 4> rotateJacobian(const Vec4<S>& q, const Vec3<S>& y, bool transpose) {
+  const S w = q[0];
+  const Vec3<S> v = q.template tail<3>();
+  const S sgn = transpose ? S(-1) : S(1);
+  Mat<S, 3, 4> j;
+  j.col(0) = (S(2) * sgn) * v.cross(y);
+  Mat3<S> skew_y;
+  skew_y << S(0), -y[2], y[1], y[2], S(0), -y[0], -y[1], y[0], S(0);
+  j.template rightCols<3>() = (S(-2) * sgn * w) * skew_y +
+                              S(2) * (v.dot(y) * Mat3<S>::Identity() + v * y.transpose() -
+                                      S(2) * y * v.transpose());
+  return j;
+}
+
+template <typename S>
+Mat3<S> skew(const Vec3<S>& a) {
+  Mat3<S> m;
+  m << S(0), -a[2], a[1], a[2], S(0), -a[0], -a[1], a[0], S(0);
+  return m;
+}
+
+template <typename S>
+struct CameraProjection {
+  Vec3<S> p_c = Vec3<S>::Zero();      // point in camera frame (m)
+  Vec3<S> p_c_dot = Vec3<S>::Zero();  // its time derivative (m/s)
+  Vec2<S> s = Vec2<S>::Zero();        // image position relative to the principal point (px, or normalised)
+  Vec2<S> s_dot = Vec2<S>::Zero();    // image velocity (px/s, or 1/s)
+  S depth_eff_m = S(0);               // z_eff(p_cz)
+  bool in_front = false;              // p_cz > 0
+};
+
+template <typename S>
+struct CameraProjectionJacobians {
+  Mat<S, 3, kNx> dpc_dx;      // d p_c / d x (velocity columns are zero)
+  Mat<S, 3, kNu> dpc_du;      // zero: the position does not depend on the input
+  Mat<S, 3, kNx> dpcdot_dx;
+  Mat<S, 3, kNu> dpcdot_du;   // thrust column is zero
+  Mat<S, 2, kNx> ds_dx;
+  Mat<S, 2, kNu> ds_du;       // zero
+  Mat<S, 2, kNx> dsdot_dx;
+  Mat<S, 2, kNu> dsdot_du;
+};
+
+template <typename S>
+class CameraModel {
+ public:
+  using State = Vec<S, kNx>;
+  using Input = Vec<S, kNu>;
+
+  CameraModel() { setRotation(Vec4<S>(S(1), S(0), S(0), S(0))); }
+
+  // q_B_C must be finite and unit within 1e-3 (it is renormalised); p_B_C finite.
+  Status setExtrinsics(const Vec3<S>& p_B_C_m, const Vec4<S>& q_B_C) {
+    if (!p_B_C_m.allFinite() || !q_B_C.allFinite()) return Status::kNonFiniteInput;
+    if (std::abs(q_B_C.norm() - S(1)) > S(1e-3)) return Status::kInvalidArgument;
+    p_B_C_m_ = p_B_C_m;
+    setRotation(q_B_C.normalized());
+    return Status::kOk;
+  }
+
+  // fx = fy = 1: normalised image coordinates.
+  Status setFocalLengths(S fx_px, S fy_px) {
+    if (!std::isfinite(fx_px) || !std::isfinite(fy_px)) return Status::kNonFiniteInput;
+    if (!(fx_px > S(0)) || !(fy_px > S(0))) return Status::kInvalidArgument;
+    fx_ = fx_px;
+    fy_ = fy_px;
+    return Status::kOk;
+  }
+
+  Status setMinDepth(S min_depth_m) {
+    if (!std::isfinite(min_depth_m)) return Status::kNonFiniteInput;
+    if (!(min_depth_m > S(0))) return Status::kInvalidArgument;
+    min_depth_m_ = min_depth_m;
+    return Status::kOk;
+  }
+
+  const Vec3<S>& p_B_C() const { return p_B_C_m_; }
+  const Vec4<S>& q_B_C() const { return q_B_C_; }
+  S fx() const { return fx_; }
+  S fy() const { return fy_; }
+  S minDepth() const { return min_depth_m_; }
+
+  void project(const State& x, const Input& u, const Vec3<S>& p_f_w, const Vec3<S>& v_f_w,
+               CameraProjection<S>& out) const {
+    Terms t;
+    kinematics(x, u, p_f_w, v_f_w, t, out);
+    imagePlane(out, nullptr, nullptr);
+  }
+
+  void projectWithJacobians(const State& x, const Input& u, const Vec3<S>& p_f_w,
+                            const Vec3<S>& v_f_w, CameraProjection<S>& out,
+                            CameraProjectionJacobians<S>& jac) const {
+    Terms t;
+    kinematics(x, u, p_f_w, v_f_w, t, out);
+    Mat<S, 2, 3> ds_dpc;      // = d s_dot / d p_c_dot
+    Mat<S, 2, 3> dsdot_dpc;
+    imagePlane(out, &ds_dpc, &dsdot_dpc);
+
+    const Vec4<S> q = x.template segment<4>(sx::kQuat);
+    const Vec3<S> w = u.template segment<3>(su::kRate);
+    const Vec3<S> w_c = R_CB_ * w;
+    const Mat3<S> skew_wc = skew(w_c);
+
+    // d p_c / d x: [-R_CW, R_CB dR^T d/dq, 0]
+    jac.dpc_dx.setZero();
+    jac.dpc_dx.template block<3, 3>(0, sx::kPos) = -t.R_CW;
+    jac.dpc_dx.template block<3, 4>(0, sx::kQuat) = R_CB_ * rotateJacobian(q, t.d_w, true);
+    jac.dpc_du.setZero();
+
+    // p_c_dot = R_CB (e x w + R^T (v_f - v)), e = R^T d:
+    //   d/dp = [w_c]x R_CW, d/dq = -[w_c]x dpc/dq + R_CB dR^T(v_f - v)/dq, d/dv = -R_CW,
+    //   d/dw = R_CB [e]x
+    jac.dpcdot_dx.template block<3, 3>(0, sx::kPos) = skew_wc * t.R_CW;
+    jac.dpcdot_dx.template block<3, 4>(0, sx::kQuat) =
+        -skew_wc * jac.dpc_dx.template block<3, 4>(0, sx::kQuat) +
+        R_CB_ * rotateJacobian(q, t.rel_vel_w, true);
+    jac.dpcdot_dx.template block<3, 3>(0, sx::kVel) = -t.R_CW;
+    jac.dpcdot_du.col(su::kThrust).setZero();
+    jac.dpcdot_du.template block<3, 3>(0, su::kRate) = R_CB_ * skew(t.e_b);
+
+    // image plane: s depends on p_c only; s_dot on p_c and p_c_dot (d s_dot / d p_c_dot = ds_dpc)
+    jac.ds_dx.setZero();
+    jac.ds_dx.template leftCols<7>() = ds_dpc * jac.dpc_dx.template leftCols<7>();
+    jac.ds_du.setZero();
+    jac.dsdot_dx = ds_dpc * jac.dpcdot_dx;
+    jac.dsdot_dx.template leftCols<7>() += dsdot_dpc * jac.dpc_dx.template leftCols<7>();
+    jac.dsdot_du = ds_dpc * jac.dpcdot_du;
+  }
+
+ private:
+  struct Terms {
+    Mat3<S> R_CW;       // world -> camera
+    Vec3<S> d_w;        // p_f - p (world)
+    Vec3<S> e_b;        // R^T d: point relative to the body origin, body frame
+    Vec3<S> rel_vel_w;  // v_f - v (world)
+  };
+
+  void setRotation(const Vec4<S>& q_B_C) {
+    q_B_C_ = q_B_C;
+    R_CB_ = quat::toRotationMatrix(q_B_C).transpose();
+  }
+
+  void kinematics(const State& x, const Input& u, const Vec3<S>& p_f_w, const Vec3<S>& v_f_w,
+                  Terms& t, CameraProjection<S>& out) const {
+    const Vec4<S> q = x.template segment<4>(sx::kQuat);
+    const Mat3<S> R_BW = quat::toRotationMatrix(q).transpose();
+    const Vec3<S> w = u.template segment<3>(su::kRate);
+    t.R_CW = R_CB_ * R_BW;
+    t.d_w = p_f_w - x.template segment<3>(sx::kPos);
+    t.rel_vel_w = v_f_w - x.template segment<3>(sx::kVel);
+    t.e_b = R_BW * t.d_w;
+    out.p_c = R_CB_ * (t.e_b - p_B_C_m_);
+    out.p_c_dot = R_CB_ * (t.e_b.cross(w) + R_BW * t.rel_vel_w);
+    out.in_front = out.p_c[2] > S(0);
+  }
+
+  // s, s_dot from p_c, p_c_dot; optionally d s / d p_c (= d s_dot / d p_c_dot) and d s_dot / d p_c.
+  void imagePlane(CameraProjection<S>& out, Mat<S, 2, 3>* ds_dpc,
+                  Mat<S, 2, 3>* dsdot_dpc) const {
+    const DepthFloor<S> h = depthFloor(out.p_c[2], min_depth_m_);
+    const S inv_h = S(1) / h.value;
+    const S px = out.p_c[0], py = out.p_c[1], pz_dot = out.p_c_dot[2];
+    const S hz_dot = h.d1 * pz_dot;  // d z_eff / dt
+    out.depth_eff_m = h.value;
+    out.s[0] = fx_ * px * inv_h;
+    out.s[1] = fy_ * py * inv_h;
+    out.s_dot[0] = fx_ * (out.p_c_dot[0] - px * hz_dot * inv_h) * inv_h;
+    out.s_dot[1] = fy_ * (out.p_c_dot[1] - py * hz_dot * inv_h) * inv_h;
+    if (ds_dpc == nullptr) return;
+    const S inv_h2 = inv_h * inv_h;
+    *ds_dpc << fx_ * inv_h, S(0), -fx_ * px * h.d1 * inv_h2,
+               S(0), fy_ * inv_h, -fy_ * py * h.d1 * inv_h2;
+    // s_dot_x = fx (pxdot / h - px h' pzdot / h^2)
+    //   d/dpx = -fx h' pzdot / h^2
+    //   d/dpz = fx (-pxdot h' / h^2 - px pzdot (h'' / h^2 - 2 h'^2 / h^3))
+    const S k_pz = pz_dot * (h.d2 * inv_h2 - S(2) * h.d1 * h.d1 * inv_h2 * inv_h);
+    *dsdot_dpc << -fx_ * hz_dot * inv_h2, S(0),
+                  fx_ * (-out.p_c_dot[0] * h.d1 * inv_h2 - px * k_pz),
+                  S(0), -fy_ * hz_dot * inv_h2,
+                  fy_ * (-out.p_c_dot[1] * h.d1 * inv_h2 - py * k_pz);
+  }
+
+  Vec3<S> p_B_C_m_ = Vec3<S>::Zero();
+  Vec4<S> q_B_C_;
+  Mat3<S> R_CB_;  // body -> camera, R(q_B_C)^T
+  S fx_ = S(1);
+  S fy_ = S(1);
+  S min_depth_m_ = S(0.1);
+};
+
+}  // namespace pampc

@@ -1,0 +1,418 @@
+// The PAMPC optimal control problem (paper Sec. IV) in the form firmware/solver/ocp_concept.hpp
+// asks for: dynamics, Gauss-Newton residuals with diagonal weights, input bounds, soft velocity
+// bounds. Nothing here allocates; every setter validates and keeps the old value on refusal.
+//
+// Stage residual r_i(x, u) (kNy = 13 + 4 K_MAX rows), referenced to NodeReference i:
+//   rows 0-2    position p - p_ref                               weight Q_pos_xy, Q_pos_xy, Q_pos_z
+//   rows 3-5    attitude (see below)                             weight Q_attitude (x3)
+//   rows 6-8    velocity v - v_ref                               weight Q_velocity (x3)
+//   rows 9+4k   point k: normalised image position (u/fx, v/fy)  weight Q_perception * w_k (x2)
+//   rows 11+4k  point k: normalised image velocity (1/s)         weight Q_perception_velocity * w_k (x2)
+//   rows 9+4K   input u - u_ref: thrust, wx, wy, wz              weight R_thrust, R_pitchroll x2, R_yaw
+// Terminal residual r_N(x) (kNyN = 9): rows 0-8 as above (position, attitude, velocity), weight
+// = stage state weight * terminal_state_scale.
+// Perception rows of point k are computed only when active: perception enabled, k < count of the
+// node's PoiSet and weight_k > 0; otherwise the rows, their Jacobians and their weights are 0.
+// Perception references are 0 (image centre, at rest). Projection: model/camera_projection.hpp in
+// normalised coordinates (fx = fy = 1) with its C1 depth floor, so a point behind the camera
+// gives finite, bounded residuals.
+// Exponential scaling: state rows (and terminal) * exp(-state_cost_exponential * t_i), perception
+// rows * exp(-perception_cost_exponential * t_i), t_i = i * dt; input rows are not scaled.
+//
+// Attitude residual (3 rows), chosen per node:
+//   heading tracked (default):  r = 2 vec(q_ref^-1 (x) sigma q),  sigma = sign(q_ref . q) (+1 at 0)
+//     = 2 sin(theta/2) * axis of the error rotation in the reference frame, ~ the rotation vector
+//     for small errors. sigma is the hemisphere alignment: q and -q give the same residual. It is
+//     linear in q (its Jacobian is a constant per node), smooth everywhere except at a 180 deg
+//     error, where sigma switches (no 3-vector of SO(3) avoids that).
+//   free heading (NodeReference::free_heading):  r = R(q) e_z - R(q_ref) e_z
+//     the error of the body z axis (thrust direction) in world frame: only tilt is penalised, it
+//     is invariant to a rotation of the vehicle about its own z axis (heading), quadratic in q
+//     (so q and -q agree, no alignment needed) and smooth everywhere. For small errors its squared
+//     norm equals the tilt part of the squared rotation vector, so Q_attitude means the same in
+//     both modes. kNy stays the same in both modes.
+#pragma once
+
+#include <array>
+#include <cmath>
+
+#include "firmware/common/status.hpp"
+#include "firmware/common/types.hpp"
+#include "firmware/model/camera_projection.hpp"
+#include "firmware/model/quadrotor_dynamics.hpp"
+#include "firmware/model/quaternion.hpp"
+#include "firmware/model/state_layout.hpp"
+#include "firmware/ocp/pampc_problem_data.hpp"
+
+namespace pampc {
+
+// Result of a PampcOcp setter: converts to Status, but is not [[nodiscard]]: the controller
+// validates parameters before setting them and may ignore it. setHorizon returns a plain Status.
+struct OcpSetResult {
+  Status status;
+  constexpr operator Status() const { return status; }  // NOLINT: implicit on purpose
+};
+
+template <typename S, int N_MAX, int K_MAX = 1>
+class PampcOcp {
+  static_assert(N_MAX > 0 && K_MAX > 0, "PampcOcp needs N_MAX >= 1 and K_MAX >= 1");
+
+ public:
+  using Scalar = S;
+  static constexpr int kNx = ::pampc::kNx;
+  static constexpr int kNu = ::pampc::kNu;
+  static constexpr int kNmax = N_MAX;
+  static constexpr int kPoiMax = K_MAX;
+  static constexpr int kNsb = 3;  // soft bounds on vx, vy, vz
+
+  // residual layout (row indices)
+  static constexpr int kRowPos = 0;
+  static constexpr int kRowAtt = 3;
+  static constexpr int kRowVel = 6;
+  static constexpr int kRowPoi = 9;
+  static constexpr int kRowsPerPoi = 4;
+  static constexpr int kRowInput = kRowPoi + kRowsPerPoi * K_MAX;
+  static constexpr int kNy = kRowInput + kNu;
+  static constexpr int kNyN = 9;
+  static constexpr int rowPoiPosition(int k) { return kRowPoi + kRowsPerPoi * k; }
+  static constexpr int rowPoiVelocity(int k) { return kRowPoi + kRowsPerPoi * k + 2; }
+
+  using State = Vec<S, kNx>;
+  using Input = Vec<S, kNu>;
+  using Poi = PoiSet<S, K_MAX>;
+
+  PampcOcp() {
+    NodeReference<S> hover;
+    hover.x_ref.template segment<4>(sx::kQuat) = quat::identity<S>();
+    hover.u_ref[su::kThrust] = dynamics_.gravity_m_s2;
+    for (int i = 0; i <= N_MAX; ++i) storeReference(i, hover);
+    for (Poi& p : pois_) clearPoi(p);
+    (void)applyCamera(camera_params_);
+    refreshAllWeights();
+  }
+
+  // ---- setters (validated; on refusal the previous value stays in force) ----
+
+  // nodes in [1, N_MAX], dt_s > 0 and finite.
+  Status setHorizon(int nodes, S dt_s) {
+    if (!std::isfinite(dt_s)) return Status::kNonFiniteInput;
+    if (nodes < 1 || nodes > N_MAX || !(dt_s > S(0))) return Status::kInvalidArgument;
+    const int old_n = nodes_;
+    const S old_dt = dt_s_;
+    nodes_ = nodes;
+    dt_s_ = dt_s;
+    if (!refreshAllWeights()) {
+      nodes_ = old_n;
+      dt_s_ = old_dt;
+      refreshAllWeights();
+      return Status::kInvalidArgument;
+    }
+    return Status::kOk;
+  }
+
+  OcpSetResult setIntegratorSubsteps(int substeps) {
+    if (substeps < 1 || substeps > 16) return {Status::kInvalidArgument};
+    substeps_ = substeps;
+    return {Status::kOk};
+  }
+
+  OcpSetResult setWeights(const PampcWeights<S>& w) {
+    const S all[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity, w.Q_perception,
+                     w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
+                     w.state_cost_exponential, w.perception_cost_exponential,
+                     w.terminal_state_scale};
+    for (S v : all)
+      if (!std::isfinite(v)) return {Status::kNonFiniteInput};
+    const S non_negative[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity,
+                              w.Q_perception, w.Q_perception_velocity, w.R_thrust,
+                              w.R_pitchroll, w.R_yaw, w.terminal_state_scale};
+    for (S v : non_negative)
+      if (v < S(0)) return {Status::kInvalidArgument};
+    const PampcWeights<S> old = weights_;
+    weights_ = w;
+    if (!refreshAllWeights()) {  // e.g. a strongly negative decay overflows exp()
+      weights_ = old;
+      refreshAllWeights();
+      return {Status::kInvalidArgument};
+    }
+    return {Status::kOk};
+  }
+
+  OcpSetResult setBounds(const PampcBounds<S>& b) {
+    const S all[] = {b.min_thrust, b.max_thrust, b.max_bodyrate_xy, b.max_bodyrate_z,
+                     b.max_velocity, b.velocity_slack_weight};
+    for (S v : all)
+      if (!std::isfinite(v)) return {Status::kNonFiniteInput};
+    if (b.min_thrust < S(0) || b.min_thrust > b.max_thrust || !(b.max_bodyrate_xy > S(0)) ||
+        !(b.max_bodyrate_z > S(0)) || !(b.max_velocity > S(0)) ||
+        !(b.velocity_slack_weight > S(0)))
+      return {Status::kInvalidArgument};
+    bounds_ = b;
+    return {Status::kOk};
+  }
+
+  // q_B_C must be unit within 1e-3 (renormalised), fx, fy, min_depth_m > 0.
+  OcpSetResult setCamera(const PampcCamera<S>& c) {
+    if (!std::isfinite(c.fx) || !std::isfinite(c.fy)) return {Status::kNonFiniteInput};
+    if (!(c.fx > S(0)) || !(c.fy > S(0))) return {Status::kInvalidArgument};
+    return {applyCamera(c)};
+  }
+
+  // node in [0, N_MAX] (node N is the terminal reference). The attitude is renormalised.
+  OcpSetResult setReference(int node, const NodeReference<S>& ref) {
+    if (node < 0 || node > N_MAX) return {Status::kInvalidArgument};
+    if (!ref.x_ref.allFinite() || !ref.u_ref.allFinite()) return {Status::kNonFiniteInput};
+    if (!(ref.x_ref.template segment<4>(sx::kQuat).norm() > S(1e-3)))
+      return {Status::kInvalidArgument};
+    storeReference(node, ref);
+    return {Status::kOk};
+  }
+
+  // node in [0, N_MAX - 1] (stage nodes only); count in [0, K_MAX]; weights >= 0.
+  OcpSetResult setPoi(int node, const Poi& poi) {
+    if (node < 0 || node >= N_MAX || poi.count < 0 || poi.count > K_MAX)
+      return {Status::kInvalidArgument};
+    for (int k = 0; k < poi.count; ++k) {
+      if (!poi.position_w[k].allFinite() || !poi.velocity_w[k].allFinite() ||
+          !std::isfinite(poi.weight[k]))
+        return {Status::kNonFiniteInput};
+      if (poi.weight[k] < S(0)) return {Status::kInvalidArgument};
+    }
+    Poi& p = pois_[node];
+    clearPoi(p);
+    p.count = poi.count;
+    for (int k = 0; k < poi.count; ++k) {
+      p.position_w[k] = poi.position_w[k];
+      p.velocity_w[k] = poi.velocity_w[k];
+      p.weight[k] = poi.weight[k];
+    }
+    refreshNodeWeight(node);
+    return {Status::kOk};
+  }
+
+  OcpSetResult setPerceptionEnabled(bool enabled) {
+    perception_enabled_ = enabled;
+    refreshAllWeights();
+    return {Status::kOk};
+  }
+
+  // ---- read access ----
+  const PampcWeights<S>& weights() const { return weights_; }
+  const PampcBounds<S>& bounds() const { return bounds_; }
+  const PampcCamera<S>& camera() const { return camera_params_; }
+  // the projection the residual uses (normalised coordinates, fx = fy = 1)
+  const CameraModel<S>& cameraModel() const { return camera_; }
+  bool perceptionEnabled() const { return perception_enabled_; }
+  const NodeReference<S>& reference(int node) const { return refs_[clampNode(node, N_MAX)]; }
+  const Poi& poi(int node) const { return pois_[clampNode(node, N_MAX - 1)]; }
+  const QuadrotorDynamics<S>& model() const { return dynamics_; }
+
+  // ---- ocp_concept.hpp ----
+  int horizonNodes() const { return nodes_; }
+  S dt() const { return dt_s_; }
+  int integratorSubsteps() const { return substeps_; }
+
+  void dynamics(const State& x, const Input& u, State& xdot) const { dynamics_.evaluate(x, u, xdot); }
+  void dynamicsWithJacobians(const State& x, const Input& u, State& xdot, Mat<S, kNx, kNx>& dfdx,
+                             Mat<S, kNx, kNu>& dfdu) const {
+    dynamics_.evaluateWithJacobians(x, u, xdot, dfdx, dfdu);
+  }
+
+  void stageResidual(int i, const State& x, const Input& u, Vec<S, kNy>& r,
+                     Mat<S, kNy, kNx>& dr_dx, Mat<S, kNy, kNu>& dr_du) const {
+    i = clampNode(i, N_MAX - 1);
+    dr_dx.setZero();
+    dr_du.setZero();
+    stateRows(node_[i], x, r.template head<9>(), dr_dx.template topRows<9>());
+    const Poi& poi = pois_[i];
+    const Vec<S, kNy>& w = stage_w_[i];
+    for (int k = 0; k < K_MAX; ++k) {
+      const int row = rowPoiPosition(k);
+      if (!(w[row] > S(0)) && !(w[row + 2] > S(0))) {
+        r.template segment<kRowsPerPoi>(row).setZero();
+        continue;
+      }
+      CameraProjection<S> proj;
+      CameraProjectionJacobians<S> jac;
+      camera_.projectWithJacobians(x, u, poi.position_w[k], poi.velocity_w[k], proj, jac);
+      r.template segment<2>(row) = proj.s;
+      r.template segment<2>(row + 2) = proj.s_dot;
+      dr_dx.template block<2, 7>(row, 0) = jac.ds_dx.template leftCols<7>();  // no v dependence
+      dr_dx.template block<2, kNx>(row + 2, 0) = jac.dsdot_dx;
+      dr_du.template block<2, 3>(row + 2, su::kRate) =
+          jac.dsdot_du.template block<2, 3>(0, su::kRate);  // no thrust dependence
+    }
+    r.template segment<kNu>(kRowInput) = u - refs_[i].u_ref;
+    dr_du.template block<kNu, kNu>(kRowInput, 0).setIdentity();
+  }
+
+  void stageWeight(int i, Vec<S, kNy>& w) const { w = stage_w_[clampNode(i, N_MAX - 1)]; }
+
+  void terminalResidual(const State& x, Vec<S, kNyN>& r, Mat<S, kNyN, kNx>& dr_dx) const {
+    dr_dx.setZero();
+    stateRows(node_[nodes_], x, r.template head<9>(), dr_dx.template topRows<9>());
+  }
+
+  void terminalWeight(Vec<S, kNyN>& w) const { w = terminal_w_; }
+
+  void inputBounds(int /*i*/, Vec<S, kNu>& lb, Vec<S, kNu>& ub) const {
+    lb << bounds_.min_thrust, -bounds_.max_bodyrate_xy, -bounds_.max_bodyrate_xy,
+        -bounds_.max_bodyrate_z;
+    ub << bounds_.max_thrust, bounds_.max_bodyrate_xy, bounds_.max_bodyrate_xy,
+        bounds_.max_bodyrate_z;
+  }
+
+  int softStateIndex(int k) const { return sx::kVel + k; }
+
+  void softStateBounds(int /*i*/, Vec<S, kNsb>& lb, Vec<S, kNsb>& ub) const {
+    ub.setConstant(bounds_.max_velocity);
+    lb = -ub;
+  }
+
+  void softStatePenalty(Vec<S, kNsb>& rho) const { rho.setConstant(bounds_.velocity_slack_weight); }
+
+  void normaliseState(State& x) const {
+    Vec4<S> q = x.template segment<4>(sx::kQuat);
+    if (quat::normalise(q)) x.template segment<4>(sx::kQuat) = q;
+  }
+
+  bool isFinite() const {
+    if (!std::isfinite(dt_s_) || !terminal_w_.allFinite()) return false;
+    for (int i = 0; i <= nodes_; ++i) {
+      if (!refs_[i].x_ref.allFinite() || !refs_[i].u_ref.allFinite()) return false;
+    }
+    for (int i = 0; i < nodes_; ++i) {
+      if (!stage_w_[i].allFinite()) return false;
+      const Poi& p = pois_[i];
+      for (int k = 0; k < K_MAX; ++k)
+        if (!p.position_w[k].allFinite() || !p.velocity_w[k].allFinite()) return false;
+    }
+    return true;
+  }
+
+ private:
+  // Per-node data derived from the reference once, at setReference().
+  struct NodeData {
+    Vec3<S> p_ref;
+    Vec3<S> v_ref;
+    Vec4<S> q_ref;          // unit
+    Mat<S, 3, 4> att_jac;   // d 2 vec(q_ref^-1 (x) q) / d q (constant)
+    Vec3<S> z_ref;          // R(q_ref) e_z
+    bool free_heading;
+  };
+
+  static int clampNode(int i, int hi) { return i < 0 ? 0 : (i > hi ? hi : i); }
+
+  static void clearPoi(Poi& p) {
+    for (int k = 0; k < K_MAX; ++k) {
+      p.position_w[k].setZero();
+      p.velocity_w[k].setZero();
+      p.weight[k] = S(0);
+    }
+    p.count = 0;
+  }
+
+  void storeReference(int node, const NodeReference<S>& ref) {
+    refs_[node] = ref;
+    Vec4<S> q = ref.x_ref.template segment<4>(sx::kQuat);
+    q.normalize();
+    refs_[node].x_ref.template segment<4>(sx::kQuat) = q;
+    NodeData& n = node_[node];
+    n.p_ref = ref.x_ref.template segment<3>(sx::kPos);
+    n.v_ref = ref.x_ref.template segment<3>(sx::kVel);
+    n.q_ref = q;
+    // vec(conj(a) (x) b) = a_w b_v - b_w a_v - a_v x b_v
+    const Vec3<S> av = q.template tail<3>();
+    n.att_jac.col(0) = S(-2) * av;
+    n.att_jac.template rightCols<3>() = S(2) * (q[0] * Mat3<S>::Identity() - skew(av));
+    n.z_ref = quat::toRotationMatrix(q).col(2);
+    n.free_heading = ref.free_heading;
+  }
+
+  // rows 0-8: position, attitude, velocity (and their x-Jacobian; dr/du of these rows is 0).
+  template <class R, class J>
+  static void stateRows(const NodeData& n, const State& x, R&& r, J&& dr_dx) {
+    r.template segment<3>(kRowPos) = x.template segment<3>(sx::kPos) - n.p_ref;
+    dr_dx.template block<3, 3>(kRowPos, sx::kPos).setIdentity();
+    r.template segment<3>(kRowVel) = x.template segment<3>(sx::kVel) - n.v_ref;
+    dr_dx.template block<3, 3>(kRowVel, sx::kVel).setIdentity();
+    const Vec4<S> q = x.template segment<4>(sx::kQuat);
+    if (!n.free_heading) {
+      const S sigma = (n.q_ref.dot(q) < S(0)) ? S(-1) : S(1);
+      r.template segment<3>(kRowAtt) = sigma * (n.att_jac * q);
+      dr_dx.template block<3, 4>(kRowAtt, sx::kQuat) = sigma * n.att_jac;
+    } else {
+      const S qw = q[0], qx = q[1], qy = q[2], qz = q[3];
+      r.template segment<3>(kRowAtt) =
+          Vec3<S>(S(2) * (qw * qy + qx * qz), S(2) * (qy * qz - qw * qx),
+                  S(1) - S(2) * (qx * qx + qy * qy)) - n.z_ref;
+      Mat<S, 3, 4> j;
+      j << S(2) * qy, S(2) * qz, S(2) * qw, S(2) * qx,
+          S(-2) * qx, S(-2) * qw, S(2) * qz, S(2) * qy,
+          S(0), S(-4) * qx, S(-4) * qy, S(0);
+      dr_dx.template block<3, 4>(kRowAtt, sx::kQuat) = j;
+    }
+  }
+
+  Status applyCamera(const PampcCamera<S>& c) {
+    CameraModel<S> cam;  // normalised image coordinates: fx = fy = 1
+    Status st = cam.setExtrinsics(c.p_B_C, c.q_B_C);
+    if (st != Status::kOk) return st;
+    st = cam.setMinDepth(c.min_depth_m);
+    if (st != Status::kOk) return st;
+    camera_ = cam;
+    camera_params_ = c;
+    camera_params_.q_B_C = cam.q_B_C();
+    return Status::kOk;
+  }
+
+  // Diagonal weights of one stage node; false if not finite.
+  bool refreshNodeWeight(int i) {
+    const PampcWeights<S>& q = weights_;
+    const S t = S(i) * dt_s_;
+    const S ks = std::exp(-q.state_cost_exponential * t);
+    const S kp = std::exp(-q.perception_cost_exponential * t);
+    Vec<S, kNy>& w = stage_w_[i];
+    w.template head<9>() << q.Q_pos_xy, q.Q_pos_xy, q.Q_pos_z, q.Q_attitude, q.Q_attitude,
+        q.Q_attitude, q.Q_velocity, q.Q_velocity, q.Q_velocity;
+    w.template head<9>() *= ks;
+    const Poi& p = pois_[i];
+    for (int k = 0; k < K_MAX; ++k) {
+      const bool active = perception_enabled_ && k < p.count;
+      const S wk = active ? p.weight[k] * kp : S(0);
+      w.template segment<2>(rowPoiPosition(k)).setConstant(q.Q_perception * wk);
+      w.template segment<2>(rowPoiVelocity(k)).setConstant(q.Q_perception_velocity * wk);
+    }
+    w.template segment<kNu>(kRowInput) << q.R_thrust, q.R_pitchroll, q.R_pitchroll, q.R_yaw;
+    return w.allFinite();
+  }
+
+  bool refreshAllWeights() {
+    bool ok = true;
+    for (int i = 0; i < N_MAX; ++i) ok = refreshNodeWeight(i) && ok;
+    const PampcWeights<S>& q = weights_;
+    const S kt = q.terminal_state_scale *
+                 std::exp(-q.state_cost_exponential * S(nodes_) * dt_s_);
+    terminal_w_ << q.Q_pos_xy, q.Q_pos_xy, q.Q_pos_z, q.Q_attitude, q.Q_attitude, q.Q_attitude,
+        q.Q_velocity, q.Q_velocity, q.Q_velocity;
+    terminal_w_ *= kt;
+    return ok && terminal_w_.allFinite();
+  }
+
+  QuadrotorDynamics<S> dynamics_;
+  PampcWeights<S> weights_;
+  PampcBounds<S> bounds_;
+  PampcCamera<S> camera_params_;
+  CameraModel<S> camera_;
+  int nodes_ = (N_MAX < 20 ? N_MAX : 20);
+  S dt_s_ = S(0.1);
+  int substeps_ = 1;
+  bool perception_enabled_ = true;
+  std::array<NodeReference<S>, N_MAX + 1> refs_;  // [N_MAX + 1] as set (attitude renormalised)
+  std::array<NodeData, N_MAX + 1> node_;          // [N_MAX + 1] derived from refs_
+  std::array<Poi, N_MAX> pois_;                   // [N_MAX] stage nodes only
+  std::array<Vec<S, kNy>, N_MAX> stage_w_;        // [N_MAX] diagonal stage weights
+  Vec<S, kNyN> terminal_w_;
+};
+
+}  // namespace pampc
