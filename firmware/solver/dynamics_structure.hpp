@@ -32,6 +32,17 @@ struct DynamicsStructureOf<Ocp, std::void_t<decltype(Ocp::kDynamicsStructure)>> 
   static constexpr DynamicsStructure value = Ocp::kDynamicsStructure;
 };
 
+// The PAMPC OCP (firmware/ocp/pampc_ocp.hpp) uses QuadrotorDynamics: declared here (not
+// included, the solver does not depend on the OCP) so that every translation unit sees the same
+// kernel choice. tests/solver checks the pattern on PampcOcp's Jacobians.
+template <typename S, int N_MAX, int K_MAX>
+class PampcOcp;
+
+template <typename S, int N_MAX, int K_MAX>
+struct DynamicsStructureOf<PampcOcp<S, N_MAX, K_MAX>, void> {
+  static constexpr DynamicsStructure value = DynamicsStructure::kQuadrotor;
+};
+
 // True when the Jacobians have no non-zero outside the kQuadrotor pattern (for tests).
 template <typename S>
 bool quadrotorPatternHolds(const Mat<S, kNx, kNx>& dfdx, const Mat<S, kNx, kNu>& dfdu) {

@@ -35,7 +35,10 @@
 #include "firmware/solver/ocp_qp.hpp"
 #include "firmware/solver/rk4_integrator.hpp"
 
-#if __has_include("firmware/solver/riccati_qp.hpp")
+#if __has_include("firmware/solver/riccati_qp_instances.hpp")
+#include "firmware/solver/riccati_qp_instances.hpp"  // riccati_qp.hpp + its extern instances
+#define PAMPC_HAVE_RICCATI_QP 1
+#elif __has_include("firmware/solver/riccati_qp.hpp")
 #include "firmware/solver/riccati_qp.hpp"
 #define PAMPC_HAVE_RICCATI_QP 1
 #endif
