@@ -10,7 +10,8 @@
 //
 // Controller / RateLoop are the control helper's PampcController<S> and BodyRateController<S>
 // (see flight_app_types.hpp for FlightApp<S>); tests substitute doubles. What the app needs:
-//   Controller: Status initialise(const StateEstimate<S>&);
+//   Controller: Status configure(const Params&, const char** reason);  (only if configure() is used)
+//               Status initialise(const StateEstimate<S>&);
 //               void setHoverReference(const Vec3<S>&, S yaw_rad, bool free_heading);
 //               RateCommand<S> feedback(const StateEstimate<S>&, const PoiMeasurement<S>&, S t_s);
 //               Status prepare(S t_s);
@@ -98,12 +99,24 @@ class FlightAppT {
   Controller& controller() { return controller_; }
   RateLoop& rateLoop() { return rate_loop_; }
 
-  // Status::kNonFiniteInput when not finite; otherwise forwarded to the controller now.
+  // Applies a complete controller parameter set through the controller's validated
+  // configure() (the old set stays in force on refusal, with the reason). Call between ticks.
+  // On success the logged point-of-interest projection follows the new camera.
+  template <class Params>
+  Status configure(const Params& params, const char** reason) {
+    const Status s = controller_.configure(params, reason);
+    if (s == Status::kOk) config_.camera = params.camera;
+    return s;
+  }
+
+  // Forwarded to the controller now, finite or not: the controller owns the policy for a bad
+  // reference (it refuses it and falls back until a finite one is set). Returns
+  // kNonFiniteInput for a non-finite position, or yaw unless free_heading, so the caller knows.
   Status setHoverReference(const Vec3<S>& position_m, S yaw_rad, bool free_heading) {
-    if (!position_m.allFinite() || !std::isfinite(yaw_rad)) return Status::kNonFiniteInput;
     controller_.setHoverReference(position_m, yaw_rad, free_heading);
     reference_set_ = true;
-    return Status::kOk;
+    const bool finite = position_m.allFinite() && (free_heading || std::isfinite(yaw_rad));
+    return finite ? Status::kOk : Status::kNonFiniteInput;
   }
 
   // One control tick (100 Hz) at tick time t_now_s (HAL time base): read inputs -> feedback ->

@@ -1,6 +1,7 @@
 // Compiles every HAL interface and the app's log helpers under the firmware rules (no
 // exceptions, no RTTI, -Werror, EIGEN_NO_MALLOC): this translation unit is what proves they
 // are firmware-clean. It defines nothing the firmware uses.
+#include "firmware/app/controller_parameter_store.hpp"
 #include "firmware/app/flight_app.hpp"
 #include "firmware/app/tick_log.hpp"
 #include "hal/interfaces/clock.hpp"
@@ -25,6 +26,8 @@ template class RingLogSink<double, 64>;
 template class FixedParameterTable<8>;
 }  // namespace hal
 namespace app {
+template class ControllerParameterStore<float>;
+template class ControllerParameterStore<double>;
 template PoiInImage<float> projectPoi(const Vec<float, kNx>&, const Vec3<float>&, const PampcCamera<float>&);
 template PoiInImage<double> projectPoi(const Vec<double, kNx>&, const Vec3<double>&, const PampcCamera<double>&);
 }  // namespace app

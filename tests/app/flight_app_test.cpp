@@ -3,6 +3,8 @@
 // rate loop's choices, the log record, and no heap in the loop.
 #include "firmware/app/flight_app.hpp"
 
+#include "firmware/app/controller_parameter_store.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,6 +33,11 @@ struct ScriptedController {
   bool overrun_reported_before_last_feedback = false;
   int overrun_reports_at_last_feedback = 0;
 
+  int configure_calls = 0;
+  Status configure(const ControllerParams<S>& p, const char** reason) {
+    ++configure_calls;
+    return validate(p, reason);  // the real validation of the parameter set
+  }
   Status initialise(const StateEstimate<S>&) {
     if (trace) trace->add('I');
     ++initialise_calls;
@@ -146,9 +153,12 @@ TEST(FlightApp, AnExplicitReferenceIsNotOverwrittenByTheFirstEstimate) {
   ASSERT_EQ(rig.app.setHoverReference(Vec3<double>(5, 0, 2), 0.0, false), Status::kOk);
   EXPECT_EQ(rig.app.setHoverReference(Vec3<double>(std::nan(""), 0, 2), 0.0, false),
             Status::kNonFiniteInput);
+  // A non-finite reference reaches the controller (its fallback policy) and the caller is told.
+  EXPECT_EQ(rig.app.controller().hover_calls, 2);
+  ASSERT_EQ(rig.app.setHoverReference(Vec3<double>(5, 0, 2), 0.0, false), Status::kOk);
   rig.est.next = hoverEstimate(0.0, Vec3<double>(1, 2, 3), 0.0);
   rig.app.controlTick(0.0);
-  EXPECT_EQ(rig.app.controller().hover_calls, 1);
+  EXPECT_EQ(rig.app.controller().hover_calls, 3) << "the first estimate does not override it";
   EXPECT_NEAR((rig.app.controller().hover_position_m - Vec3<double>(5, 0, 2)).norm(), 0.0, 1e-12);
 }
 
@@ -281,6 +291,30 @@ TEST(FlightApp, LogsOneRecordPerTickWithEstimateCommandAndThePoiInTheImage) {
   rig.app.controlTick(0.05);
   EXPECT_EQ(rig.log.last.poi_valid, 0u);
   EXPECT_NEAR(rig.log.last.poi_depth_m, -2.0, 1e-6);
+}
+
+TEST(FlightApp, AppliesAStagedParameterSetOnlyWhenTheControllerAcceptsIt) {
+  Rig<double> rig;
+  app::ControllerParameterStore<double> store;
+  EXPECT_EQ(store.set("fx", 300.0), Status::kOk);
+  EXPECT_EQ(store.set("no_such_parameter", 1.0), Status::kInvalidArgument);
+  EXPECT_EQ(store.set("fy", std::nan("")), Status::kNonFiniteInput);
+  EXPECT_EQ(store.generation(), 1u);
+  double fx = 0;
+  ASSERT_EQ(store.get("fx", &fx), Status::kOk);
+  EXPECT_EQ(fx, 300.0);
+  const char* why = nullptr;
+  ASSERT_EQ(rig.app.configure(store.staged(), &why), Status::kOk);
+  EXPECT_EQ(rig.app.config().camera.fx, 300.0);  // the logged projection follows the camera
+
+  ASSERT_EQ(store.set("min_thrust", 30.0), Status::kOk);  // above max_thrust: the set is inconsistent
+  ASSERT_EQ(store.set("fx", 400.0), Status::kOk);
+  why = nullptr;
+  EXPECT_NE(rig.app.configure(store.staged(), &why), Status::kOk);
+  ASSERT_NE(why, nullptr);
+  EXPECT_GT(std::strlen(why), 0u);
+  EXPECT_EQ(rig.app.config().camera.fx, 300.0) << "refused set: the old one stays in force";
+  EXPECT_EQ(rig.app.controller().configure_calls, 2);
 }
 
 TEST(FlightApp, TenThousandControlAndRateTicksAllocateNothing) {
