@@ -13,3 +13,9 @@ endif()
 add_executable(hal_linux_tests rt_loop_test.cpp log_csv_test.cpp)
 target_link_libraries(hal_linux_tests PRIVATE pampc_hal_linux GTest::gtest_main)
 gtest_discover_tests(hal_linux_tests DISCOVERY_MODE PRE_TEST)
+
+# The board executable on its stand-in I/O (exists once the controllers are in the tree).
+if(TARGET pampc-board)
+  add_test(NAME PampcBoard.RunsOneSecondOnStandInsWritingOneIdleCsvRowPerTick
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/board_smoke.sh $<TARGET_FILE:pampc-board>)
+endif()
