@@ -1,1 +1,2 @@
 target_sources(pampc_firmware PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/qp_instantiations.cpp)
+target_sources(pampc_firmware PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sqp_instantiations.cpp)

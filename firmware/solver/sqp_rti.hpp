@@ -106,6 +106,19 @@ class SqpRti {
 
   // Linearisation around the current trajectories and the QP's preparation phase.
   Status prepare(const Ocp& ocp) {
+    const Status ls = linearise(ocp);
+    if (ls != Status::kOk) return ls;
+    const Status qs = qp_.prepare(qp_data_);
+    if (!isUsable(qs)) {
+      qp_.resetWorkingSet();
+      return prepare_status_ = qs;
+    }
+    prepared_ = true;
+    return prepare_status_ = Status::kOk;
+  }
+
+  // The linearisation part of prepare() alone (builds qpData(); the QP is not prepared).
+  Status linearise(const Ocp& ocp) {
     prepared_ = false;
     if (!initialised_) return prepare_status_ = Status::kNotInitialised;
     if (!ocp.isFinite()) return prepare_status_ = Status::kNonFiniteInput;
@@ -166,12 +179,6 @@ class SqpRti {
       qp_.resetWorkingSet();
       return prepare_status_ = Status::kNonFiniteResult;
     }
-    const Status qs = qp_.prepare(qp_data_);
-    if (!isUsable(qs)) {
-      qp_.resetWorkingSet();
-      return prepare_status_ = qs;
-    }
-    prepared_ = true;
     return prepare_status_ = Status::kOk;
   }
 

@@ -1,0 +1,317 @@
+// pampc-timing: wall-clock statistics of the SQP-RTI tick (prepare + feedback) on the PAMPC OCP
+// over a synthetic tick sequence (toolchain/timing/synthetic_scenario.hpp), idle or with busy
+// worker threads on the other cores. Contract: ../../shared/DESIGN.md ("Timing analysis").
+//
+//   pampc-timing [--reference hover|circle] [--perception on|off] [--horizon-nodes N]
+//                [--iterations K] [--load N] [--pin CPU] [--deadline-us D] [--scalar float|double]
+//                [--json] [--callgrind-phase prepare|feedback|total]
+//
+// Each tick: feedback(x_hat) (timed: "feedback"), the plant (the model, integrated finely) and
+// the next references (not timed), shift + prepare (timed: "prepare"). tick = dt = 0.1 s, so the
+// shift moves by exactly one node. The estimate is the plant state plus seeded noise (1 mm, 1 mm/s).
+// --callgrind-phase: under valgrind --tool=callgrind --collect-atstart=no, collects only the
+// chosen phase of the measured ticks (instructions.sh divides by K).
+#include <pthread.h>
+#include <sched.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#define PAMPC_TOGGLE_COLLECT() CALLGRIND_TOGGLE_COLLECT
+#else
+#define PAMPC_TOGGLE_COLLECT() \
+  do {                         \
+  } while (0)
+#endif
+
+#include "firmware/solver/sqp_rti_instances.hpp"
+#include "toolchain/timing/synthetic_scenario.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kCap = 80;
+
+struct Options {
+  pampc::timing::ReferenceKind reference = pampc::timing::ReferenceKind::kHover;
+  bool perception = true;
+  int horizon_nodes = 20;
+  int iterations = 10000;
+  int load = 0;
+  int pin = -1;
+  double deadline_us = 10000;
+  bool json = false;
+  std::string scalar = (std::strcmp(PAMPC_STRINGIFY_SCALAR, "float") == 0) ? "float" : "double";
+  std::string callgrind_phase;  // empty: none
+};
+
+struct Stats {
+  double mean = 0, std = 0, p50 = 0, p99 = 0, p999 = 0, max = 0;
+};
+
+Stats statsOf(std::vector<double> v) {
+  Stats s;
+  if (v.empty()) return s;
+  double sum = 0;
+  for (double x : v) sum += x;
+  s.mean = sum / v.size();
+  double var = 0;
+  for (double x : v) var += (x - s.mean) * (x - s.mean);
+  s.std = std::sqrt(var / v.size());
+  std::sort(v.begin(), v.end());
+  auto q = [&](double p) {
+    const size_t i = static_cast<size_t>(std::ceil(p * v.size())) - 1;
+    return v[std::min(v.size() - 1, std::max<size_t>(0, i))];
+  };
+  s.p50 = q(0.5);
+  s.p99 = q(0.99);
+  s.p999 = q(0.999);
+  s.max = v.back();
+  return s;
+}
+
+// True under user-mode emulation: an ARM build that sees an x86 host's /proc/cpuinfo (qemu-user
+// passes it through), or the environment says so (QEMU_LD_PREFIX is what the emulator runner sets).
+bool runningEmulated() {
+  if (const char* e = std::getenv("PAMPC_EMULATED")) return std::strcmp(e, "0") != 0;
+  if (std::getenv("QEMU_LD_PREFIX") != nullptr) return true;
+#if defined(__arm__) || defined(__aarch64__)
+  std::ifstream f("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.find("GenuineIntel") != std::string::npos ||
+        line.find("AuthenticAMD") != std::string::npos || line.rfind("vendor_id", 0) == 0)
+      return true;
+#endif
+  return false;
+}
+
+bool pinTo(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return pthread_setaffinity_np(pthread_self(), sizeof(set), &set) == 0;
+}
+
+void usage() {
+  std::fprintf(stderr,
+               "usage: pampc-timing [--reference hover|circle] [--perception on|off]\n"
+               "  [--horizon-nodes N (1..%d, default 20)] [--iterations K (default 10000)]\n"
+               "  [--load N busy workers] [--pin CPU] [--deadline-us D (default 10000)]\n"
+               "  [--scalar float|double] [--json] [--callgrind-phase prepare|feedback|total]\n",
+               kCap);
+}
+
+bool parse(int argc, char** argv, Options& o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&](const char*& v) {
+      if (i + 1 >= argc) return false;
+      v = argv[++i];
+      return true;
+    };
+    const char* v = nullptr;
+    if (a == "--json") {
+      o.json = true;
+    } else if (a == "--help" || a == "-h") {
+      usage();
+      std::exit(0);
+    } else if (!next(v)) {
+      std::fprintf(stderr, "pampc-timing: %s needs a value\n", a.c_str());
+      return false;
+    } else if (a == "--reference") {
+      if (std::strcmp(v, "hover") == 0) o.reference = pampc::timing::ReferenceKind::kHover;
+      else if (std::strcmp(v, "circle") == 0) o.reference = pampc::timing::ReferenceKind::kCircle;
+      else return false;
+    } else if (a == "--perception") {
+      if (std::strcmp(v, "on") == 0) o.perception = true;
+      else if (std::strcmp(v, "off") == 0) o.perception = false;
+      else return false;
+    } else if (a == "--horizon-nodes") {
+      o.horizon_nodes = std::atoi(v);
+      if (o.horizon_nodes < 1 || o.horizon_nodes > kCap) return false;
+    } else if (a == "--iterations") {
+      o.iterations = std::atoi(v);
+      if (o.iterations < 1) return false;
+    } else if (a == "--load") {
+      o.load = std::atoi(v);
+      if (o.load < 0 || o.load > 256) return false;
+    } else if (a == "--pin") {
+      o.pin = std::atoi(v);
+      if (o.pin < 0) return false;
+    } else if (a == "--deadline-us") {
+      o.deadline_us = std::atof(v);
+      if (!(o.deadline_us > 0)) return false;
+    } else if (a == "--scalar") {
+      o.scalar = v;
+      if (o.scalar != "float" && o.scalar != "double") return false;
+    } else if (a == "--callgrind-phase") {
+      o.callgrind_phase = v;
+      if (o.callgrind_phase != "prepare" && o.callgrind_phase != "feedback" &&
+          o.callgrind_phase != "total")
+        return false;
+    } else {
+      std::fprintf(stderr, "pampc-timing: unknown option %s\n", a.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+struct Result {
+  std::vector<double> prepare_us, feedback_us, total_us;
+  int failures = 0;
+  std::string error;
+};
+
+template <typename S>
+Result run(const Options& o) {
+  using Ocp = pampc::PampcOcp<S, kCap>;
+  using Solver = pampc::SqpRti<Ocp>;
+  using Sc = pampc::timing::SyntheticScenario<S, kCap>;
+  Result res;
+  auto ocp = std::make_unique<Ocp>();
+  auto sqp = std::make_unique<Solver>();
+  Sc sc;
+  sc.kind = o.reference;
+  if (ocp->setHorizon(o.horizon_nodes, S(0.1)) != pampc::Status::kOk) {
+    res.error = "horizon refused";
+    return res;
+  }
+  (void)ocp->setPerceptionEnabled(o.perception);
+  pampc::Vec<S, pampc::kNx> x = sc.initialState();
+  sc.setReferences(*ocp, 0.0);
+  if (sqp->initialise(*ocp, x, sc.referenceInput()) != pampc::Status::kOk ||
+      !pampc::isUsable(sqp->solveToConvergence(*ocp, x, 50, S(1e-4))) ||
+      sqp->prepare(*ocp) != pampc::Status::kOk) {
+    res.error = "initialisation failed";
+    return res;
+  }
+  std::mt19937 rng(42);
+  std::normal_distribution<double> noise(0.0, 1e-3);
+  res.prepare_us.reserve(o.iterations);
+  res.feedback_us.reserve(o.iterations);
+  res.total_us.reserve(o.iterations);
+  const bool cg_fb = o.callgrind_phase == "feedback" || o.callgrind_phase == "total";
+  const bool cg_pr = o.callgrind_phase == "prepare" || o.callgrind_phase == "total";
+  double t = 0;
+  for (int k = 0; k < o.iterations; ++k) {
+    pampc::Vec<S, pampc::kNx> x_hat = x;
+    for (int j : {0, 1, 2, 7, 8, 9}) x_hat[j] += S(noise(rng));
+    if (cg_fb) PAMPC_TOGGLE_COLLECT();
+    const auto t0 = Clock::now();
+    const pampc::Status fs = sqp->feedback(*ocp, x_hat);
+    const auto t1 = Clock::now();
+    if (cg_fb) PAMPC_TOGGLE_COLLECT();
+    if (!pampc::isUsable(fs)) ++res.failures;
+    Sc::simulatePlant(*ocp, x, sqp->input(0), S(0.1));
+    t += 0.1;
+    sc.setReferences(*ocp, t);
+    if (cg_pr) PAMPC_TOGGLE_COLLECT();
+    const auto t2 = Clock::now();
+    sqp->shift(*ocp);
+    const pampc::Status ps = sqp->prepare(*ocp);
+    const auto t3 = Clock::now();
+    if (cg_pr) PAMPC_TOGGLE_COLLECT();
+    if (!pampc::isUsable(ps)) ++res.failures;
+    const double fb = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    const double pr = std::chrono::duration<double, std::micro>(t3 - t2).count();
+    res.feedback_us.push_back(fb);
+    res.prepare_us.push_back(pr);
+    res.total_us.push_back(fb + pr);
+  }
+  return res;
+}
+
+void printStatsJson(const char* name, const Stats& s, bool last) {
+  std::printf("  \"%s\": {\"mean\": %.3f, \"std\": %.3f, \"p50\": %.3f, \"p99\": %.3f, "
+              "\"p999\": %.3f, \"max\": %.3f}%s\n",
+              name, s.mean, s.std, s.p50, s.p99, s.p999, s.max, last ? "" : ",");
+}
+
+void printStatsText(const char* name, const Stats& s) {
+  std::printf("%-9s mean %9.2f  std %8.2f  p50 %9.2f  p99 %9.2f  p99.9 %9.2f  max %9.2f\n",
+              name, s.mean, s.std, s.p50, s.p99, s.p999, s.max);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (!parse(argc, argv, o)) {
+    usage();
+    return 2;
+  }
+  const bool emulated = runningEmulated();
+  bool pinned = true;
+  if (o.pin >= 0) pinned = pinTo(o.pin);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> workers;
+  const unsigned ncpu = std::max(1u, std::thread::hardware_concurrency());
+  for (int w = 0; w < o.load; ++w) {
+    workers.emplace_back([&stop, w, &o, ncpu] {
+      // on the other cores when pinned (round robin), else wherever the scheduler puts them
+      if (o.pin >= 0 && ncpu > 1) {
+        int cpu = static_cast<int>((o.pin + 1 + w) % ncpu);
+        if (cpu == o.pin) cpu = (cpu + 1) % static_cast<int>(ncpu);
+        pinTo(cpu);
+      }
+      volatile double sink = 1.0;
+      while (!stop.load(std::memory_order_relaxed)) {
+        for (int i = 0; i < 10000; ++i) sink = sink * 1.0000001 + 1e-9;
+      }
+    });
+  }
+  const Result r = (o.scalar == "float") ? run<float>(o) : run<double>(o);
+  stop = true;
+  for (auto& w : workers) w.join();
+  if (!r.error.empty()) {
+    std::fprintf(stderr, "pampc-timing: %s\n", r.error.c_str());
+    return 1;
+  }
+  const Stats sp = statsOf(r.prepare_us), sf = statsOf(r.feedback_us), st = statsOf(r.total_us);
+  int misses = 0;
+  for (double v : r.total_us) misses += (v > o.deadline_us);
+  const char* ref = o.reference == pampc::timing::ReferenceKind::kHover ? "hover" : "circle";
+  if (o.json) {
+    std::printf("{\n");
+    printStatsJson("prepare_us", sp, false);
+    printStatsJson("feedback_us", sf, false);
+    printStatsJson("total_us", st, false);
+    std::printf("  \"iterations\": %d,\n  \"horizon_nodes\": %d,\n  \"load\": %d,\n"
+                "  \"deadline_us\": %.1f,\n  \"deadline_misses\": %d,\n  \"scalar\": \"%s\",\n"
+                "  \"emulated\": %s,\n  \"reference\": \"%s\",\n  \"perception\": %s,\n"
+                "  \"pin\": %d,\n  \"pinned\": %s,\n  \"solver_failures\": %d\n}\n",
+                o.iterations, o.horizon_nodes, o.load, o.deadline_us, misses, o.scalar.c_str(),
+                emulated ? "true" : "false", ref, o.perception ? "true" : "false", o.pin,
+                (o.pin >= 0 && pinned) ? "true" : "false", r.failures);
+  } else {
+    std::printf("pampc-timing: SQP-RTI on PAMPC, reference %s, perception %s, N = %d, %s, "
+                "%d ticks, load %d, pin %d%s\n",
+                ref, o.perception ? "on" : "off", o.horizon_nodes, o.scalar.c_str(), o.iterations,
+                o.load, o.pin, (o.pin >= 0 && !pinned) ? " (pinning refused)" : "");
+    if (emulated)
+      std::printf("EMULATED: running under user-mode emulation (qemu); these times say nothing "
+                  "about the target board\n");
+    std::printf("times in microseconds\n");
+    printStatsText("prepare", sp);
+    printStatsText("feedback", sf);
+    printStatsText("total", st);
+    std::printf("deadline %.0f us: %d misses; solver failures: %d\n", o.deadline_us, misses,
+                r.failures);
+  }
+  return 0;
+}
