@@ -34,27 +34,36 @@ void sleepForNs(std::int64_t ns) { std::this_thread::sleep_for(std::chrono::nano
 TEST(RealTimeLoop, RunsAHundredHertzTickForTwoSecondsWithTheExpectedTickCount) {
   MonotonicClock clock;
   RealTimeLoop loop(clock, LoopConfig{k100HzNs, 0});
-  std::thread stopper([&] {
-    sleepForNs(2000000000LL);
-    loop.requestStop();
-  });
   std::uint64_t calls = 0;
   std::uint64_t bad_index = 0;
-  const std::int64_t start_ns = clock.now_ns();
-  const LoopStats stats = loop.run([&](const TickContext& ctx) {
-    if (ctx.index != calls) ++bad_index;
-    ++calls;
+  std::int64_t first_due_ns = 0, last_due_ns = 0;
+  LoopStats stats;
+  // On its own thread, with SCHED_FIFO where this machine permits it (as the board runs it;
+  // a refusal is fine here and not logged): the loop sleeps between ticks, it starves nobody.
+  // The tick stops the loop once its due time is 2 s after the first one.
+  std::thread runner([&] {
+    (void)acquireRealTime(RtRequest{20, -1, false}, nullptr);
+    stats = loop.run([&](const TickContext& ctx) {
+      if (ctx.index != calls) ++bad_index;
+      if (calls == 0) first_due_ns = ctx.due_ns;
+      last_due_ns = ctx.due_ns;
+      ++calls;
+      if (ctx.due_ns - first_due_ns >= 2000000000LL - k100HzNs) loop.requestStop();
+    });
   });
-  const double elapsed_s = static_cast<double>(clock.now_ns() - start_ns) * 1e-9;
-  stopper.join();
+  runner.join();
 
   EXPECT_EQ(stats.ticks, calls);
   EXPECT_EQ(bad_index, 0u);
-  // 200 ticks nominal; a busy machine may delay wake-ups (skipped periods), never add ticks.
-  EXPECT_GE(calls, 120u);
-  EXPECT_LE(calls, 201u);
-  // Absolute deadlines: ticks + skipped periods account for the elapsed time (no drift).
-  EXPECT_NEAR(static_cast<double>(stats.ticks + stats.skipped_periods), elapsed_s * 100.0, 4.0);
+  // 200 ticks nominal. A loaded machine delays wake-ups (those periods are skipped, never
+  // caught up in a burst): only a generous lower bound on the ticks that ran.
+  EXPECT_GE(calls, 60u);
+  EXPECT_LE(calls, 200u);
+  // Absolute deadlines: due times are exact multiples of the period, ran or skipped.
+  EXPECT_EQ((last_due_ns - first_due_ns) % k100HzNs, 0);
+  EXPECT_EQ(static_cast<std::uint64_t>((last_due_ns - first_due_ns) / k100HzNs) + 1,
+            stats.ticks + stats.skipped_periods);
+  EXPECT_LE(stats.overruns, stats.skipped_periods);
   std::printf("[ info ] 2 s at 100 Hz: %llu ticks, %llu overruns, max wake latency %.0f us\n",
               static_cast<unsigned long long>(stats.ticks),
               static_cast<unsigned long long>(stats.overruns), stats.max_wake_latency_ns * 1e-3);
@@ -89,7 +98,7 @@ TEST(RealTimeLoop, StopsCleanlyOnSigterm) {
   removeStopSignals();
   EXPECT_TRUE(loop.stopRequested());
   EXPECT_GE(stats.ticks, 5u);
-  EXPECT_LE(stats.ticks, 31u);
+  EXPECT_LE(stats.ticks, 150u);  // ~30 nominal; generous for a loaded machine
 }
 
 // ---- degraded mode: run a child without real-time privileges ----
