@@ -101,6 +101,32 @@ struct CameraProjectionJacobians {
   Mat<S, 2, kNu> dsdot_du;
 };
 
+// Only the image-plane Jacobians (what the OCP needs): cheaper, see projectImageWithJacobians.
+template <typename S>
+struct ImageJacobians {
+  Mat<S, 2, 7> ds_dpq;      // d s / d (p, q); s depends on neither v nor u
+  Mat<S, 2, kNx> dsdot_dx;
+  Mat<S, 2, 3> dsdot_dw;    // d s_dot / d (wx, wy, wz); s_dot does not depend on thrust
+};
+
+// g^T d (R(q)^T y) / d q for each row g of A (2x3), without forming the 3x4 Jacobian.
+template <typename S>
+Mat<S, 2, 4> rowsTimesRotateTransposeJacobian(const Vec4<S>& q, const Vec3<S>& y,
+                                              const Mat<S, 2, 3>& a) {
+  const S w = q[0];
+  const Vec3<S> v = q.template tail<3>();
+  const Vec3<S> vxy = v.cross(y);
+  const S vy = v.dot(y);
+  Mat<S, 2, 4> out;
+  for (int r = 0; r < 2; ++r) {
+    const Vec3<S> g = a.row(r).transpose();
+    out(r, 0) = S(-2) * g.dot(vxy);
+    out.row(r).template tail<3>() =
+        (S(2) * (w * g.cross(y) + vy * g + g.dot(v) * y - S(2) * g.dot(y) * v)).transpose();
+  }
+  return out;
+}
+
 template <typename S>
 class CameraModel {
  public:
@@ -187,8 +213,40 @@ class CameraModel {
     jac.dsdot_du = ds_dpc * jac.dpcdot_du;
   }
 
+  // Same s, s_dot as projectWithJacobians, Jacobians of the image rows only, chained from the
+  // left (2x3 row blocks pulled back into the body frame) instead of through 3x10 matrices:
+  //   Gb = (d s / d p_c) R_CB,  Hb = (d s_dot / d p_c) R_CB,  M = Hb - Gb [w]x
+  //   d s / d p = -Gb R^T,  d s / d q = Gb dR^T d/dq
+  //   d s_dot / d p = -M R^T,  d s_dot / d q = M dR^T d/dq + Gb dR^T (v_f - v)/dq,
+  //   d s_dot / d v = -Gb R^T,  d s_dot / d w = Gb [e]x
+  void projectImageWithJacobians(const State& x, const Input& u, const Vec3<S>& p_f_w,
+                                 const Vec3<S>& v_f_w, CameraProjection<S>& out,
+                                 ImageJacobians<S>& jac) const {
+    Terms t;
+    kinematics(x, u, p_f_w, v_f_w, t, out);
+    Mat<S, 2, 3> ds_dpc, dsdot_dpc;
+    imagePlane(out, &ds_dpc, &dsdot_dpc);
+    const Vec4<S> q = x.template segment<4>(sx::kQuat);
+    const Vec3<S> w = u.template segment<3>(su::kRate);
+    const Mat<S, 2, 3> gb = ds_dpc * R_CB_;
+    Mat<S, 2, 3> m = dsdot_dpc * R_CB_;
+    for (int r = 0; r < 2; ++r) {
+      const Vec3<S> g = gb.row(r).transpose();
+      m.row(r) -= g.cross(w).transpose();
+      jac.dsdot_dw.row(r) = g.cross(t.e_b).transpose();
+    }
+    jac.ds_dpq.template leftCols<3>() = -gb * t.R_BW;
+    jac.ds_dpq.template rightCols<4>() = rowsTimesRotateTransposeJacobian(q, t.d_w, gb);
+    jac.dsdot_dx.template leftCols<3>() = -m * t.R_BW;
+    jac.dsdot_dx.template block<2, 4>(0, sx::kQuat) =
+        rowsTimesRotateTransposeJacobian(q, t.d_w, m) +
+        rowsTimesRotateTransposeJacobian(q, t.rel_vel_w, gb);
+    jac.dsdot_dx.template rightCols<3>() = jac.ds_dpq.template leftCols<3>();
+  }
+
  private:
   struct Terms {
+    Mat3<S> R_BW;       // world -> body, R(q)^T
     Mat3<S> R_CW;       // world -> camera
     Vec3<S> d_w;        // p_f - p (world)
     Vec3<S> e_b;        // R^T d: point relative to the body origin, body frame
@@ -203,7 +261,8 @@ class CameraModel {
   void kinematics(const State& x, const Input& u, const Vec3<S>& p_f_w, const Vec3<S>& v_f_w,
                   Terms& t, CameraProjection<S>& out) const {
     const Vec4<S> q = x.template segment<4>(sx::kQuat);
-    const Mat3<S> R_BW = quat::toRotationMatrix(q).transpose();
+    t.R_BW = quat::toRotationMatrix(q).transpose();
+    const Mat3<S>& R_BW = t.R_BW;
     const Vec3<S> w = u.template segment<3>(su::kRate);
     t.R_CW = R_CB_ * R_BW;
     t.d_w = p_f_w - x.template segment<3>(sx::kPos);

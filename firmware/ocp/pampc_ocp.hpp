@@ -233,14 +233,13 @@ class PampcOcp {
         continue;
       }
       CameraProjection<S> proj;
-      CameraProjectionJacobians<S> jac;
-      camera_.projectWithJacobians(x, u, poi.position_w[k], poi.velocity_w[k], proj, jac);
+      ImageJacobians<S> jac;
+      camera_.projectImageWithJacobians(x, u, poi.position_w[k], poi.velocity_w[k], proj, jac);
       r.template segment<2>(row) = proj.s;
       r.template segment<2>(row + 2) = proj.s_dot;
-      dr_dx.template block<2, 7>(row, 0) = jac.ds_dx.template leftCols<7>();  // no v dependence
+      dr_dx.template block<2, 7>(row, 0) = jac.ds_dpq;  // s depends on neither v nor u
       dr_dx.template block<2, kNx>(row + 2, 0) = jac.dsdot_dx;
-      dr_du.template block<2, 3>(row + 2, su::kRate) =
-          jac.dsdot_du.template block<2, 3>(0, su::kRate);  // no thrust dependence
+      dr_du.template block<2, 3>(row + 2, su::kRate) = jac.dsdot_dw;  // not on thrust
     }
     r.template segment<kNu>(kRowInput) = u - refs_[i].u_ref;
     dr_du.template block<kNu, kNu>(kRowInput, 0).setIdentity();
@@ -366,12 +365,11 @@ class PampcOcp {
     return Status::kOk;
   }
 
-  // Diagonal weights of one stage node; false if not finite.
+  // Diagonal weights of one stage node (uses the cached decay factors); false if not finite.
   bool refreshNodeWeight(int i) {
     const PampcWeights<S>& q = weights_;
-    const S t = S(i) * dt_s_;
-    const S ks = std::exp(-q.state_cost_exponential * t);
-    const S kp = std::exp(-q.perception_cost_exponential * t);
+    const S ks = state_decay_[i];
+    const S kp = perception_decay_[i];
     Vec<S, kNy>& w = stage_w_[i];
     w.template head<9>() << q.Q_pos_xy, q.Q_pos_xy, q.Q_pos_z, q.Q_attitude, q.Q_attitude,
         q.Q_attitude, q.Q_velocity, q.Q_velocity, q.Q_velocity;
@@ -389,6 +387,11 @@ class PampcOcp {
 
   bool refreshAllWeights() {
     bool ok = true;
+    for (int i = 0; i < N_MAX; ++i) {
+      const S t = S(i) * dt_s_;
+      state_decay_[i] = std::exp(-weights_.state_cost_exponential * t);
+      perception_decay_[i] = std::exp(-weights_.perception_cost_exponential * t);
+    }
     for (int i = 0; i < N_MAX; ++i) ok = refreshNodeWeight(i) && ok;
     const PampcWeights<S>& q = weights_;
     const S kt = q.terminal_state_scale *
@@ -412,6 +415,8 @@ class PampcOcp {
   std::array<NodeData, N_MAX + 1> node_;          // [N_MAX + 1] derived from refs_
   std::array<Poi, N_MAX> pois_;                   // [N_MAX] stage nodes only
   std::array<Vec<S, kNy>, N_MAX> stage_w_;        // [N_MAX] diagonal stage weights
+  std::array<S, N_MAX> state_decay_;              // [N_MAX] exp(-state_cost_exponential t_i)
+  std::array<S, N_MAX> perception_decay_;         // [N_MAX] exp(-perception_cost_exponential t_i)
   Vec<S, kNyN> terminal_w_;
 };
 

@@ -368,6 +368,40 @@ TEST(CameraProjection, DepthFloorKeepsTheProjectionFiniteContinuousAndSignStable
   EXPECT_NEAR(behind.s[0], 260.0 * 0.3 / a, 1e-6);
 }
 
+// The OCP's lean image-row Jacobians are the same numbers as the full chain's.
+template <typename S>
+void checkImageJacobiansEqualFullChain(double tol) {
+  std::mt19937 rng(21);
+  for (int k = 0; k < 1000; ++k) {
+    const Sample smp = randomSample(rng);
+    const CameraModel<S> cam = cameraOf<S>(smp, 1.0, 1.0);
+    const Vec<S, kNx> x = smp.x.cast<S>();
+    const Vec<S, kNu> u = smp.u.cast<S>();
+    const Vec3<S> p_f = smp.p_f.cast<S>(), v_f = smp.v_f.cast<S>();
+    CameraProjection<S> full_out, lean_out;
+    CameraProjectionJacobians<S> full;
+    ImageJacobians<S> lean;
+    cam.projectWithJacobians(x, u, p_f, v_f, full_out, full);
+    cam.projectImageWithJacobians(x, u, p_f, v_f, lean_out, lean);
+    ASSERT_EQ(full_out.s, lean_out.s);
+    ASSERT_EQ(full_out.s_dot, lean_out.s_dot);
+    const double scale = 1.0 + double(full.dsdot_dx.norm() + full.ds_dx.norm());
+    ASSERT_LT(double((full.ds_dx.template leftCols<7>() - lean.ds_dpq).norm()) / scale, tol);
+    ASSERT_EQ(full.ds_dx.template rightCols<3>().norm(), S(0));
+    ASSERT_LT(double((full.dsdot_dx - lean.dsdot_dx).norm()) / scale, tol);
+    ASSERT_LT(double((full.dsdot_du.template rightCols<3>() - lean.dsdot_dw).norm()) / scale, tol);
+    ASSERT_EQ(full.dsdot_du.col(0).norm(), S(0));
+  }
+}
+
+TEST(CameraProjection, ImageRowJacobiansEqualTheFullChainInDouble) {
+  checkImageJacobiansEqualFullChain<double>(1e-12);
+}
+
+TEST(CameraProjection, ImageRowJacobiansEqualTheFullChainInFloat) {
+  checkImageJacobiansEqualFullChain<float>(1e-5);
+}
+
 TEST(CameraProjection, DepthFloorIsC1AtBothKinks) {
   const double a = 0.1;
   for (double z0 : {0.0, 2 * a}) {
