@@ -32,6 +32,7 @@ Stats statsOf(std::vector<double> v) {
   const std::size_t i99 = static_cast<std::size_t>(std::ceil(0.99 * v.size())) - 1;
   s.p99 = v[std::min(i99, v.size() - 1)];
   s.max = v.back();
+  s.p50 = v[v.size() / 2];
   return s;
 }
 
@@ -90,7 +91,7 @@ void writeLogCsv(const std::string& path, const std::vector<TickRow>& rows) {
                "cmd_thrust_m_s2,cmd_wx,cmd_wy,cmd_wz,cmd_source,fallback_reasons,solver_status,solver_usable,"
                "poi_x,poi_y,poi_z,poi_exists,poi_visible,poi_u_px,poi_v_px,poi_depth_m,poi_reprojection_px,"
                "poi_image_speed_px_s,tracked_features,vio_drift_m,feedback_us,prepare_us,total_us,init_tick,"
-               "motor0_n,motor1_n,motor2_n,motor3_n\n");
+               "motor0_n,motor1_n,motor2_n,motor3_n,cam_axis_x,cam_axis_y,cam_axis_z\n");
   for (const TickRow& r : rows) {
     const Eigen::Vector3d rpy = rollPitchYaw(r.q) * 180 / M_PI;
     std::fprintf(f, "%.4f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.3f,",
@@ -109,7 +110,8 @@ void writeLogCsv(const std::string& path, const std::vector<TickRow>& rows) {
                  r.poi_w_m.x(), r.poi_w_m.y(), r.poi_w_m.z(), r.poi_exists ? 1 : 0, r.poi_visible ? 1 : 0,
                  r.poi_u_px, r.poi_v_px, r.poi_depth_m, r.poi_reprojection_px, r.poi_image_speed_px_s,
                  r.tracked_features, r.vio_drift_m, r.feedback_us, r.prepare_us, r.total_us, r.init_tick ? 1 : 0);
-    std::fprintf(f, "%.5f,%.5f,%.5f,%.5f\n", r.motor_n[0], r.motor_n[1], r.motor_n[2], r.motor_n[3]);
+    std::fprintf(f, "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", r.motor_n[0], r.motor_n[1], r.motor_n[2], r.motor_n[3],
+                 r.cam_axis_w.x(), r.cam_axis_w.y(), r.cam_axis_w.z());
   }
   std::fclose(f);
 }
@@ -122,7 +124,8 @@ std::string num(double v) {
   return b;
 }
 std::string stats(const Stats& s) {
-  return "{\"mean\": " + num(s.mean) + ", \"std\": " + num(s.std) + ", \"p99\": " + num(s.p99) +
+  return "{\"mean\": " + num(s.mean) + ", \"std\": " + num(s.std) + ", \"p50\": " + num(s.p50) +
+         ", \"p99\": " + num(s.p99) +
          ", \"max\": " + num(s.max) + "}";
 }
 const char* b(bool v) { return v ? "true" : "false"; }
@@ -158,6 +161,9 @@ std::string summaryJson(const Summary& s) {
     << "  \"min_tracked_features\": " << s.min_tracked_features << ",\n"
     << "  \"final_vio_drift_m\": " << num(s.final_vio_drift_m) << ",\n"
     << "  \"wall_time_s\": " << num(s.wall_time_s) << ",\n"
+    << "  \"ticks_over_budget\": " << s.ticks_over_budget << ",\n"
+    << "  \"image_width\": " << s.image_width << ",\n"
+    << "  \"image_height\": " << s.image_height << ",\n"
     << "  \"real_time_factor\": " << num(s.real_time_factor) << "\n"
     << "}\n";
   return o.str();

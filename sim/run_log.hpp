@@ -46,6 +46,7 @@ struct TickRow {
   double poi_reprojection_px = 0;  // distance from the principal point
   double poi_image_speed_px_s = 0;
   bool poi_speed_valid = false;
+  Eigen::Vector3d cam_axis_w = Eigen::Vector3d::UnitX();  // optical axis in world (true camera)
   int tracked_features = 0;
   double vio_drift_m = 0;
   // compute of the tick (wall clock, measured by the app with the HAL clock)
@@ -55,7 +56,7 @@ struct TickRow {
 };
 
 struct Stats {
-  double mean = 0, std = 0, p99 = 0, max = 0;
+  double mean = 0, std = 0, p50 = 0, p99 = 0, max = 0;
 };
 
 struct Summary {
@@ -76,6 +77,8 @@ struct Summary {
   int min_tracked_features = 0;
   double final_vio_drift_m = 0;
   double wall_time_s = 0;
+  int ticks_over_budget = 0;
+  int image_width = 640, image_height = 480;  // measured compute above the board's 8 ms budget (host timing)
 };
 
 // Contract metrics from the rows (init ticks excluded from the compute statistics: the

@@ -13,9 +13,12 @@ target_compile_definitions(sil_physics_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_
 gtest_discover_tests(sil_physics_test DISCOVERY_MODE PRE_TEST)
 
 # Closed loop: every scenario flown once per binary, results shared by the assertions.
-if(PAMPC_SIL_CLOSED_LOOP)
+if(PAMPC_SIL_CLOSED_LOOP AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/flight_test.cpp)
   add_executable(sil_flight_test flight_test.cpp)
   target_link_libraries(sil_flight_test PRIVATE pampc_sil_runner GTest::gtest)
   target_compile_definitions(sil_flight_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(sil_flight_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
+  # ONE ctest entry for the whole binary (not gtest_discover_tests): discovery would start one
+  # process per test and fly the shared scenarios again in each.
+  add_test(NAME SilFlight.AllScenarios COMMAND sil_flight_test)
+  set_tests_properties(SilFlight.AllScenarios PROPERTIES TIMEOUT 900)
 endif()
