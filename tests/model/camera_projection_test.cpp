@@ -140,6 +140,7 @@ TEST(CameraProjection, JacobiansMatchCentralDifferencesInDouble) {
 
 TEST(CameraProjection, JacobiansWithPixelFocalLengthsMatchCentralDifferences) {
   std::mt19937 rng(12);
+  int checked = 0;
   for (int k = 0; k < 1000; ++k) {
     const Sample s = randomSample(rng);
     const CameraModel<double> cam = cameraOf<double>(s, 260.0, 240.0);
@@ -150,7 +151,9 @@ TEST(CameraProjection, JacobiansWithPixelFocalLengthsMatchCentralDifferences) {
       const double err = (an.row(r) - fd.row(r)).norm() / (1.0 + fd.row(r).norm());
       ASSERT_LT(err, 1e-6) << "sample " << k << " row " << r;
     }
+    ++checked;
   }
+  EXPECT_GE(checked, 990);
 }
 
 // Float Jacobians against central differences of the same chain evaluated in double: the float
