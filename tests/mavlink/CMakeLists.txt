@@ -26,3 +26,17 @@ add_test(NAME MavlinkCrosscheck.AgainstNodeMavlink
           ${CMAKE_CURRENT_SOURCE_DIR}/crosscheck.js ${PAMPC_NPM_PREFIX}
           ${PROJECT_SOURCE_DIR}/hal/linux/mavlink/pampc.xml ${CMAKE_CURRENT_BINARY_DIR}/crosscheck)
 set_tests_properties(MavlinkCrosscheck.AgainstNodeMavlink PROPERTIES FIXTURES_REQUIRED mavlink_npm TIMEOUT 120)
+
+# End-to-end loopback (FlightApp + PAMPC controller on the linux HAL loop <-> fake estimator /
+# flight controller process over UDP). Needs the control helper's controller and the hal
+# helper's loop; built only when they exist.
+if(TARGET pampc_hal_linux AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/app/flight_app_types.hpp AND
+   EXISTS ${PROJECT_SOURCE_DIR}/firmware/control/pampc_controller.hpp)
+  add_executable(mavlink_fake_vehicle fake_vehicle.cpp)
+  target_link_libraries(mavlink_fake_vehicle PRIVATE pampc_mavlink)
+  add_executable(mavlink_loopback_test loopback_test.cpp)
+  target_link_libraries(mavlink_loopback_test PRIVATE pampc_mavlink pampc_firmware pampc_hal_linux GTest::gtest_main)
+  target_compile_definitions(mavlink_loopback_test PRIVATE PAMPC_FAKE_VEHICLE="$<TARGET_FILE:mavlink_fake_vehicle>")
+  add_dependencies(mavlink_loopback_test mavlink_fake_vehicle)
+  gtest_discover_tests(mavlink_loopback_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
+endif()

@@ -107,6 +107,7 @@ TEST(UdpBoardIo, SendsSetpointsOnlyWhenTheLoopCommandsAndHeartbeatsAtOneHertz) {
   ASSERT_EQ(io.open(loopbackParams()), Status::kOk);
   Peer peer;
   RateCommand<double> cmd;
+  cmd.source = CommandSource::kPampc;
   cmd.thrust_m_s2 = 9.81;
   cmd.bodyrate_rad_s << 0.1, 0.2, 0.3;
   for (int k = 0; k < 200; ++k) {  // 2 s of a 100 Hz loop, estimate streaming at 100 Hz
@@ -149,6 +150,7 @@ TEST(UdpBoardIo, EstimateTimesOutThenCommandsStopAndResumeWithTheEstimate) {
   ASSERT_EQ(io.open(p), Status::kOk);
   Peer peer;
   RateCommand<double> cmd;
+  cmd.source = CommandSource::kPampc;
   cmd.thrust_m_s2 = 9.81;
   peer.send(hoverOdometry(), io.boundPort());
   settle();
@@ -172,6 +174,27 @@ TEST(UdpBoardIo, EstimateTimesOutThenCommandsStopAndResumeWithTheEstimate) {
   ASSERT_EQ(io.sendCommand(cmd), Status::kOk);
   EXPECT_TRUE(io.commanding());
   EXPECT_EQ(io.counters().setpoints_out, 3u);
+}
+
+TEST(UdpBoardIo, IdleCommandsOfAnUninitialisedControllerAreNotStreamed) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  ASSERT_EQ(io.open(loopbackParams()), Status::kOk);
+  Peer peer;
+  RateCommand<double> idle;  // source kIdle by default
+  idle.thrust_m_s2 = 2.0;
+  RateCommand<double> pampc = idle;
+  pampc.source = CommandSource::kPampc;
+  peer.send(hoverOdometry(), io.boundPort());
+  settle();
+  ASSERT_TRUE(io.latestEstimate().valid);
+  ASSERT_EQ(io.sendCommand(idle), Status::kOk);
+  ASSERT_EQ(io.sendCommand(pampc), Status::kOk);
+  settle();
+  const auto frames = peer.drain();
+  EXPECT_EQ(Peer::count(frames, 82), 1);
+  EXPECT_EQ(io.counters().idle_withheld, 1u);
+  EXPECT_EQ(io.counters().setpoints_out, 1u);
 }
 
 TEST(UdpBoardIo, AnEstimatorReportingFailureIsInvalidAndIsNotCommandedOn) {
@@ -219,6 +242,7 @@ TEST(UdpBoardIo, LoopCallsAllocateNothing) {
   ASSERT_EQ(io.open(p), Status::kOk);
   Peer peer;
   RateCommand<float> cmd;
+  cmd.source = CommandSource::kPampc;
   cmd.thrust_m_s2 = 9.81f;
   const Odometry odo = hoverOdometry();
   for (int k = 0; k < 20; ++k) peer.send(odo, io.boundPort());

@@ -180,6 +180,10 @@ Status UdpBoardIo<S>::sendCommand(const RateCommand<S>& cmd) {
     ++counters_.commands_withheld;
     return Status::kOk;  // withholding is the intended behaviour, not an error of the caller
   }
+  if (cmd.source == CommandSource::kIdle) {
+    ++counters_.idle_withheld;
+    return Status::kOk;
+  }
   SetAttitudeTarget sp;
   const auto time_boot_ms = static_cast<std::uint32_t>(clock_.now_ns() / 1000000);
   const Status st = rateCommandToAttitudeTarget(cmd, params_.thrust_map, time_boot_ms,

@@ -17,6 +17,9 @@
 //                        sent (heartbeats go on: the companion is alive, but it commands
 //                        nothing). PX4 then leaves offboard after its COM_OF_LOSS_T (1 s
 //                        default) and runs its failsafe. Streaming resumes with the estimate.
+// Commands with source kIdle (controller not initialised: minimum thrust, zero rates) are not
+// sent either: streaming them would let PX4 enter offboard and drop the vehicle; without a
+// setpoint stream PX4 refuses the switch to offboard and keeps its own mode.
 // PX4 wants offboard setpoints faster than 2 Hz; the 100 Hz control loop gives 100 Hz.
 #pragma once
 
@@ -61,6 +64,7 @@ struct UdpLinkCounters {
   std::uint32_t setpoints_out = 0;
   std::uint32_t heartbeats_out = 0;
   std::uint32_t commands_withheld = 0;    // sendCommand() calls that sent no setpoint (timeout)
+  std::uint32_t idle_withheld = 0;        // kIdle commands (controller not initialised): not sent
   std::uint32_t commands_rejected = 0;    // non-finite command refused
   std::uint32_t send_errors = 0;          // sendto failed / would block / no peer yet
 };

@@ -1,0 +1,225 @@
+// mavlink_fake_vehicle: the estimator + flight controller side of the loopback test, a separate
+// process on 127.0.0.1. It integrates the quadrotor model (firmware/model/quadrotor_dynamics.hpp,
+// RK4 at 1 kHz) with the thrust and body rates it receives in SET_ATTITUDE_TARGET (as PX4 reads
+// them: attitude ignored, rates FRD, thrust normalised by the hover thrust; the body rates are
+// tracked with a first-order lag, as a rate controller would), and streams the state as ODOMETRY
+// (NED / FRD) at 100 Hz, with a fixed point of interest as PAMPC_POI.
+//
+// Before the first setpoint the vehicle holds its start state (PX4 holding position before the
+// switch to offboard). No setpoint for --loss-timeout-s (PX4's COM_OF_LOSS_T): "offboard lost",
+// the vehicle then holds its state (the failsafe), and the time is reported.
+// SIGUSR1 stops the ODOMETRY / POI stream (the estimator dies); setpoints are still received and
+// timed. SIGTERM (or --duration-s) ends the run and writes the report (key=value lines).
+//
+//   mavlink_fake_vehicle --app-port P --report FILE [--start x,y,z] [--poi x,y,z]
+//                        [--hover-thrust T] [--loss-timeout-s S] [--duration-s S]
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+
+#include "firmware/model/quadrotor_dynamics.hpp"
+#include "firmware/model/quaternion.hpp"
+#include "hal/linux/mavlink/frame.hpp"
+#include "hal/linux/mavlink/px4_adapter.hpp"
+
+using namespace pampc;
+using namespace pampc::mavlink;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_estimator_dead = 0;
+void onTerm(int) { g_stop = 1; }
+void onUsr1(int) { g_estimator_dead = 1; }
+
+double nowS() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+bool parseVec3(const char* s, Vec3<double>& v) {
+  return std::sscanf(s, "%lf,%lf,%lf", &v[0], &v[1], &v[2]) == 3;
+}
+
+using Dyn = QuadrotorDynamics<double>;
+
+Dyn::State rk4(const Dyn& f, const Dyn::State& x, const Dyn::Input& u, double h) {
+  Dyn::State k1, k2, k3, k4;
+  f.evaluate(x, u, k1);
+  f.evaluate(x + 0.5 * h * k1, u, k2);
+  f.evaluate(x + 0.5 * h * k2, u, k3);
+  f.evaluate(x + h * k3, u, k4);
+  Dyn::State y = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  Vec4<double> q = y.segment<4>(sx::kQuat);
+  if (quat::normalise(q)) y.segment<4>(sx::kQuat) = q;
+  return y;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int app_port = -1;
+  const char* report_path = nullptr;
+  Vec3<double> start(0.0, 0.0, 1.0), poi_w(1.0, 0.0, 0.0);
+  double hover_thrust = 0.5, loss_timeout_s = 1.0, duration_s = 60.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const char* k = argv[i];
+    const char* v = argv[i + 1];
+    bool ok = true;
+    if (!std::strcmp(k, "--app-port")) app_port = std::atoi(v);
+    else if (!std::strcmp(k, "--report")) report_path = v;
+    else if (!std::strcmp(k, "--start")) ok = parseVec3(v, start);
+    else if (!std::strcmp(k, "--poi")) ok = parseVec3(v, poi_w);
+    else if (!std::strcmp(k, "--hover-thrust")) hover_thrust = std::atof(v);
+    else if (!std::strcmp(k, "--loss-timeout-s")) loss_timeout_s = std::atof(v);
+    else if (!std::strcmp(k, "--duration-s")) duration_s = std::atof(v);
+    else ok = false;
+    if (!ok) {
+      std::fprintf(stderr, "fake_vehicle: bad argument %s %s\n", k, v);
+      return 2;
+    }
+  }
+  if (app_port <= 0 || report_path == nullptr) {
+    std::fprintf(stderr, "usage: mavlink_fake_vehicle --app-port P --report FILE [...]\n");
+    return 2;
+  }
+  std::signal(SIGTERM, onTerm);
+  std::signal(SIGINT, onTerm);
+  std::signal(SIGUSR1, onUsr1);
+
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+  sockaddr_in local{};
+  local.sin_family = AF_INET;
+  local.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&local), sizeof local) != 0) {
+    std::perror("fake_vehicle: socket");
+    return 1;
+  }
+  sockaddr_in app{};
+  app.sin_family = AF_INET;
+  app.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  app.sin_port = htons(static_cast<std::uint16_t>(app_port));
+
+  Dyn dyn;
+  Dyn::State x = Dyn::State::Zero();
+  x.segment<3>(sx::kPos) = start;
+  x[sx::kQuat] = 1.0;
+  Vec3<double> rate_flu = Vec3<double>::Zero();  // actual body rate (lagged)
+  RateCommand<double> cmd;
+  cmd.thrust_m_s2 = dyn.gravity_m_s2;
+  Px4ThrustMap<double> map;
+  map.hover_thrust_normalised = hover_thrust;
+  const double rate_tau_s = 0.02;
+
+  Encoder enc(1, 1);  // the vehicle's system / autopilot component
+  Parser parser;
+  const double t0 = nowS();
+  double t_first_sp = -1, t_last_sp = -1, t_estimator_dead = -1, t_offboard_lost = -1;
+  long setpoints = 0, heartbeats = 0, odometry_sent = 0, bad_setpoints = 0;
+  bool offboard = false;
+  double max_speed_after_first = 0.0;
+  Vec3<double> p_at_estimator_dead = Vec3<double>::Constant(NAN);
+  Vec3<double> v_at_estimator_dead = Vec3<double>::Constant(NAN);
+
+  const double h = 0.001;
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  for (long step = 0; !g_stop; ++step) {
+    const double t = nowS() - t0;
+    if (t > duration_s) break;
+    // Receive setpoints.
+    std::uint8_t buf[2048];
+    for (;;) {
+      const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+      if (n <= 0) break;
+      parser.parse(buf, std::size_t(n), [&](const Frame& f) {
+        SetAttitudeTarget sp;
+        Heartbeat hb;
+        if (decode(f, sp)) {
+          RateCommand<double> c;
+          if (attitudeTargetToRateCommand(sp, map, t, c) == Status::kOk) {
+            cmd = c;
+            ++setpoints;
+            if (t_first_sp < 0) t_first_sp = t;
+            t_last_sp = t;
+            if (t_offboard_lost < 0) offboard = true;
+          } else {
+            ++bad_setpoints;
+          }
+        } else if (decode(f, hb)) {
+          ++heartbeats;
+        }
+      });
+    }
+    if (offboard && t - t_last_sp > loss_timeout_s) {  // PX4: COM_OF_LOSS_T
+      offboard = false;
+      t_offboard_lost = t;
+    }
+    if (g_estimator_dead && t_estimator_dead < 0) {
+      t_estimator_dead = t;
+      p_at_estimator_dead = x.segment<3>(sx::kPos);
+      v_at_estimator_dead = x.segment<3>(sx::kVel);
+    }
+
+    // Integrate: offboard -> the commands; otherwise hold (before offboard / failsafe).
+    if (offboard) {
+      rate_flu += (h / rate_tau_s) * (cmd.bodyrate_rad_s - rate_flu);
+      Dyn::Input u;
+      u << cmd.thrust_m_s2, rate_flu;
+      x = rk4(dyn, x, u, h);
+      max_speed_after_first = std::fmax(max_speed_after_first, x.segment<3>(sx::kVel).norm());
+    }
+
+    // 100 Hz: ODOMETRY + PAMPC_POI, unless the estimator is dead.
+    if (step % 10 == 0 && !g_estimator_dead) {
+      StateEstimate<double> est;
+      est.x = x;
+      est.bodyrate_rad_s = rate_flu;
+      est.valid = true;
+      const auto usec = static_cast<std::uint64_t>(t * 1e6);
+      std::uint8_t out[kMaxFrameLength * 2];
+      std::size_t len = enc.encode(estimateToOdometry(est, usec), out, sizeof out);
+      PoiMeasurement<double> poi;
+      poi.position_w = poi_w;
+      poi.tracked_features = 40;
+      poi.valid = true;
+      len += enc.encode(measurementToPoi(poi, usec), out + len, sizeof out - len);
+      if (::sendto(fd, out, len, 0, reinterpret_cast<sockaddr*>(&app), sizeof app) == ssize_t(len)) ++odometry_sent;
+    }
+
+    next.tv_nsec += 1000000;
+    if (next.tv_nsec >= 1000000000) {
+      next.tv_nsec -= 1000000000;
+      ++next.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+  }
+
+  std::FILE* r = std::fopen(report_path, "w");
+  if (!r) return 1;
+  const Vec3<double> tilt_axis = quat::rotate(Vec4<double>(x.segment<4>(sx::kQuat)), Vec3<double>(0, 0, 1));
+  std::fprintf(r, "position_m=%.6f,%.6f,%.6f\n", x[0], x[1], x[2]);
+  std::fprintf(r, "velocity_m_s=%.6f,%.6f,%.6f\n", x[7], x[8], x[9]);
+  std::fprintf(r, "tilt_deg=%.4f\n", std::acos(std::fmin(1.0, tilt_axis[2])) * 180.0 / M_PI);
+  std::fprintf(r, "setpoints=%ld\nbad_setpoints=%ld\nheartbeats=%ld\nodometry_sent=%ld\n", setpoints,
+               bad_setpoints, heartbeats, odometry_sent);
+  std::fprintf(r, "t_first_setpoint_s=%.6f\nt_last_setpoint_s=%.6f\n", t_first_sp, t_last_sp);
+  std::fprintf(r, "t_estimator_dead_s=%.6f\nt_offboard_lost_s=%.6f\n", t_estimator_dead, t_offboard_lost);
+  std::fprintf(r, "max_speed_m_s=%.6f\n", max_speed_after_first);
+  std::fprintf(r, "position_at_estimator_dead_m=%.6f,%.6f,%.6f\n", p_at_estimator_dead[0],
+               p_at_estimator_dead[1], p_at_estimator_dead[2]);
+  std::fprintf(r, "velocity_at_estimator_dead_m_s=%.6f,%.6f,%.6f\n", v_at_estimator_dead[0],
+               v_at_estimator_dead[1], v_at_estimator_dead[2]);
+  std::fclose(r);
+  ::close(fd);
+  return 0;
+}

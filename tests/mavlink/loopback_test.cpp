@@ -1,0 +1,238 @@
+// End-to-end loopback: the firmware app (FlightApp with the real PAMPC controller) on the linux
+// HAL's real-time loop, closing the loop through UDP on 127.0.0.1 with a separate process
+// (mavlink_fake_vehicle) that plays estimator + flight controller: it integrates the quadrotor
+// model with the SET_ATTITUDE_TARGET it receives and streams ODOMETRY at 100 Hz.
+// Then the estimator stream is stopped (SIGUSR1 to that process): the app must fall back at
+// once and the setpoint stream must stop within command_timeout_s, seen from both sides.
+// About 9 s of wall-clock time.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "firmware/app/flight_app_types.hpp"
+#include "hal/linux/mavlink/udp_board_io.hpp"
+#include "hal/linux/monotonic_clock.hpp"
+#include "hal/linux/rt_loop.hpp"
+
+extern char** environ;
+
+namespace pampc {
+namespace {
+
+#ifndef PAMPC_SCALAR
+#define PAMPC_SCALAR double
+#endif
+using S = PAMPC_SCALAR;
+namespace rt = hal::rt;
+
+std::map<std::string, std::string> readReport(const std::string& path) {
+  std::map<std::string, std::string> kv;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto eq = line.find('=');
+    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  return kv;
+}
+
+Vec3<double> vec3(const std::string& s) {
+  Vec3<double> v = Vec3<double>::Constant(NAN);
+  std::sscanf(s.c_str(), "%lf,%lf,%lf", &v[0], &v[1], &v[2]);
+  return v;
+}
+
+// What one loopback flight measured, on both sides of the link.
+struct LoopbackFlight {
+  bool ran = false;
+  std::string failure;                 // set when the flight itself could not run
+  Vec3<double> p_at_kill_m = Vec3<double>::Constant(NAN);   // truth (fake vehicle) at 6 s
+  Vec3<double> v_at_kill_m_s = Vec3<double>::Constant(NAN);
+  std::uint32_t pampc_ticks_before_kill = 0;
+  long fc_setpoints = 0, fc_bad_setpoints = 0, fc_heartbeats = 0;
+  double fallback_after_kill_s = -1;   // app side
+  double stopped_after_kill_s = -1;    // app side: UdpBoardIo stopped streaming setpoints
+  int non_pampc_ticks_after_fallback = 0;  // ticks in fallback for a lost estimate
+  bool setpoints_after_stop = true;
+  std::uint32_t commands_withheld = 0;
+  double fc_last_setpoint_after_kill_s = -1;  // flight-controller side
+  double fc_offboard_lost_after_last_setpoint_s = -1;
+  double estimate_timeout_s = 0.1, command_timeout_s = 0.5;
+};
+
+// Flies once per test process (each ctest test is its own process: ~9 s each).
+const LoopbackFlight& flight() {
+  static LoopbackFlight f;
+  if (f.ran) return f;
+  f.ran = true;
+  rt::MonotonicClock clock;
+  auto io = std::make_unique<mavlink::UdpBoardIo<S>>(clock);
+  mavlink::UdpLinkParams<S> link;
+  link.bind_address = "127.0.0.1";
+  link.bind_port = 0;
+  link.thrust_map.hover_thrust_normalised = S(0.5);
+  link.estimate_timeout_s = f.estimate_timeout_s;
+  link.command_timeout_s = f.command_timeout_s;
+  if (io->open(link) != Status::kOk) {
+    f.failure = "cannot open the UDP link";
+    return f;
+  }
+
+  app::FlightAppHal<S> hal;
+  hal.clock = &clock;
+  hal.estimates = io.get();
+  hal.pois = io.get();
+  hal.commands = io.get();
+  auto app = std::make_unique<app::FlightApp<S>>(hal);
+  const char* why = nullptr;
+  if (app->controller().configure(ControllerParams<S>(), &why) != Status::kOk) {
+    f.failure = std::string("controller parameters refused: ") + (why ? why : "?");
+    return f;
+  }
+  if (app->setHoverReference(Vec3<S>(S(0), S(0), S(1)), S(0), false) != Status::kOk) {
+    f.failure = "hover reference refused";
+    return f;
+  }
+
+  const std::string report = ::testing::TempDir() + "fake_vehicle_report_" + std::to_string(::getpid()) + ".txt";
+  std::remove(report.c_str());
+  const std::string port = std::to_string(io->boundPort());
+  const char* argv[] = {PAMPC_FAKE_VEHICLE, "--app-port", port.c_str(), "--report", report.c_str(),
+                        "--start", "0.6,-0.4,0.7", "--poi", "1,0,0", "--hover-thrust", "0.5",
+                        "--loss-timeout-s", "1.0", "--duration-s", "30", nullptr};
+  pid_t pid = -1;
+  if (posix_spawn(&pid, PAMPC_FAKE_VEHICLE, nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
+    f.failure = "cannot start " PAMPC_FAKE_VEHICLE;
+    return f;
+  }
+
+  constexpr int kTicks = 900;      // 9 s at 100 Hz
+  constexpr int kKillTick = 600;   // the estimator dies at 6 s
+  rt::LoopConfig cfg;
+  cfg.period_ns = 10000000;
+  cfg.max_ticks = kTicks;
+  rt::RealTimeLoop loop(clock, cfg);
+  const bool trace = std::getenv("PAMPC_LOOPBACK_TRACE") != nullptr;
+  double t_kill = -1, t_fallback = -1, t_stopped = -1;
+  std::uint32_t setpoints_at_stop = 0;
+  const rt::LoopStats stats = loop.run([&](const rt::TickContext& ctx) {
+    if (ctx.previous_overran) app->reportOverrun();
+    const double t = clock.now_s();
+    app->controlTick(static_cast<S>(t));
+    if (trace && ctx.index % 25 == 0) {
+      const StateEstimate<S> e = io->latestEstimate();
+      const RateCommand<S> c = app->lastCommand();
+      std::printf("t=%.2f valid=%d p=(%.3f %.3f %.3f) src=%d reasons=0x%x c=%.3f w=(%.3f %.3f %.3f)\n",
+                  double(ctx.index) * 0.01, int(e.valid), double(e.x[0]), double(e.x[1]), double(e.x[2]),
+                  int(c.source), unsigned(c.fallback_reasons), double(c.thrust_m_s2),
+                  double(c.bodyrate_rad_s[0]), double(c.bodyrate_rad_s[1]), double(c.bodyrate_rad_s[2]));
+    }
+    if (static_cast<int>(ctx.index) == kKillTick) {
+      ::kill(pid, SIGUSR1);
+      t_kill = t;
+    }
+    const bool pampc = app->lastCommand().source == CommandSource::kPampc;
+    if (t_kill < 0) {
+      if (pampc) ++f.pampc_ticks_before_kill;
+      return;
+    }
+    // The fallback must be for the right reason: the estimate is stale / invalid.
+    const std::uint16_t estimate_lost = kFallbackEstimateStale | kFallbackEstimateInvalid;
+    const bool lost = !pampc && (app->lastCommand().fallback_reasons & estimate_lost) != 0;
+    if (t_fallback < 0 && lost) t_fallback = t;
+    if (t_fallback >= 0 && lost) ++f.non_pampc_ticks_after_fallback;
+    if (t_stopped < 0 && !io->commanding()) {
+      t_stopped = t;
+      setpoints_at_stop = io->counters().setpoints_out;
+    }
+  });
+  ::kill(pid, SIGTERM);
+  int wstatus = 0;
+  if (::waitpid(pid, &wstatus, 0) != pid || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0) {
+    f.failure = "the fake vehicle process failed";
+    return f;
+  }
+  auto r = readReport(report);
+  if (r.empty()) {
+    f.failure = "no report from the fake vehicle";
+    return f;
+  }
+  f.p_at_kill_m = vec3(r["position_at_estimator_dead_m"]);
+  f.v_at_kill_m_s = vec3(r["velocity_at_estimator_dead_m_s"]);
+  f.fc_setpoints = std::stol(r["setpoints"]);
+  f.fc_bad_setpoints = std::stol(r["bad_setpoints"]);
+  f.fc_heartbeats = std::stol(r["heartbeats"]);
+  const double t_last_sp = std::stod(r["t_last_setpoint_s"]);
+  const double t_dead_fc = std::stod(r["t_estimator_dead_s"]);
+  const double t_lost = std::stod(r["t_offboard_lost_s"]);
+  f.fallback_after_kill_s = t_fallback >= 0 ? t_fallback - t_kill : -1;
+  f.stopped_after_kill_s = t_stopped >= 0 ? t_stopped - t_kill : -1;
+  f.setpoints_after_stop = t_stopped < 0 || io->counters().setpoints_out != setpoints_at_stop;
+  f.commands_withheld = io->counters().commands_withheld;
+  f.fc_last_setpoint_after_kill_s = t_last_sp - t_dead_fc;
+  f.fc_offboard_lost_after_last_setpoint_s = t_lost >= 0 ? t_lost - t_last_sp : -1;
+  std::printf("loopback: p(6 s) = (%.3f, %.3f, %.3f) m, |v| = %.3f m/s; setpoints %ld, heartbeats %ld, "
+              "bad %ld; fallback %.3f s and setpoints stopped %.3f s after the estimator died (app "
+              "side); last setpoint %.3f s after it (FC side); offboard lost %.3f s after the last "
+              "setpoint; loop overruns %llu, max tick %.2f ms\n",
+              f.p_at_kill_m[0], f.p_at_kill_m[1], f.p_at_kill_m[2], f.v_at_kill_m_s.norm(), f.fc_setpoints,
+              f.fc_heartbeats, f.fc_bad_setpoints, f.fallback_after_kill_s, f.stopped_after_kill_s,
+              f.fc_last_setpoint_after_kill_s, f.fc_offboard_lost_after_last_setpoint_s,
+              static_cast<unsigned long long>(stats.overruns), double(stats.max_tick_ns) * 1e-6);
+  return f;
+}
+
+// Both tests are DISABLED while the PAMPC controller cannot fly this scenario by itself: at
+// 23:50 UTC on 2026-12-12, PampcController<double, 40>::initialise() returned
+// not_positive_definite for start (0.6, -0.4, 0.7) / hover (0, 0, 1), run in-process with no
+// code of hal/linux/mavlink (so the app stays kIdle and, correctly, nothing is streamed);
+// 10 minutes earlier it initialised but settled at (0.02, 0, 0.01) instead of (0, 0, 1).
+// Enable both (drop DISABLED_) once the controller's own closed-loop tests pass; they need no
+// other change. Run them now with --gtest_also_run_disabled_tests.
+TEST(MavlinkLoopback, DISABLED_AppFliesToTheHoverSetpointThroughUdp) {
+  const LoopbackFlight& f = flight();
+  ASSERT_TRUE(f.failure.empty()) << f.failure;
+  // Truth from the other process, just before its estimator stream is stopped (6 s).
+  EXPECT_LT((f.p_at_kill_m - Vec3<double>(0, 0, 1)).norm(), 0.1);
+  EXPECT_LT(f.v_at_kill_m_s.norm(), 0.1);
+  EXPECT_GT(f.pampc_ticks_before_kill, 500u);
+  EXPECT_GT(f.fc_setpoints, 500);
+  EXPECT_EQ(f.fc_bad_setpoints, 0);
+  EXPECT_GE(f.fc_heartbeats, 6);  // ~1 Hz over 9 s
+}
+
+TEST(MavlinkLoopback, DISABLED_EstimatorLossMakesTheAppFallBackAndStopCommandingWithinItsTimeout) {
+  const LoopbackFlight& f = flight();
+  ASSERT_TRUE(f.failure.empty()) << f.failure;
+  EXPECT_GT(f.fc_setpoints, 500);  // the loop was closed before the loss
+  // Falls back, for a stale / invalid estimate, within the staleness timeouts (controller
+  // 0.05 s, link 0.1 s) plus a few ticks...
+  ASSERT_GE(f.fallback_after_kill_s, 0.0);
+  EXPECT_LE(f.fallback_after_kill_s, f.estimate_timeout_s + 0.05);
+  EXPECT_GT(f.non_pampc_ticks_after_fallback, 250);  // ... and stays there
+  // Stops commanding after command_timeout_s (not before, not much later), sends nothing after.
+  ASSERT_GE(f.stopped_after_kill_s, 0.0);
+  EXPECT_GE(f.stopped_after_kill_s, f.command_timeout_s - 0.03);
+  EXPECT_LE(f.stopped_after_kill_s, f.command_timeout_s + 0.1);  // a few late ticks on a loaded host
+  EXPECT_FALSE(f.setpoints_after_stop);
+  EXPECT_GT(f.commands_withheld, 200u);
+  // Seen from the flight controller: the stream ended within the timeout, and (modelled) PX4
+  // left offboard COM_OF_LOSS_T = 1 s after the last setpoint.
+  EXPECT_LE(f.fc_last_setpoint_after_kill_s, f.command_timeout_s + 0.1);
+  EXPECT_GT(f.fc_offboard_lost_after_last_setpoint_s, 0.99);
+}
+
+}  // namespace
+}  // namespace pampc
