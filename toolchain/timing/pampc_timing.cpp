@@ -194,10 +194,11 @@ Result run(const Options& o) {
   (void)ocp->setPerceptionEnabled(o.perception);
   pampc::Vec<S, pampc::kNx> x = sc.initialState();
   sc.setReferences(*ocp, 0.0);
-  if (sqp->initialise(*ocp, x, sc.referenceInput()) != pampc::Status::kOk ||
-      !pampc::isUsable(sqp->solveToConvergence(*ocp, x, 50, S(1e-4))) ||
-      sqp->prepare(*ocp) != pampc::Status::kOk) {
-    res.error = "initialisation failed";
+  pampc::Status s0 = sqp->initialise(*ocp, x, sc.referenceInput());
+  if (s0 == pampc::Status::kOk) s0 = sqp->solveToConvergence(*ocp, x, 50, S(1e-4));
+  if (pampc::isUsable(s0)) s0 = sqp->prepare(*ocp);
+  if (s0 != pampc::Status::kOk) {
+    res.error = std::string("initialisation failed: ") + pampc::toString(s0);
     return res;
   }
   std::mt19937 rng(42);
