@@ -1,13 +1,20 @@
 # MAVLink board I/O: codec, PX4 adapter, UDP link, and the cross-check against node-mavlink.
-# Host only: sockets, and node/npm for the independent implementation.
-if(CMAKE_CROSSCOMPILING)
-  return()
-endif()
 if(NOT TARGET pampc_mavlink)
   return()  # hal/linux/mavlink not added (hal/linux/CMakeLists.txt lacks add_subdirectory(mavlink))
 endif()
 
-add_executable(mavlink_tests codec_test.cpp px4_adapter_test.cpp udp_board_io_test.cpp)
+# Codec + PX4 adapter: pure code, also run cross-built under qemu (the board's byte order and
+# float handling).
+add_executable(mavlink_codec_tests codec_test.cpp px4_adapter_test.cpp)
+target_link_libraries(mavlink_codec_tests PRIVATE pampc_mavlink pampc_alloc_counter GTest::gtest_main)
+gtest_discover_tests(mavlink_codec_tests DISCOVERY_MODE PRE_TEST)
+
+# The rest is host only: sockets, processes, node/npm for the independent implementation.
+if(CMAKE_CROSSCOMPILING)
+  return()
+endif()
+
+add_executable(mavlink_tests udp_board_io_test.cpp)
 target_link_libraries(mavlink_tests PRIVATE pampc_mavlink pampc_alloc_counter GTest::gtest_main)
 gtest_discover_tests(mavlink_tests DISCOVERY_MODE PRE_TEST)
 

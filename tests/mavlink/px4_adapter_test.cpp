@@ -16,7 +16,9 @@ namespace {
 template <typename S>
 class Px4Adapter : public ::testing::Test {
  protected:
-  static S tol() { return std::is_same<S, float>::value ? S(2e-5) : S(1e-6); }
+  // float: a few rotations of O(1) vectors; the armhf build (NEON) lands near 3e-5. Any wrong
+  // frame or sign is an O(1) error.
+  static S tol() { return std::is_same<S, float>::value ? S(1e-4) : S(1e-6); }
 };
 using Scalars = ::testing::Types<float, double>;
 TYPED_TEST_SUITE(Px4Adapter, Scalars);
