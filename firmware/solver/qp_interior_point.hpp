@@ -33,19 +33,25 @@ class RiccatiInteriorPoint {
   static constexpr int kNsb = NSB > 0 ? NSB : 1;
 
   // Runs up to max_iterations Newton steps from a fixed interior start. kOk when the mean
-  // complementarity and the dual residual are below `tolerance`.
+  // complementarity is below tolerance * (initial one) and the dual residual below
+  // sqrt(tolerance) * (1 + gradient scale).
   Status solve(const Data& qp, const Vec<S, NX>& dx0, int max_iterations, S tolerance,
                int& iterations, long& factorisations) {
     N_ = qp.horizon_nodes;
     iterations = 0;
     initialise(qp, dx0);
+    S mu0 = S(1);
     for (int it = 0; it < max_iterations; ++it) {
       const int m = countInequalities(qp);
       const S mu = m > 0 ? complementarity(qp) / S(m) : S(0);
       if (!std::isfinite(mu)) return Status::kNonFiniteResult;
-      const S rd = dualResidual(qp);
+      S gscale = S(0);
+      const S rd = dualResidual(qp, gscale);
       if (!std::isfinite(rd)) return Status::kNonFiniteResult;
-      if (mu <= tolerance && rd <= S(100) * tolerance && (m > 0 || it > 0)) {
+      if (it == 0) mu0 = std::max(S(1), mu);
+      // Relative stop: the active-set check that follows polishes the answer to round-off.
+      if (mu <= tolerance * mu0 && rd <= std::sqrt(tolerance) * (S(1) + gscale) &&
+          (m > 0 || it > 0)) {
         iterations = it;
         return Status::kOk;
       }
@@ -211,14 +217,16 @@ class RiccatiInteriorPoint {
   }
 
   // Max-norm of the Lagrangian gradient in u and the slacks (the x rows define the costates).
-  S dualResidual(const Data& qp) {
+  S dualResidual(const Data& qp, S& gscale) {
     S rd = S(0);
+    gscale = S(0);
     Vec<S, NX> lam_next = qp.Q[N_] * x_[N_] + qp.q[N_];
     addSoftDuals(qp, N_, lam_next);
     for (int k = 0; k < NSB; ++k) rd = std::max(rd, softResidual(qp, N_, k));
     for (int i = N_ - 1; i >= 0; --i) {
       Vec<S, NU> gu = qp.R[i] * u_[i] + qp.S_ux[i] * x_[i] + qp.r[i];
       gu.noalias() += qp.B[i].transpose() * lam_next;
+      gscale = std::max(gscale, gu.cwiseAbs().maxCoeff());
       for (int j = 0; j < NU; ++j) {
         if (eq_[i][j]) continue;
         S v = gu(j);

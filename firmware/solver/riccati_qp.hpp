@@ -19,6 +19,9 @@
 // of the last few sets) or the iteration cap switches to a Mehrotra interior-point method on
 // the same Riccati structure (qp_interior_point.hpp), whose active set then seeds one more
 // active-set check, so the answer is again exact when the identification is right.
+// The exchange rule is block principal pivoting (all wrong entries at once while their number
+// falls, else one entry by the least-index rule), which terminates on strictly convex problems;
+// the cycle check and the fallback are a second line of defence.
 //
 // Contracts:
 //   - prepare(qp) validates the data (finite, bounds ordered, soft penalties > 0) and
@@ -61,7 +64,7 @@ class RiccatiQpSolver {
   struct Settings {
     // Cap on working-set changes (refactorisations) per solve before the fallback / the
     // kMaxIterations exit.
-    int max_iterations = 25;
+    int max_iterations = 40;
     // Absolute tolerance on bound violation (input units) and on multiplier sign; also the
     // hysteresis band of the working-set switches (prevents round-off flip-flops).
     S tolerance = std::is_same<S, float>::value ? S(1e-5) : S(1e-10);
@@ -69,7 +72,7 @@ class RiccatiQpSolver {
     bool fallback_to_interior_point = true;
     int ipm_max_iterations = 60;
     // IPM stops at mean complementarity below this (then the active-set check polishes).
-    S ipm_tolerance = std::is_same<S, float>::value ? S(1e-6) : S(1e-11);
+    S ipm_tolerance = std::is_same<S, float>::value ? S(1e-5) : S(1e-10);
   };
   Settings settings;
 
@@ -190,13 +193,14 @@ class RiccatiQpSolver {
   // Drop working-set entries that the data cannot support (infinite bound) and the stage-0
   // soft entries (dx_0 is given: its penalty is a constant of the QP).
   void sanitiseWorkingSet(const Data& qp) {
-    for (int i = 0; i < N_; ++i)
+    // (the explicit capacity bounds tell the optimiser what validate() guarantees)
+    for (int i = 0; i < N_ && i < N_MAX; ++i)
       for (int j = 0; j < NU; ++j) {
         if (ws_u_[i][j] < 0 && !std::isfinite(qp.du_lb[i](j))) ws_u_[i][j] = 0;
         if (ws_u_[i][j] > 0 && !std::isfinite(qp.du_ub[i](j))) ws_u_[i][j] = 0;
         if (qp.du_lb[i](j) == qp.du_ub[i](j) && ws_u_[i][j] == 0) ws_u_[i][j] = -1;
       }
-    for (int i = 0; i <= N_; ++i)
+    for (int i = 0; i <= N_ && i <= N_MAX; ++i)
       for (int k = 0; k < NSB; ++k) {
         if (i == 0) ws_s_[i][k] = 0;
         if (ws_s_[i][k] < 0 && !std::isfinite(qp.xs_lb[i](k))) ws_s_[i][k] = 0;
@@ -263,67 +267,95 @@ class RiccatiQpSolver {
       dx_[i + 1].noalias() += qp.B[i] * du_[i];
       dx_[i + 1] += qp.b[i];
       mu_[i].setZero();
+      mu_scale_[i].setZero();
       for (int j = 0; j < NU; ++j) {
         if (ws_u_[i][j] == 0) continue;
-        mu_[i](j) = -(st.H.row(j).dot(du_[i]) + st.G.row(j).dot(dx_[i]) + st.g(j));
+        const S a = st.H.row(j).dot(du_[i]), b = st.G.row(j).dot(dx_[i]);
+        mu_[i](j) = -(a + b + st.g(j));
+        mu_scale_[i](j) = std::abs(a) + std::abs(b) + std::abs(st.g(j));
       }
     }
   }
 
-  // New working set from the current primal/dual iterate. Returns the highest node whose
-  // entry changed (-1: none). Also measures how far the iterate is from optimal.
-  int updateWorkingSet(const Data& qp, S& violation) {
+  // Proposed working set from the current primal/dual iterate (into prop_*; not applied).
+  // Returns the number of proposed changes and measures how far the iterate is from optimal.
+  // Tolerances are relative: bounds to (1 + |bound|), multipliers to the magnitude of the
+  // terms they are summed from, so that round-off cannot flip an entry back and forth.
+  int proposeWorkingSet(const Data& qp, S& violation) {
     const S tol = settings.tolerance;
-    int highest = -1;
+    int count = 0;
     violation = S(0);
     for (int i = 0; i < N_; ++i) {
       for (int j = 0; j < NU; ++j) {
-        std::int8_t& w = ws_u_[i][j];
+        const std::int8_t w = ws_u_[i][j];
         const S lb = qp.du_lb[i](j), ub = qp.du_ub[i](j);
-        const S u = du_[i](j), m = mu_[i](j);
+        const S u = du_[i](j), m = mu_[i](j), mtol = tol * (S(1) + mu_scale_[i](j));
         std::int8_t nw = w;
         if (w == 0) {
-          if (u > ub + tol) {
+          if (u > ub + tol * (S(1) + std::abs(ub))) {
             nw = 1;
             violation = std::max(violation, u - ub);
-          } else if (u < lb - tol) {
+          } else if (u < lb - tol * (S(1) + std::abs(lb))) {
             nw = -1;
             violation = std::max(violation, lb - u);
           }
         } else if (lb != ub) {  // an equality bound stays fixed with any multiplier sign
-          if (w > 0 && m < -tol) {
+          if (w > 0 && m < -mtol) {
             nw = 0;
             violation = std::max(violation, -m);
-          } else if (w < 0 && m > tol) {
+          } else if (w < 0 && m > mtol) {
             nw = 0;
             violation = std::max(violation, m);
           }
         }
-        if (nw != w) {
-          w = nw;
-          highest = std::max(highest, i);
-        }
+        prop_u_[i][j] = nw;
+        count += nw != w;
       }
     }
     for (int i = 1; i <= N_; ++i) {
       for (int k = 0; k < NSB; ++k) {
-        std::int8_t& w = ws_s_[i][k];
+        const std::int8_t w = ws_s_[i][k];
         const S x = dx_[i](qp.soft_index[k]);
         const S lb = qp.xs_lb[i](k), ub = qp.xs_ub[i](k);
+        const S tu = tol * (S(1) + std::abs(ub)), tl = tol * (S(1) + std::abs(lb));
         std::int8_t nw = w;
-        // Hysteresis band of +-tol around the bound: inside it both choices are optimal to
-        // within tol (the penalty is C^1), so keep the current one.
-        if (x > ub + tol) {
+        // Hysteresis band around the bound: inside it both choices are optimal to within
+        // the tolerance (the penalty is C^1), so keep the current one.
+        if (x > ub + tu) {
           nw = 1;
-        } else if (x < lb - tol) {
+        } else if (x < lb - tl) {
           nw = -1;
-        } else if ((w > 0 && x < ub - tol) || (w < 0 && x > lb + tol)) {
+        } else if ((w > 0 && x < ub - tu) || (w < 0 && x > lb + tl)) {
           nw = 0;
         }
-        if (nw != w) {
-          violation = std::max(violation, std::min(std::abs(x - ub), std::abs(x - lb)));
-          w = nw;
-          highest = std::max(highest, i);
+        if (nw != w) violation = std::max(violation, std::min(std::abs(x - ub), std::abs(x - lb)));
+        prop_s_[i][k] = nw;
+        count += nw != w;
+      }
+    }
+    return count;
+  }
+
+  // Applies all proposed changes (block exchange) or only the first one in the fixed order
+  // node 0..N (Murty's least-index rule: guarantees termination of block principal pivoting
+  // on strictly convex problems, Judice & Pires 1994). Returns the highest changed node.
+  int applyWorkingSet(bool all) {
+    int highest = -1;
+    for (int i = 0; i <= N_; ++i) {
+      if (i >= 1) {
+        for (int k = 0; k < NSB; ++k) {
+          if (prop_s_[i][k] == ws_s_[i][k]) continue;
+          ws_s_[i][k] = prop_s_[i][k];
+          highest = i;
+          if (!all) return highest;
+        }
+      }
+      if (i < N_) {
+        for (int j = 0; j < NU; ++j) {
+          if (prop_u_[i][j] == ws_u_[i][j]) continue;
+          ws_u_[i][j] = prop_u_[i][j];
+          highest = i;
+          if (!all) return highest;
         }
       }
     }
@@ -405,15 +437,22 @@ class RiccatiQpSolver {
       const Status f = factoriseFrom(qp, N_);
       if (f != Status::kOk) return f;
     }
+    // Block principal pivoting (Judice & Pires): exchange every wrong entry at once while the
+    // number of wrong entries keeps falling (or within kPivotBudget non-improving tries), else
+    // exchange a single entry by the least-index rule. A repeated working set (cycle) or the
+    // iteration cap hands over to the interior-point fallback.
     constexpr int kHistory = 8;
+    constexpr int kPivotBudget = 3;
     std::uint64_t history[kHistory] = {};
     int hist_n = 0;
+    int best_count = std::numeric_limits<int>::max();
+    int budget = kPivotBudget;
     S best_violation = std::numeric_limits<S>::infinity();
     for (int it = 0;; ++it) {
       rollout(qp, dx0);
       S violation;
-      const int changed = updateWorkingSet(qp, violation);
-      if (changed < 0) {
+      const int count = proposeWorkingSet(qp, violation);
+      if (count == 0) {
         finishMultipliers(qp);
         counters_.last_active_set_iterations = it;
         return resultFinite() ? Status::kOk : Status::kNonFiniteResult;
@@ -422,6 +461,16 @@ class RiccatiQpSolver {
         best_violation = violation;
         for (int i = 0; i < N_; ++i) best_du_[i] = du_[i];
       }
+      bool all = true;
+      if (count < best_count) {
+        best_count = count;
+        budget = kPivotBudget;
+      } else if (budget > 0) {
+        --budget;
+      } else {
+        all = false;
+      }
+      const int changed = applyWorkingSet(all);
       const std::uint64_t h = workingSetHash();
       bool cycling = false;
       for (int c = 0; c < hist_n && c < kHistory; ++c) cycling = cycling || history[c] == h;
@@ -460,12 +509,11 @@ class RiccatiQpSolver {
       for (int polish = 0; polish < 2; ++polish) {
         rollout(qp, dx0);
         S violation;
-        const int changed = updateWorkingSet(qp, violation);
-        if (changed < 0) {
+        if (proposeWorkingSet(qp, violation) == 0) {
           finishMultipliers(qp);
           return resultFinite() ? Status::kOk : Status::kNonFiniteResult;
         }
-        if (factoriseFrom(qp, changed) != Status::kOk) break;
+        if (factoriseFrom(qp, applyWorkingSet(true)) != Status::kOk) break;
       }
     }
     // Polishing did not confirm: return the interior-point iterate (strictly inside the input
@@ -495,6 +543,8 @@ class RiccatiQpSolver {
 
   std::int8_t ws_u_[N_MAX][NU];        // [N]   input working set (-1 lower, +1 upper, 0 free)
   std::int8_t ws_s_[N_MAX + 1][kNsb];  // [N+1] soft working set (-1 lower, +1 upper violated)
+  std::int8_t prop_u_[N_MAX][NU];        // proposed next working set (see proposeWorkingSet)
+  std::int8_t prop_s_[N_MAX + 1][kNsb];
 
   std::array<Stage, N_MAX> stage_;             // [N]   factors and gains
   std::array<Vec<S, NU>, N_MAX> fixed_value_;  // [N]   values of fixed inputs
@@ -506,6 +556,7 @@ class RiccatiQpSolver {
   std::array<Vec<S, NU>, N_MAX> du_;
   std::array<Vec<S, NX>, N_MAX + 1> lam_;
   std::array<Vec<S, NU>, N_MAX> mu_;
+  std::array<Vec<S, NU>, N_MAX> mu_scale_;  // magnitude of the terms summed into mu_ (round-off)
   std::array<Vec<S, NU>, N_MAX> best_du_;
 
   Ipm ipm_;

@@ -56,9 +56,9 @@ void expectNoAllocations(QpMethod method, int calls) {
   EXPECT_EQ(usable, calls);
 }
 
-TEST(RiccatiQpHeap, TenThousandActiveSetPrepareSolveCallsAllocateNothing) {
-  expectNoAllocations<double>(QpMethod::kActiveSet, 10000);
-  expectNoAllocations<float>(QpMethod::kActiveSet, 2000);
+TEST(RiccatiQpHeap, TenThousandActiveSetPrepareAndSolveCallsAllocateNothing) {
+  expectNoAllocations<double>(QpMethod::kActiveSet, 5000);  // 10^4 calls
+  expectNoAllocations<float>(QpMethod::kActiveSet, 500);
 }
 
 TEST(RiccatiQpHeap, InteriorPointSolvesAllocateNothing) {

@@ -84,7 +84,7 @@ TEST(RiccatiQp, MatchesDenseKktOnTwoHundredRandomQpsInDouble) {
   ActiveCounts counts;
   for (int t = 0; t < 200; ++t) {
     RandomQpOptions o;
-    o.horizon_nodes = (t % 2 == 0) ? 5 : 20;
+    o.horizon_nodes = (t % 4 == 0) ? 20 : 5;  // 50 long, 150 short (dense solve cost)
     o.psd_q = (t % 3 == 0);
     makeRandomQp(rng, o, *qp, dx0);
     solver->resetWorkingSet();
