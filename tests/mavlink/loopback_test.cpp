@@ -194,14 +194,11 @@ const LoopbackFlight& flight() {
   return f;
 }
 
-// Both tests are DISABLED while the PAMPC controller cannot fly this scenario by itself: at
-// 23:50 UTC on 2026-12-12, PampcController<double, 40>::initialise() returned
-// not_positive_definite for start (0.6, -0.4, 0.7) / hover (0, 0, 1), run in-process with no
-// code of hal/linux/mavlink (so the app stays kIdle and, correctly, nothing is streamed);
-// 10 minutes earlier it initialised but settled at (0.02, 0, 0.01) instead of (0, 0, 1).
-// Enable both (drop DISABLED_) once the controller's own closed-loop tests pass; they need no
-// other change. Run them now with --gtest_also_run_disabled_tests.
-TEST(MavlinkLoopback, DISABLED_AppFliesToTheHoverSetpointThroughUdp) {
+// These tests fly the real controller: if they fail, first check that the controller flies the
+// same scenario in-process (start (0.6, -0.4, 0.7), hover (0, 0, 1), point of interest (1, 0, 0));
+// at 23:50 UTC on 2026-12-12 it did not (initialise() returned not_positive_definite), at 00:05
+// after the QP fix it did, and both tests passed.
+TEST(MavlinkLoopback, AppFliesToTheHoverSetpointThroughUdp) {
   const LoopbackFlight& f = flight();
   ASSERT_TRUE(f.failure.empty()) << f.failure;
   // Truth from the other process, just before its estimator stream is stopped (6 s).
@@ -213,7 +210,7 @@ TEST(MavlinkLoopback, DISABLED_AppFliesToTheHoverSetpointThroughUdp) {
   EXPECT_GE(f.fc_heartbeats, 6);  // ~1 Hz over 9 s
 }
 
-TEST(MavlinkLoopback, DISABLED_EstimatorLossMakesTheAppFallBackAndStopCommandingWithinItsTimeout) {
+TEST(MavlinkLoopback, EstimatorLossMakesTheAppFallBackAndStopCommandingWithinItsTimeout) {
   const LoopbackFlight& f = flight();
   ASSERT_TRUE(f.failure.empty()) << f.failure;
   EXPECT_GT(f.fc_setpoints, 500);  // the loop was closed before the loss
