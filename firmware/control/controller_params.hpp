@@ -37,6 +37,7 @@ struct ControllerParams {
   S control_period_s = S(0.01);  // tick period of the caller (s): the solution is shifted by
                                  // round(control_period_s / dt_s) nodes per tick (0 at 100 Hz, dt 0.1)
   bool perception_enabled = true;  // false: no image-position / image-velocity cost at all
+  int integrator_substeps = 1;     // RK4 steps per shooting interval, [1, 16]
 
   S gravity_m_s2 = S(9.81);  // the hover thrust (m/s^2) of the mass-normalised model
 
@@ -223,6 +224,10 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
     *why = "estimate_quaternion_norm_tolerance must lie in (0, 0.5]";
     return Status::kInvalidArgument;
   }
+  if (p.integrator_substeps < 1 || p.integrator_substeps > 16) {
+    *why = "integrator_substeps must lie in [1, 16]";
+    return Status::kInvalidArgument;
+  }
   if (p.init_max_iterations < 1 || p.init_max_iterations > 1000 || !(p.init_tolerance > S(0))) {
     *why = "init_max_iterations must lie in [1, 1000] and init_tolerance be > 0";
     return Status::kInvalidArgument;
@@ -254,12 +259,13 @@ Status validate(const ControllerParams<S>& p, const char** reason) {
 
 // ---- Name-based access (SIL `--set controller.X=v`, parameter store) ----------------------
 // Scalar names: every PampcWeights / PampcBounds member by its own name, camera fx, fy,
-// min_depth_m, and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1), gravity_m_s2,
+// min_depth_m, and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1),
+// integrator_substeps, gravity_m_s2,
 // latency_compensation_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
 // estimate_quaternion_norm_tolerance, init_max_iterations, init_tolerance,
 // hover_hold.attitude_gain_1_s, hover_hold.velocity_gain_1_s,
 // hover_hold.max_tilt_rad, hover_hold.max_bodyrate_rad_s; components p_B_C.x|y|z and
-// q_B_C.w|x|y|z. Vectors: p_B_C (3), q_B_C (4) through setParameterVector().
+// q_B_C.w|x|y|z, or by index p_B_C.0..2, q_B_C.0..3 (the parameter store's form). Vectors: p_B_C (3), q_B_C (4) through setParameterVector().
 // Setters do not validate (a value may only be consistent with the next one): call
 // validate() / PampcController::configure() on the complete set.
 namespace detail {
@@ -303,6 +309,14 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
       {"q_B_C.x", &c.q_B_C[1]},
       {"q_B_C.y", &c.q_B_C[2]},
       {"q_B_C.z", &c.q_B_C[3]},
+      // the parameter store's index form (hal/interfaces/parameter_store.hpp)
+      {"p_B_C.0", &c.p_B_C[0]},
+      {"p_B_C.1", &c.p_B_C[1]},
+      {"p_B_C.2", &c.p_B_C[2]},
+      {"q_B_C.0", &c.q_B_C[0]},
+      {"q_B_C.1", &c.q_B_C[1]},
+      {"q_B_C.2", &c.q_B_C[2]},
+      {"q_B_C.3", &c.q_B_C[3]},
       {"horizon_s", &p.horizon_s},
       {"dt_s", &p.dt_s},
       {"control_period_s", &p.control_period_s},
@@ -336,6 +350,11 @@ Status setParameter(ControllerParams<S>& p, const char* name, double value) {
     p.perception_enabled = (value != 0.0);
     return Status::kOk;
   }
+  if (std::strcmp(name, "integrator_substeps") == 0) {
+    if (value != std::floor(value) || value < 1.0 || value > 16.0) return Status::kInvalidArgument;
+    p.integrator_substeps = static_cast<int>(value);
+    return Status::kOk;
+  }
   if (std::strcmp(name, "init_max_iterations") == 0) {
     if (value != std::floor(value) || value < 1.0 || value > 1000.0) return Status::kInvalidArgument;
     p.init_max_iterations = static_cast<int>(value);
@@ -353,6 +372,10 @@ bool getParameter(const ControllerParams<S>& p, const char* name, double* value)
   if (name == nullptr || value == nullptr) return false;
   if (std::strcmp(name, "perception_enabled") == 0) {
     *value = p.perception_enabled ? 1.0 : 0.0;
+    return true;
+  }
+  if (std::strcmp(name, "integrator_substeps") == 0) {
+    *value = static_cast<double>(p.integrator_substeps);
     return true;
   }
   if (std::strcmp(name, "init_max_iterations") == 0) {

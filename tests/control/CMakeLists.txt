@@ -8,3 +8,11 @@ add_executable(control_tests
   hover_hold_law_test.cpp)
 target_link_libraries(control_tests PRIVATE pampc_firmware GTest::gtest_main)
 gtest_discover_tests(control_tests DISCOVERY_MODE PRE_TEST)
+
+# The PAMPC controller on the model: fallback / recovery, hemisphere, closed loop with and
+# without perception, heap use of the tick.
+add_executable(controller_tests
+  pampc_controller_test.cpp
+  controller_closed_loop_test.cpp)
+target_link_libraries(controller_tests PRIVATE pampc_firmware pampc_alloc_counter GTest::gtest_main)
+gtest_discover_tests(controller_tests DISCOVERY_MODE PRE_TEST)

@@ -1,0 +1,491 @@
+// The perception-aware MPC controller (paper Sec. IV) around PampcOcp + SqpRti, with its
+// references, point of interest, fallback and recovery.
+//
+// One control tick (100 Hz), time injected by the caller:
+//   RateCommand c = ctrl.feedback(estimate, poi, t_now);   // command out as early as possible
+//   send(c);
+//   ctrl.prepare(t_now);                                   // linearise for the next tick
+//
+// feedback(): checks the estimate (finite, valid, fresh, |q| ~ 1), brings its quaternion into
+//   the hemisphere of the solver's node 0, optionally predicts it forward over
+//   latency_compensation_s with the model and the last command, and solves the prepared QP.
+//   The point of interest given here enters the QP prepared right after (RTI: one tick later).
+// prepare(t): shifts the solution by round(control_period_s / dt_s) nodes (0 at 100 Hz with
+//   dt = 0.1 s: the last solution is already the best warm start), samples the references and
+//   the point(s) of interest at the next tick's node times t + control_period_s
+//   (+ latency_compensation_s) + i dt, and linearises.
+//
+// Fallback (bits of FallbackReason in the command, counted in ControllerCounters):
+//   solver failure, estimate non-finite / invalid / stale, a non-finite reference (refused, but
+//   latched until a finite one is set), a reported deadline overrun. The command then comes
+//   from the last valid solution, replayed at its own time (zero-order hold per node), while
+//   younger than shifted_solution_max_age_s; after that from the hover / attitude-hold law
+//   (hover_hold_law.hpp). PAMPC resumes by itself on the first sane tick; when the solver failed
+//   or the replay ran out, it is first re-initialised from the estimate (forward simulation of
+//   hover + one linearisation: no solve to convergence inside a tick).
+//   An unusable point of interest is not a failure: the perception terms are dropped.
+// Output edge: every command is finite and within the configured thrust / body-rate bounds.
+//
+// Memory: the OCP and the solver are members (hundreds of kB): make the controller a static
+// object or a member of one. Nothing here allocates.
+#pragma once
+
+#include <array>
+#include <cmath>
+
+#include "firmware/common/status.hpp"
+#include "firmware/common/types.hpp"
+#include "firmware/control/controller_io.hpp"
+#include "firmware/control/controller_params.hpp"
+#include "firmware/control/hover_hold_law.hpp"
+#include "firmware/control/reference_generator.hpp"
+#include "firmware/model/quadrotor_dynamics.hpp"
+#include "firmware/model/quaternion.hpp"
+#include "firmware/model/state_layout.hpp"
+#include "firmware/ocp/pampc_ocp.hpp"
+#include "firmware/ocp/pampc_problem_data.hpp"
+#include "firmware/solver/sqp_rti.hpp"
+#if __has_include("firmware/solver/sqp_rti_instances.hpp")
+#include "firmware/solver/sqp_rti_instances.hpp"  // the solver sizes compiled once (extern)
+#endif
+
+namespace pampc {
+
+template <typename S, int N_MAX = kDefaultHorizonCapacity, int K_MAX = 1>
+class PampcController {
+ public:
+  using Ocp = PampcOcp<S, N_MAX, K_MAX>;
+  using Solver = SqpRti<Ocp>;
+  using State = Vec<S, kNx>;
+  using Input = Vec<S, kNu>;
+  using Poi = PoiSet<S, K_MAX>;
+
+  // Validates p (controller_params.hpp) and applies it; on any refusal the previous set stays in
+  // force and *reason (may be null) names the problem.
+  Status configure(const ControllerParams<S>& p, const char** reason) {
+    const char* dummy = nullptr;
+    const char** why = reason ? reason : &dummy;
+    const Status v = validate(p, N_MAX, why);
+    if (v != Status::kOk) return v;
+    if (std::fabs(p.gravity_m_s2 - ocp_.model().gravity_m_s2) > S(1e-4)) {
+      *why = "gravity_m_s2 must equal the OCP model's gravity";
+      return Status::kInvalidArgument;
+    }
+    const Status a = applyToOcp(p);
+    if (a != Status::kOk) {
+      *why = "the OCP refused the parameters (kept the previous set)";
+      if (configured_) (void)applyToOcp(params_);
+      return a;
+    }
+    params_ = p;
+    references_.setGravity(p.gravity_m_s2);
+    configured_ = true;
+    return Status::kOk;
+  }
+
+  // Forward simulation of hover from the estimate, SQP to convergence, first linearisation.
+  // kNonFiniteInput / kInvalidArgument for a bad estimate; the controller then stays idle.
+  Status initialise(const StateEstimate<S>& est) {
+    if (!configured_) {
+      const Status c = configure(params_, nullptr);  // the defaults
+      if (c != Status::kOk) return c;
+    }
+    State x;
+    const Status es = sanitiseEstimate(est, x);
+    if (es != Status::kOk) return es;
+    initialised_ = false;
+    const S t0 = est.stamp_s;
+    updateNodes(t0);
+    Status s = solver_.initialise(ocp_, x, hoverInput());
+    if (s != Status::kOk) return s;
+    s = solver_.solveToConvergence(ocp_, x, params_.init_max_iterations, params_.init_tolerance);
+    if (!isUsable(s)) return s;
+    storeSolution(t0);
+    // linearise for the first feedback (same tick in the app)
+    updateNodes(t0);
+    const Status ps = solver_.prepare(ocp_);
+    if (!isUsable(ps)) return ps;
+    initialised_ = true;
+    needs_reinit_ = false;
+    last_thrust_ = hoverInput()[0];
+    last_rates_.setZero();
+    return Status::kOk;
+  }
+
+  // Hover setpoint (m, rad). free_heading: no yaw cost (yaw_rad ignored, may be NaN). A
+  // non-finite setpoint is refused and latches the reference fault (fallback) until a finite
+  // reference is set.
+  void setHoverReference(const Vec3<S>& position_m, S yaw_rad, bool free_heading) {
+    reference_fault_ = (references_.setHover(position_m, yaw_rad, free_heading) != Status::kOk);
+  }
+
+  // Sampled trajectory in controller time (copied; capacity kTrajectoryCapacity). Non-finite
+  // samples: kNonFiniteInput, refused, reference fault latched. Bad shape (count, time order):
+  // kInvalidArgument, refused, previous reference kept without fault.
+  Status setTrajectoryReference(const TrajectorySample<S>* samples, int count) {
+    const Status s = references_.setTrajectory(samples, count);
+    if (s == Status::kNonFiniteInput) reference_fault_ = true;
+    if (s == Status::kOk) reference_fault_ = false;
+    return s;
+  }
+
+  // The tick's feedback with a single point of interest (the features' centroid or a moving
+  // point: position_w + velocity_w * (t - poi.stamp_s) along the horizon).
+  RateCommand<S> feedback(const StateEstimate<S>& est, const PoiMeasurement<S>& poi, S t_now_s) {
+    Poi set;
+    set.count = poi.valid ? 1 : 0;
+    set.position_w[0] = poi.position_w;
+    set.velocity_w[0] = poi.velocity_w;
+    set.weight[0] = S(1);
+    return feedbackPoints(est, set, poi.stamp_s, t_now_s);
+  }
+
+  // Same, with a deadline overrun flagged by the caller for this tick.
+  RateCommand<S> feedback(const StateEstimate<S>& est, const PoiMeasurement<S>& poi, S t_now_s,
+                          bool deadline_overrun) {
+    if (deadline_overrun) overrun_pending_ = true;
+    return feedback(est, poi, t_now_s);
+  }
+
+  // The tick's feedback with up to K_MAX weighted points (count 0: no perception this tick).
+  RateCommand<S> feedbackPoints(const StateEstimate<S>& est, const Poi& points, S points_stamp_s,
+                                S t_now_s) {
+    RateCommand<S> cmd;
+    cmd.stamp_s = std::isfinite(t_now_s) ? t_now_s : S(0);
+    ++counters_.ticks;
+    storePoi(points, points_stamp_s);
+
+    if (!initialised_) {
+      cmd.thrust_m_s2 = params_.bounds.min_thrust;
+      cmd.bodyrate_rad_s.setZero();
+      cmd.source = CommandSource::kIdle;
+      cmd.solver_status = Status::kNotInitialised;
+      ++counters_.idle_ticks;
+      overrun_pending_ = false;
+      return cmd;
+    }
+
+    std::uint16_t reasons = kFallbackNone;
+    State x_hat;
+    const std::uint16_t est_reasons = checkEstimate(est, t_now_s, x_hat);
+    reasons |= est_reasons;
+    if (reference_fault_) reasons |= kFallbackReferenceNonFinite;
+    if (overrun_pending_) reasons |= kFallbackDeadlineOverrun;
+    if (!std::isfinite(t_now_s)) reasons |= kFallbackEstimateStale;
+    overrun_pending_ = false;
+
+    Status solver_status = Status::kOk;
+    bool have_command = false;
+    if (reasons == kFallbackNone) {
+      if (needs_reinit_) reinitialise(x_hat, t_now_s);
+      x_hat.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
+          x_hat.template segment<4>(sx::kQuat), solver_.state(0).template segment<4>(sx::kQuat));
+      if (params_.latency_compensation_s > S(0)) predictForward(x_hat, params_.latency_compensation_s);
+      solver_status = inject_failure_ ? Status::kNonFiniteResult : solver_.feedback(ocp_, x_hat);
+      if (isUsable(solver_status) && solutionUsable()) {
+        const Input& u0 = solver_.input(0);
+        cmd.thrust_m_s2 = u0[su::kThrust];
+        cmd.bodyrate_rad_s = u0.template segment<3>(su::kRate);
+        if (solver_.horizonNodes() > 1) {
+          cmd.angular_accel_rad_s2 =
+              (solver_.input(1).template segment<3>(su::kRate) - cmd.bodyrate_rad_s) / ocp_.dt();
+        }
+        cmd.source = CommandSource::kPampc;
+        storeSolution(t_now_s);
+        have_command = true;
+      } else {
+        if (isUsable(solver_status)) solver_status = Status::kNonFiniteResult;
+        reasons |= kFallbackSolverFailed;
+        needs_reinit_ = true;
+      }
+    }
+    if (!have_command) fallbackCommand(est, est_reasons == kFallbackNone, t_now_s, cmd);
+    cmd.fallback_reasons = reasons;
+    cmd.solver_status = solver_status;
+    outputEdge(cmd);
+    count(cmd);
+    last_thrust_ = cmd.thrust_m_s2;
+    last_rates_ = cmd.bodyrate_rad_s;
+    return cmd;
+  }
+
+  // Preparation for the next tick (t_now_s: this tick's time, the same as given to feedback).
+  Status prepare(S t_now_s) {
+    if (!initialised_) return Status::kNotInitialised;
+    if (!std::isfinite(t_now_s)) {
+      ++counters_.prepare_failures;
+      return Status::kNonFiniteInput;
+    }
+    const int shifts = static_cast<int>(std::round(params_.control_period_s / params_.dt_s));
+    for (int k = 0; k < shifts && k < solver_.horizonNodes(); ++k) solver_.shift(ocp_);
+    updateNodes(t_now_s + params_.control_period_s);
+    const Status s = solver_.prepare(ocp_);
+    if (!isUsable(s)) {
+      ++counters_.prepare_failures;
+      needs_reinit_ = true;
+    }
+    return s;
+  }
+
+  // The app saw the last tick overrun its deadline: the next feedback falls back (replays the
+  // last solution without solving) and counts it.
+  void reportDeadlineOverrun() { overrun_pending_ = true; }
+
+  // Fault injection (tests, SIL): while on, every solve is treated as failed.
+  void injectSolverFailure(bool on) { inject_failure_ = on; }
+
+  const ControllerCounters& counters() const { return counters_; }
+  const ControllerParams<S>& params() const { return params_; }
+  bool isInitialised() const { return initialised_; }
+  bool referenceFault() const { return reference_fault_; }
+  const Ocp& ocp() const { return ocp_; }
+  const Solver& solver() const { return solver_; }
+  int horizonNodes() const { return solver_.horizonNodes(); }
+  const State& predictedState(int i) const { return solver_.state(i); }
+  const Input& predictedInput(int i) const { return solver_.input(i); }
+  // Time of node 0 of the last valid solution (controller time).
+  S lastSolutionTime() const { return solution_t_s_; }
+
+ private:
+  Input hoverInput() const {
+    Input u;
+    u << params_.gravity_m_s2, S(0), S(0), S(0);
+    return u;
+  }
+
+  Status applyToOcp(const ControllerParams<S>& p) {
+    Status s = ocp_.setWeights(p.weights);
+    if (s != Status::kOk) return s;
+    s = ocp_.setBounds(p.bounds);
+    if (s != Status::kOk) return s;
+    s = ocp_.setCamera(p.camera);
+    if (s != Status::kOk) return s;
+    s = ocp_.setHorizon(::pampc::horizonNodes(p), p.dt_s);
+    if (s != Status::kOk) return s;
+    s = ocp_.setIntegratorSubsteps(p.integrator_substeps);
+    if (s != Status::kOk) return s;
+    return ocp_.setPerceptionEnabled(p.perception_enabled);
+  }
+
+  // Finite, normalisable quaternion within tolerance; x gets the normalised state.
+  Status sanitiseEstimate(const StateEstimate<S>& est, State& x) const {
+    if (!est.x.allFinite() || !std::isfinite(est.stamp_s)) return Status::kNonFiniteInput;
+    if (!est.valid) return Status::kInvalidArgument;
+    x = est.x;
+    Vec4<S> q = x.template segment<4>(sx::kQuat);
+    if (std::fabs(q.norm() - S(1)) > params_.estimate_quaternion_norm_tolerance ||
+        !quat::normalise(q)) {
+      return Status::kInvalidArgument;
+    }
+    x.template segment<4>(sx::kQuat) = q;
+    return Status::kOk;
+  }
+
+  std::uint16_t checkEstimate(const StateEstimate<S>& est, S t_now_s, State& x) const {
+    const Status s = sanitiseEstimate(est, x);
+    if (s == Status::kNonFiniteInput) return kFallbackEstimateNonFinite;
+    if (s != Status::kOk) return kFallbackEstimateInvalid;
+    const S age = t_now_s - est.stamp_s;
+    // older than the timeout, or from the future beyond it (a clock mix-up): not usable
+    if (!(age <= params_.estimate_stale_timeout_s) || age < -params_.estimate_stale_timeout_s)
+      return kFallbackEstimateStale;
+    return kFallbackNone;
+  }
+
+  void storePoi(const Poi& points, S stamp_s) {
+    poi_ = points;
+    poi_stamp_s_ = stamp_s;
+    bool ok = std::isfinite(stamp_s) && points.count >= 1 && points.count <= K_MAX;
+    for (int k = 0; ok && k < points.count; ++k) {
+      ok = points.position_w[k].allFinite() && points.velocity_w[k].allFinite() &&
+           std::isfinite(points.weight[k]) && points.weight[k] >= S(0);
+    }
+    poi_usable_ = ok;
+    if (!ok && params_.perception_enabled) ++counters_.poi_dropped;
+  }
+
+  // References and points of interest at the node times t0 + latency + i dt.
+  void updateNodes(S t_tick_s) {
+    const int n = ::pampc::horizonNodes(params_);
+    const S dt = params_.dt_s;
+    const S t0 = t_tick_s + params_.latency_compensation_s;
+    const bool have_solution = solver_.isInitialised() && solver_.horizonNodes() >= n;
+    for (int i = 0; i <= n; ++i) {
+      const S t_i = t0 + S(i) * dt;
+      NodeReference<S> ref = references_.sample(t_i);
+      if (have_solution) {  // keep the reference quaternion in the hemisphere of the prediction
+        ref.x_ref.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
+            ref.x_ref.template segment<4>(sx::kQuat), solver_.state(i).template segment<4>(sx::kQuat));
+      }
+      (void)ocp_.setReference(i, ref);  // finite by construction (references are checked on set)
+      if (i < n) {
+        Poi node_poi;
+        node_poi.count = 0;
+        if (poi_usable_) {
+          node_poi.count = poi_.count;
+          for (int k = 0; k < poi_.count; ++k) {
+            node_poi.position_w[k] = poi_.position_w[k] + poi_.velocity_w[k] * (t_i - poi_stamp_s_);
+            node_poi.velocity_w[k] = poi_.velocity_w[k];
+            node_poi.weight[k] = poi_.weight[k];
+          }
+        }
+        if (ocp_.setPoi(i, node_poi) != Status::kOk) {
+          node_poi.count = 0;
+          (void)ocp_.setPoi(i, node_poi);
+        }
+      }
+    }
+  }
+
+  bool solutionUsable() const {
+    const PampcBounds<S>& b = params_.bounds;
+    const S tol = S(1e-3);
+    const int n = solver_.horizonNodes();
+    for (int i = 0; i < n; ++i) {
+      const Input& u = solver_.input(i);
+      if (!u.allFinite()) return false;
+      if (u[0] < b.min_thrust - S(0.05) * b.max_thrust || u[0] > b.max_thrust * S(1.05)) return false;
+      if (u.template segment<2>(1).cwiseAbs().maxCoeff() > b.max_bodyrate_xy * S(1.05) + tol) return false;
+      if (std::fabs(u[3]) > b.max_bodyrate_z * S(1.05) + tol) return false;
+    }
+    return solver_.state(0).allFinite() && solver_.state(n).allFinite();
+  }
+
+  void storeSolution(S t_s) {
+    const int n = solver_.horizonNodes();
+    for (int i = 0; i < n; ++i) solution_u_[i] = solver_.input(i);
+    solution_nodes_ = n;
+    solution_dt_s_ = ocp_.dt();
+    solution_t_s_ = t_s;
+    have_solution_ = true;
+  }
+
+  void fallbackCommand(const StateEstimate<S>& est, bool estimate_ok, S t_now_s,
+                       RateCommand<S>& cmd) {
+    const S age = t_now_s - solution_t_s_;
+    if (have_solution_ && age >= S(0) && age < params_.shifted_solution_max_age_s) {
+      int k = static_cast<int>(std::floor(age / solution_dt_s_));
+      if (k >= solution_nodes_) k = solution_nodes_ - 1;
+      const Input& u = solution_u_[k];
+      cmd.thrust_m_s2 = u[su::kThrust];
+      cmd.bodyrate_rad_s = u.template segment<3>(su::kRate);
+      cmd.source = CommandSource::kShiftedSolution;
+      return;
+    }
+    const HoverHoldOutput<S> h = hoverHoldLaw(params_, est.x, estimate_ok);
+    cmd.thrust_m_s2 = h.thrust_m_s2;
+    cmd.bodyrate_rad_s = h.bodyrate_rad_s;
+    cmd.source = CommandSource::kHoverHold;
+    needs_reinit_ = true;  // the solver's trajectory no longer describes the flight
+  }
+
+  // Forward simulation of hover from x (after a failure or a long fallback), then linearise.
+  void reinitialise(const State& x, S t_now_s) {
+    ++counters_.reinitialisations;
+    updateNodes(t_now_s);
+    if (solver_.initialise(ocp_, x, hoverInput()) != Status::kOk) return;
+    if (!isUsable(solver_.prepare(ocp_))) return;
+    needs_reinit_ = false;
+  }
+
+  // RK4 of the model over dt_s with the last command held (compute + actuation delay).
+  void predictForward(State& x, S dt_s) const {
+    Input u;
+    u << last_thrust_, last_rates_;
+    const int steps = 1 + static_cast<int>(dt_s / S(0.01));
+    const S h = dt_s / S(steps);
+    const QuadrotorDynamics<S>& f = ocp_.model();
+    State k1, k2, k3, k4;
+    State y = x;
+    for (int i = 0; i < steps; ++i) {
+      f.evaluate(y, u, k1);
+      f.evaluate(State(y + S(0.5) * h * k1), u, k2);
+      f.evaluate(State(y + S(0.5) * h * k2), u, k3);
+      f.evaluate(State(y + h * k3), u, k4);
+      y += (h / S(6)) * (k1 + S(2) * k2 + S(2) * k3 + k4);
+    }
+    Vec4<S> q = y.template segment<4>(sx::kQuat);
+    if (y.allFinite() && quat::normalise(q)) {
+      y.template segment<4>(sx::kQuat) = q;
+      x = y;
+    }
+  }
+
+  // Clamp and check at the output edge (PX4 style): nothing non-finite or out of bounds leaves.
+  void outputEdge(RateCommand<S>& cmd) {
+    const PampcBounds<S>& b = params_.bounds;
+    bool clamped = false;
+    if (!std::isfinite(cmd.thrust_m_s2)) {
+      cmd.thrust_m_s2 = params_.gravity_m_s2;
+      clamped = true;
+    }
+    const Vec3<S> lim(b.max_bodyrate_xy, b.max_bodyrate_xy, b.max_bodyrate_z);
+    for (int i = 0; i < 3; ++i) {
+      S w = cmd.bodyrate_rad_s[i];
+      if (!std::isfinite(w)) {
+        w = S(0);
+        clamped = true;
+      }
+      const S wc = std::fmin(std::fmax(w, -lim[i]), lim[i]);
+      clamped = clamped || (wc != w);
+      cmd.bodyrate_rad_s[i] = wc;
+      S a = cmd.angular_accel_rad_s2[i];
+      if (!std::isfinite(a)) a = S(0);
+      // |w_dot| no more than the full rate range per shooting interval
+      const S a_lim = S(2) * lim[i] / params_.dt_s;
+      cmd.angular_accel_rad_s2[i] = std::fmin(std::fmax(a, -a_lim), a_lim);
+    }
+    const S tc = std::fmin(std::fmax(cmd.thrust_m_s2, b.min_thrust), b.max_thrust);
+    clamped = clamped || (tc != cmd.thrust_m_s2);
+    cmd.thrust_m_s2 = tc;
+    if (clamped) ++counters_.output_clamped;
+  }
+
+  void count(const RateCommand<S>& cmd) {
+    switch (cmd.source) {
+      case CommandSource::kPampc: ++counters_.pampc_ticks; break;
+      case CommandSource::kShiftedSolution: ++counters_.shifted_solution_ticks; break;
+      case CommandSource::kHoverHold: ++counters_.hover_hold_ticks; break;
+      case CommandSource::kIdle: ++counters_.idle_ticks; break;
+    }
+    const std::uint16_t r = cmd.fallback_reasons;
+    if (r & kFallbackSolverFailed) ++counters_.solver_failures;
+    if (r & kFallbackEstimateNonFinite) ++counters_.estimate_non_finite;
+    if (r & kFallbackEstimateStale) ++counters_.estimate_stale;
+    if (r & kFallbackEstimateInvalid) ++counters_.estimate_invalid;
+    if (r & kFallbackDeadlineOverrun) ++counters_.deadline_overruns;
+    if (r & kFallbackReferenceNonFinite) ++counters_.reference_non_finite;
+  }
+
+  ControllerParams<S> params_;
+  Ocp ocp_;
+  Solver solver_;
+  ReferenceGenerator<S> references_;
+  ControllerCounters counters_;
+
+  Poi poi_{};
+  S poi_stamp_s_ = S(0);
+  bool poi_usable_ = false;
+
+  std::array<Input, N_MAX> solution_u_{};  // [N] inputs of the last valid solution
+  int solution_nodes_ = 0;
+  S solution_dt_s_ = S(0.1);
+  S solution_t_s_ = S(0);  // controller time of its node 0
+  bool have_solution_ = false;
+
+  S last_thrust_ = S(9.81);                 // the last command (latency prediction)
+  Vec3<S> last_rates_ = Vec3<S>::Zero();
+
+  bool configured_ = false;
+  bool initialised_ = false;
+  bool needs_reinit_ = false;
+  bool reference_fault_ = false;
+  bool overrun_pending_ = false;
+  bool inject_failure_ = false;
+};
+
+// Compiled once in control_instantiations.cpp; other translation units link them.
+extern template class PampcController<float, kDefaultHorizonCapacity>;
+extern template class PampcController<double, kDefaultHorizonCapacity>;
+
+}  // namespace pampc

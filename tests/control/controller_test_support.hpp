@@ -1,0 +1,78 @@
+// Shared pieces of the controller tests: a model "plant" integrating QuadrotorDynamics with the
+// commanded (c, w) directly, and an independent pinhole projection for image metrics.
+#pragma once
+
+#include <cmath>
+
+#include "firmware/control/controller_io.hpp"
+#include "firmware/model/quadrotor_dynamics.hpp"
+#include "firmware/model/quaternion.hpp"
+#include "firmware/model/state_layout.hpp"
+
+namespace pampc {
+namespace test {
+
+template <typename S>
+struct ModelPlant {
+  Vec<S, kNx> x = Vec<S, kNx>::Zero();
+  QuadrotorDynamics<S> f;
+
+  explicit ModelPlant(const Vec3<S>& p, S yaw_rad = S(0)) {
+    x.template segment<3>(sx::kPos) = p;
+    x.template segment<4>(sx::kQuat) = quat::fromYaw(yaw_rad);
+  }
+
+  // RK4 over dt with the command held, 4 substeps; the quaternion renormalised.
+  void step(const RateCommand<S>& c, S dt) {
+    Vec<S, kNu> u;
+    u << c.thrust_m_s2, c.bodyrate_rad_s;
+    const int n = 4;
+    const S h = dt / S(n);
+    for (int i = 0; i < n; ++i) {
+      Vec<S, kNx> k1, k2, k3, k4;
+      f.evaluate(x, u, k1);
+      f.evaluate(Vec<S, kNx>(x + S(0.5) * h * k1), u, k2);
+      f.evaluate(Vec<S, kNx>(x + S(0.5) * h * k2), u, k3);
+      f.evaluate(Vec<S, kNx>(x + h * k3), u, k4);
+      x += (h / S(6)) * (k1 + S(2) * k2 + S(2) * k3 + k4);
+      Vec4<S> q = x.template segment<4>(sx::kQuat);
+      quat::normalise(q);
+      x.template segment<4>(sx::kQuat) = q;
+    }
+  }
+
+  StateEstimate<S> estimate(S t_s) const {
+    StateEstimate<S> e;
+    e.stamp_s = t_s;
+    e.x = x;
+    e.valid = true;
+    return e;
+  }
+};
+
+// Pinhole projection of a world point written out from the frame conventions of DESIGN.md
+// (independent of firmware/model/camera_projection.hpp): p_c = R_BC^T (R_WB^T (p_f - p) - p_BC).
+// Returns false when the point is not in front of the camera.
+template <typename S>
+bool projectPx(const Vec<S, kNx>& x, const Vec4<S>& q_B_C, const Vec3<S>& p_B_C, S fx, S fy,
+               const Vec3<S>& p_f, S& u_px, S& v_px) {
+  const Mat3<S> r_wb = quat::toRotationMatrix<S>(x.template segment<4>(sx::kQuat));
+  const Mat3<S> r_bc = quat::toRotationMatrix<S>(q_B_C);
+  const Vec3<S> p_c = r_bc.transpose() * (r_wb.transpose() * (p_f - x.template segment<3>(sx::kPos)) - p_B_C);
+  if (!(p_c[2] > S(1e-6))) return false;
+  u_px = fx * p_c[0] / p_c[2];
+  v_px = fy * p_c[1] / p_c[2];
+  return true;
+}
+
+// Pitch of the body (rad), ZYX Euler, positive nose down in the x-fwd/y-left/z-up frame.
+template <typename S>
+S pitchOf(const Vec<S, kNx>& x) {
+  const Mat3<S> r = quat::toRotationMatrix<S>(x.template segment<4>(sx::kQuat));
+  S s = -r(2, 0);
+  s = std::fmax(S(-1), std::fmin(S(1), s));
+  return std::asin(s);
+}
+
+}  // namespace test
+}  // namespace pampc

@@ -1,0 +1,337 @@
+// PampcController: configuration, hemisphere alignment, fallback entered and left on each
+// trigger with a finite, bounded command, automatic recovery, heap use of the tick.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <type_traits>
+
+#include "firmware/control/pampc_controller.hpp"
+#include "tests/control/controller_test_support.hpp"
+#include "tests/support/allocation_counter.hpp"
+
+namespace pampc {
+namespace {
+
+template <typename S>
+using Controller = PampcController<S, 40>;
+
+template <typename S>
+void expectSafe(const RateCommand<S>& c, const ControllerParams<S>& p) {
+  ASSERT_TRUE(std::isfinite(c.thrust_m_s2));
+  ASSERT_TRUE(c.bodyrate_rad_s.allFinite());
+  ASSERT_TRUE(c.angular_accel_rad_s2.allFinite());
+  EXPECT_GE(c.thrust_m_s2, p.bounds.min_thrust);
+  EXPECT_LE(c.thrust_m_s2, p.bounds.max_thrust);
+  EXPECT_LE(std::fabs(c.bodyrate_rad_s[0]), p.bounds.max_bodyrate_xy);
+  EXPECT_LE(std::fabs(c.bodyrate_rad_s[1]), p.bounds.max_bodyrate_xy);
+  EXPECT_LE(std::fabs(c.bodyrate_rad_s[2]), p.bounds.max_bodyrate_z);
+}
+
+template <typename S>
+class PampcControllerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ctrl = std::make_unique<Controller<S>>();
+    const char* why = nullptr;
+    ASSERT_EQ(ctrl->configure(ControllerParams<S>(), &why), Status::kOk) << why;
+    ctrl->setHoverReference(Vec3<S>(S(0.5), S(0), S(1)), S(0), false);
+    poi.position_w = Vec3<S>(S(4), S(0), S(0));
+    poi.valid = true;
+    poi.tracked_features = 40;
+    ASSERT_EQ(ctrl->initialise(plant.estimate(t)), Status::kOk);
+  }
+
+  // One closed-loop tick with the given estimate (default: the plant's true state, fresh).
+  RateCommand<S> tick(const StateEstimate<S>* est = nullptr) {
+    const StateEstimate<S> e = est ? *est : plant.estimate(t);
+    poi.stamp_s = t;
+    const RateCommand<S> c = ctrl->feedback(e, poi, t);
+    const Status ps = ctrl->prepare(t);
+    EXPECT_TRUE(isUsable(ps) || c.source != CommandSource::kPampc)
+        << "prepare: " << toString(ps) << ", feedback: " << toString(c.solver_status);
+    plant.step(c, dt);
+    t += dt;
+    return c;
+  }
+
+  std::unique_ptr<Controller<S>> ctrl;
+  test::ModelPlant<S> plant{Vec3<S>(S(0), S(0), S(1))};
+  PoiMeasurement<S> poi;
+  S t = S(100);  // controller time does not start at 0
+  const S dt = S(0.01);
+};
+using Scalars = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(PampcControllerTest, Scalars);
+
+TYPED_TEST(PampcControllerTest, NominalTicksComeFromPampcAndAreBounded) {
+  for (int k = 0; k < 50; ++k) {
+    const RateCommand<TypeParam> c = this->tick();
+    EXPECT_EQ(c.source, CommandSource::kPampc) << toString(c.solver_status) << " at tick " << k;
+    EXPECT_EQ(c.fallback_reasons, kFallbackNone);
+    expectSafe(c, this->ctrl->params());
+  }
+  EXPECT_EQ(this->ctrl->counters().pampc_ticks, 50u);
+  EXPECT_EQ(this->ctrl->counters().ticks, 50u);
+  // flying toward the setpoint 0.5 m ahead: it moved forward
+  EXPECT_GT(this->plant.x[sx::kPos], TypeParam(0.05));
+}
+
+TYPED_TEST(PampcControllerTest, RefusedConfigurationKeepsThePreviousParametersInForce) {
+  using S = TypeParam;
+  ControllerParams<S> p = this->ctrl->params();
+  ASSERT_EQ(setParameter(p, "Q_perception", 55.0), Status::kOk);
+  const char* why = nullptr;
+  ASSERT_EQ(this->ctrl->configure(p, &why), Status::kOk) << why;
+  EXPECT_EQ(this->ctrl->ocp().weights().Q_perception, S(55));
+  ControllerParams<S> bad = p;
+  bad.weights.Q_perception = S(99);
+  bad.bounds.min_thrust = S(30);  // > max_thrust
+  EXPECT_EQ(this->ctrl->configure(bad, &why), Status::kInvalidArgument);
+  EXPECT_NE(std::string(why).find("min_thrust"), std::string::npos);
+  EXPECT_EQ(this->ctrl->params().weights.Q_perception, S(55));
+  EXPECT_EQ(this->ctrl->ocp().weights().Q_perception, S(55));
+  EXPECT_EQ(this->ctrl->ocp().bounds().min_thrust, p.bounds.min_thrust);
+  bad = p;
+  bad.horizon_s = S(5);  // 50 nodes > N_MAX
+  EXPECT_EQ(this->ctrl->configure(bad, &why), Status::kInvalidArgument);
+  EXPECT_EQ(this->ctrl->ocp().horizonNodes(), 20);
+  // still flying on the old set
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(this->tick().source, CommandSource::kPampc);
+}
+
+TYPED_TEST(PampcControllerTest, EstimateWithNegatedQuaternionGivesTheSameCommand) {
+  using S = TypeParam;
+  // Two controllers with identical histories; at the test tick one sees q, the other -q.
+  auto twin = std::make_unique<Controller<S>>();
+  const char* why = nullptr;
+  ASSERT_EQ(twin->configure(ControllerParams<S>(), &why), Status::kOk);
+  twin->setHoverReference(Vec3<S>(S(0.5), S(0), S(1)), S(0), false);
+  auto fresh = std::make_unique<Controller<S>>();
+  ASSERT_EQ(fresh->configure(ControllerParams<S>(), &why), Status::kOk);
+  fresh->setHoverReference(Vec3<S>(S(0.5), S(0), S(1)), S(0), false);
+  test::ModelPlant<S> plant(Vec3<S>(S(0), S(0), S(1)));
+  S t = S(10);
+  ASSERT_EQ(fresh->initialise(plant.estimate(t)), Status::kOk);
+  ASSERT_EQ(twin->initialise(plant.estimate(t)), Status::kOk);
+  for (int k = 0; k < 30; ++k) {
+    const RateCommand<S> a = fresh->feedback(plant.estimate(t), this->poi, t);
+    const RateCommand<S> b = twin->feedback(plant.estimate(t), this->poi, t);
+    ASSERT_EQ(a.thrust_m_s2, b.thrust_m_s2);
+    ASSERT_TRUE(isUsable(fresh->prepare(t)));
+    ASSERT_TRUE(isUsable(twin->prepare(t)));
+    plant.step(a, this->dt);
+    t += this->dt;
+  }
+  StateEstimate<S> e = plant.estimate(t);
+  StateEstimate<S> e_neg = e;
+  e_neg.x.template segment<4>(sx::kQuat) *= S(-1);
+  const RateCommand<S> a = fresh->feedback(e, this->poi, t);
+  const RateCommand<S> b = twin->feedback(e_neg, this->poi, t);
+  EXPECT_EQ(b.source, CommandSource::kPampc);
+  const S tol = std::is_same<S, float>::value ? S(1e-3) : S(1e-9);
+  EXPECT_NEAR(a.thrust_m_s2, b.thrust_m_s2, tol);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(a.bodyrate_rad_s[i], b.bodyrate_rad_s[i], tol) << i;
+}
+
+TYPED_TEST(PampcControllerTest, NanEstimateFallsBackToShiftedSolutionAndRecovers) {
+  using S = TypeParam;
+  for (int k = 0; k < 20; ++k) this->tick();
+  StateEstimate<S> bad = this->plant.estimate(this->t);
+  bad.x[sx::kVel + 1] = std::numeric_limits<S>::quiet_NaN();
+  for (int k = 0; k < 5; ++k) {
+    const RateCommand<S> c = this->tick(&bad);
+    EXPECT_EQ(c.source, CommandSource::kShiftedSolution);
+    EXPECT_TRUE(c.fallback_reasons & kFallbackEstimateNonFinite);
+    expectSafe(c, this->ctrl->params());
+    bad.stamp_s = this->t;
+  }
+  EXPECT_EQ(this->ctrl->counters().estimate_non_finite, 5u);
+  const RateCommand<S> c = this->tick();
+  EXPECT_EQ(c.source, CommandSource::kPampc);
+  EXPECT_EQ(c.fallback_reasons, kFallbackNone);
+}
+
+TYPED_TEST(PampcControllerTest, StaleEstimateFallsBackThenHoverHoldsThenRecoversWithReinit) {
+  using S = TypeParam;
+  for (int k = 0; k < 20; ++k) this->tick();
+  const StateEstimate<S> frozen = this->plant.estimate(this->t);  // no new estimate arrives
+  const ControllerParams<S>& p = this->ctrl->params();
+  int shifted = 0, hover = 0;
+  for (int k = 0; k < 40; ++k) {  // 0.4 s without estimate
+    const RateCommand<S> c = this->tick(&frozen);
+    expectSafe(c, p);
+    if (this->t - this->dt - frozen.stamp_s > p.estimate_stale_timeout_s) {
+      EXPECT_NE(c.source, CommandSource::kPampc);
+      EXPECT_TRUE(c.fallback_reasons & kFallbackEstimateStale);
+      shifted += c.source == CommandSource::kShiftedSolution;
+      hover += c.source == CommandSource::kHoverHold;
+    }
+  }
+  EXPECT_GT(shifted, 0);
+  EXPECT_GT(hover, 0);  // the replay ran out after shifted_solution_max_age_s
+  const std::uint32_t reinit_before = this->ctrl->counters().reinitialisations;
+  const RateCommand<S> c = this->tick();
+  EXPECT_EQ(c.source, CommandSource::kPampc);
+  EXPECT_EQ(this->ctrl->counters().reinitialisations, reinit_before + 1);
+  for (int k = 0; k < 100; ++k) EXPECT_EQ(this->tick().source, CommandSource::kPampc);
+}
+
+TYPED_TEST(PampcControllerTest, InvalidEstimateIsRefusedAsInvalid) {
+  using S = TypeParam;
+  for (int k = 0; k < 5; ++k) this->tick();
+  StateEstimate<S> lost = this->plant.estimate(this->t);
+  lost.valid = false;
+  RateCommand<S> c = this->tick(&lost);
+  EXPECT_TRUE(c.fallback_reasons & kFallbackEstimateInvalid);
+  EXPECT_EQ(c.source, CommandSource::kShiftedSolution);
+  StateEstimate<S> bad_q = this->plant.estimate(this->t);
+  bad_q.x.template segment<4>(sx::kQuat) *= S(2);  // |q| = 2: not an attitude
+  c = this->tick(&bad_q);
+  EXPECT_TRUE(c.fallback_reasons & kFallbackEstimateInvalid);
+  expectSafe(c, this->ctrl->params());
+  EXPECT_EQ(this->tick().source, CommandSource::kPampc);
+}
+
+TYPED_TEST(PampcControllerTest, SolverFailureFallsBackAndRecoversWhenTheSolverWorksAgain) {
+  using S = TypeParam;
+  for (int k = 0; k < 20; ++k) this->tick();
+  this->ctrl->injectSolverFailure(true);
+  int shifted = 0, hover = 0;
+  for (int k = 0; k < 40; ++k) {
+    const RateCommand<S> c = this->tick();
+    EXPECT_TRUE(c.fallback_reasons & kFallbackSolverFailed);
+    EXPECT_FALSE(isUsable(c.solver_status));
+    expectSafe(c, this->ctrl->params());
+    shifted += c.source == CommandSource::kShiftedSolution;
+    hover += c.source == CommandSource::kHoverHold;
+  }
+  EXPECT_GT(shifted, 0);
+  EXPECT_GT(hover, 0);
+  EXPECT_EQ(this->ctrl->counters().solver_failures, 40u);
+  this->ctrl->injectSolverFailure(false);
+  const RateCommand<S> c = this->tick();
+  EXPECT_EQ(c.source, CommandSource::kPampc);
+  EXPECT_GT(this->ctrl->counters().reinitialisations, 0u);
+  for (int k = 0; k < 200; ++k) ASSERT_EQ(this->tick().source, CommandSource::kPampc);
+  // and it still gets to the setpoint after the episode
+  EXPECT_NEAR(this->plant.x[0], S(0.5), S(0.1));
+  EXPECT_NEAR(this->plant.x[2], S(1.0), S(0.1));
+}
+
+TYPED_TEST(PampcControllerTest, DeadlineOverrunReplaysTheSolutionForOneTick) {
+  using S = TypeParam;
+  for (int k = 0; k < 20; ++k) this->tick();
+  this->ctrl->reportDeadlineOverrun();
+  RateCommand<S> c = this->tick();
+  EXPECT_EQ(c.source, CommandSource::kShiftedSolution);
+  EXPECT_EQ(c.fallback_reasons, kFallbackDeadlineOverrun);
+  expectSafe(c, this->ctrl->params());
+  EXPECT_EQ(this->tick().source, CommandSource::kPampc);
+  // the argument form
+  c = this->ctrl->feedback(this->plant.estimate(this->t), this->poi, this->t, true);
+  EXPECT_EQ(c.fallback_reasons, kFallbackDeadlineOverrun);
+  EXPECT_TRUE(isUsable(this->ctrl->prepare(this->t)));
+  this->plant.step(c, this->dt);
+  this->t += this->dt;
+  EXPECT_EQ(this->tick().source, CommandSource::kPampc);
+  EXPECT_EQ(this->ctrl->counters().deadline_overruns, 2u);
+}
+
+TYPED_TEST(PampcControllerTest, NonFiniteReferenceIsRefusedLatchesFallbackAndClearsOnAFiniteOne) {
+  using S = TypeParam;
+  for (int k = 0; k < 10; ++k) this->tick();
+  this->ctrl->setHoverReference(Vec3<S>(std::numeric_limits<S>::quiet_NaN(), S(0), S(1)), S(0), false);
+  EXPECT_TRUE(this->ctrl->ocp().isFinite());  // nothing non-finite reached the OCP
+  for (int k = 0; k < 30; ++k) {
+    const RateCommand<S> c = this->tick();
+    EXPECT_TRUE(c.fallback_reasons & kFallbackReferenceNonFinite);
+    EXPECT_NE(c.source, CommandSource::kPampc);
+    expectSafe(c, this->ctrl->params());
+  }
+  TrajectorySample<S> bad;
+  bad.position_m[1] = std::numeric_limits<S>::infinity();
+  EXPECT_EQ(this->ctrl->setTrajectoryReference(&bad, 1), Status::kNonFiniteInput);
+  this->ctrl->setHoverReference(Vec3<S>(S(0.5), S(0), S(1)), S(0), false);
+  EXPECT_EQ(this->tick().source, CommandSource::kPampc);
+  EXPECT_EQ(this->ctrl->counters().reference_non_finite, 30u);
+}
+
+TYPED_TEST(PampcControllerTest, UnusablePointOfInterestDropsPerceptionWithoutFallback) {
+  using S = TypeParam;
+  for (int k = 0; k < 5; ++k) this->tick();
+  this->poi.position_w[0] = std::numeric_limits<S>::quiet_NaN();
+  for (int k = 0; k < 5; ++k) {
+    const RateCommand<S> c = this->tick();
+    EXPECT_EQ(c.source, CommandSource::kPampc);
+    EXPECT_EQ(this->ctrl->ocp().poi(0).count, 0);
+  }
+  this->poi.position_w = Vec3<S>(S(4), S(0), S(0));
+  this->poi.valid = false;  // features lost
+  this->tick();
+  EXPECT_EQ(this->ctrl->ocp().poi(0).count, 0);
+  EXPECT_EQ(this->ctrl->counters().poi_dropped, 6u);
+  this->poi.valid = true;
+  this->tick();
+  EXPECT_EQ(this->ctrl->ocp().poi(0).count, 1);
+  EXPECT_TRUE(this->ctrl->ocp().isFinite());
+}
+
+TYPED_TEST(PampcControllerTest, MovingPointIsPredictedAlongTheHorizon) {
+  using S = TypeParam;
+  this->poi.velocity_w = Vec3<S>(S(0), S(1), S(0));  // 1 m/s to the left
+  this->tick();
+  const S t_tick = this->t - this->dt;
+  const ControllerParams<S>& p = this->ctrl->params();
+  for (int i : {0, 5, 19}) {
+    const S t_i = t_tick + p.control_period_s + S(i) * p.dt_s;
+    EXPECT_NEAR(this->ctrl->ocp().poi(i).position_w[0][1], (t_i - t_tick) * S(1), S(1e-4)) << i;
+    EXPECT_NEAR(this->ctrl->ocp().poi(i).velocity_w[0][1], S(1), S(1e-6));
+  }
+}
+
+TYPED_TEST(PampcControllerTest, NotInitialisedControllerCommandsIdle) {
+  using S = TypeParam;
+  auto fresh = std::make_unique<Controller<S>>();
+  const RateCommand<S> c = fresh->feedback(this->plant.estimate(this->t), this->poi, this->t);
+  EXPECT_EQ(c.source, CommandSource::kIdle);
+  EXPECT_EQ(fresh->prepare(this->t), Status::kNotInitialised);
+  expectSafe(c, ControllerParams<S>());
+  StateEstimate<S> nan_est;
+  nan_est.valid = true;
+  nan_est.x.setConstant(std::numeric_limits<S>::quiet_NaN());
+  EXPECT_EQ(fresh->initialise(nan_est), Status::kNonFiniteInput);
+  EXPECT_FALSE(fresh->isInitialised());
+}
+
+TEST(PampcControllerHeap, TenThousandTicksAllocateNothing) {
+  using S = double;
+  static Controller<S> ctrl;  // static-friendly: no constructor work needs the heap
+  const char* why = nullptr;
+  ASSERT_EQ(ctrl.configure(ControllerParams<S>(), &why), Status::kOk);
+  ctrl.setHoverReference(Vec3<S>(1, 0, 1), 0, false);
+  test::ModelPlant<S> plant(Vec3<S>(0, 0, 1));
+  PoiMeasurement<S> poi;
+  poi.valid = true;
+  poi.position_w = Vec3<S>(4, 0, 0);
+  S t = 0;
+  ASSERT_EQ(ctrl.initialise(plant.estimate(t)), Status::kOk);
+  test::AllocationScope scope;
+  for (int k = 0; k < 10000; ++k) {
+    if (k % 2000 == 1000) ctrl.setHoverReference(Vec3<S>((k / 1000) % 2, 0, 1), 0, false);
+    StateEstimate<S> e = plant.estimate(t);
+    if (k % 997 == 500) e.x[0] = std::nan("");  // exercise the fallback path too
+    const RateCommand<S> c = ctrl.feedback(e, poi, t);
+    (void)ctrl.prepare(t);
+    plant.step(c, 0.01);
+    t += 0.01;
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_GT(ctrl.counters().pampc_ticks, 9900u);
+  EXPECT_GT(ctrl.counters().estimate_non_finite, 0u);
+}
+
+}  // namespace
+}  // namespace pampc
