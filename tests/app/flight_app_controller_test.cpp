@@ -8,10 +8,13 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <algorithm>
 #include <memory>
+#include <vector>
 
 #include "firmware/app/flight_app_types.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
+#include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/standin_io.hpp"
 #include "tests/app/fake_hal.hpp"
 #include "tests/support/allocation_counter.hpp"
@@ -177,6 +180,40 @@ TEST(FlightAppWithPampc, AComputeOverrunMakesTheNextTicksCommandAFallback) {
   rig->period(52);
   EXPECT_FALSE(rig->cmd.last.fallback_reasons & kFallbackDeadlineOverrun);
   EXPECT_EQ(rig->out_of_bounds, 0u);
+}
+
+// Information, not a speed goal (those live in tests/bench): the app's tick compute as its own
+// log reports it with the linux clock. The assertions are on the log, not on the times.
+TEST(FlightAppWithPampc, LogsItsComputeTimeMeasuredWithTheLinuxClock) {
+  auto rig = std::make_unique<ControllerRig<double>>();
+  hal::rt::MonotonicClock real_clock;
+  auto app = std::make_unique<app::FlightApp<double>>(app::FlightAppHal<double>{
+      &real_clock, &rig->est, &rig->poi, &rig->cmd, &rig->motors, &rig->gyro, &rig->log});
+  const char* why = nullptr;
+  ASSERT_EQ(app->configure(rig->params, &why), Status::kOk);
+  ASSERT_EQ(app->setHoverReference(Vec3<double>(1, 0, 1.5), 0.0, false), Status::kOk);
+  std::vector<float> total_us, feedback_us;
+  for (int i = 0; i < 2000; ++i) {
+    const double t = 0.01 * i;
+    rig->est.next.stamp_s = t;
+    rig->est.next.x = rig->plant.x;
+    rig->est.next.valid = true;
+    rig->poi.next.stamp_s = t;
+    app->controlTick(t);
+    rig->plant.step(rig->cmd.last, 0.01);
+    if (i == 0) continue;  // the initialisation tick
+    ASSERT_GT(rig->log.last.total_us, 0.0f);
+    ASSERT_GE(rig->log.last.total_us, rig->log.last.feedback_us);
+    total_us.push_back(rig->log.last.total_us);
+    feedback_us.push_back(rig->log.last.feedback_us);
+  }
+  auto pct = [](std::vector<float> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))];
+  };
+  std::printf("[ info ] app tick (double, N=20, perception on, host): feedback median %.0f us, "
+              "total median %.0f us, p99 %.0f us, max %.0f us\n",
+              pct(feedback_us, 0.5), pct(total_us, 0.5), pct(total_us, 0.99), pct(total_us, 1.0));
 }
 
 TEST(FlightAppWithPampc, WithTheBoardsStandInsTheControllerStaysIdleAndTheCommandIsFinite) {
