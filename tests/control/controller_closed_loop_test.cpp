@@ -90,6 +90,10 @@ TYPED_TEST(HoverToHoverTest, ConvergesAndKeepsThePointOfInterestNearerTheImageCe
   this->RecordProperty("mean_reprojection_px_on", std::to_string(on.mean_reprojection_px));
   this->RecordProperty("mean_reprojection_px_off", std::to_string(off.mean_reprojection_px));
   EXPECT_LT(on.mean_reprojection_px, off.mean_reprojection_px);
+  // The paper (Sec. V-C): with perception the vehicle exploits height to pitch less. Both hold
+  // with the default weights (Q_perception 20, Q_perception_velocity 1), not tuned for this test.
+  EXPECT_LT(on.max_pitch_deg, off.max_pitch_deg);
+  EXPECT_GT(on.max_altitude_gain_m, off.max_altitude_gain_m);
 }
 
 }  // namespace
