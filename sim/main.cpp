@@ -27,7 +27,14 @@ int usageError(const std::string& msg) {
   return 2;
 }
 
+void warnInit(const pampc::sim::Summary& s) {
+  if (!s.controller_initialised)
+    std::fprintf(stderr, "pampc-sil: warning: the controller never initialised (%s, %d attempts)\n",
+                 s.controller_init_status.c_str(), s.controller_init_failures);
+}
+
 void printSummary(const pampc::sim::Summary& s, const std::string& dir) {
+  warnInit(s);
   std::printf("%s (perception %s): %s after %.2f s; poi visible %.1f%%, mean reprojection %.1f px, "
               "position rmse %.3f m, rti mean %.0f us; real-time factor %.1f\n  wrote %s/log.csv, %s/summary.json\n",
               s.scenario.c_str(), s.perception ? "on" : "off", s.end_reason.c_str(), s.sim_time_s,
@@ -101,6 +108,8 @@ int main(int argc, char** argv) {
     opt.label = sc.name + " [off]";
     const auto off = pampc::sim::runScenario(sc, opt);
     pampc::sim::writeRun(out_dir + "/off", off);
+    warnInit(on.summary);
+    warnInit(off.summary);
     std::printf("%s", pampc::sim::compareTable(on.summary, off.summary).c_str());
     std::printf("wrote %s/on/{log.csv,summary.json} and %s/off/{log.csv,summary.json}\n", out_dir.c_str(),
                 out_dir.c_str());

@@ -78,7 +78,10 @@ struct Summary {
   double final_vio_drift_m = 0;
   double wall_time_s = 0;
   int ticks_over_budget = 0;
-  int image_width = 640, image_height = 480;  // measured compute above the board's 8 ms budget (host timing)
+  int image_width = 640, image_height = 480;
+  bool controller_initialised = false;
+  std::string controller_init_status = "ok";  // why the controller did not initialise, if it did not
+  int controller_init_failures = 0;  // measured compute above the board's 8 ms budget (host timing)
 };
 
 // Contract metrics from the rows (init ticks excluded from the compute statistics: the

@@ -189,8 +189,18 @@ RunResult runScenario(const Scenario& sc, const RunOptions& opt) {
   double last_progress_wall = 0;
   bool progress_printed = false;
 
+  std::string init_status = "ok";
   auto controlTick = [&](double t_tick) {
+    const bool was_initialised = flight->controllerInitialised();
     flight->controlTick(static_cast<S>(t_tick));
+    if (!was_initialised && !flight->controllerInitialised() && init_status == "ok" && estimates.latest.valid) {
+      // Diagnose once why the app's controller refuses to initialise (a probe of the same set).
+      auto probe = std::make_unique<Controller>();
+      const char* r = nullptr;
+      const Status cs = probe->configure(params, &r);
+      init_status = cs != Status::kOk ? std::string("configure: ") + (r ? r : "?")
+                                      : std::string("initialise: ") + toString(probe->initialise(estimates.latest));
+    }
     const TrueState x = world.state();
     const RateCommand<S>& cmd = commands.last;
     TickRow row;
@@ -412,6 +422,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& opt) {
   for (const TickRow& r : result.rows)
     if (!r.init_tick && r.total_us > kBoardBudget_s * 1e6) ++sum.ticks_over_budget;
   const auto& c = flight->counters();
+  sum.controller_initialised = flight->controllerInitialised();
+  sum.controller_init_failures = static_cast<int>(c.init_failures);
+  sum.controller_init_status = sum.controller_initialised ? "ok" : init_status;
   if (c.commands_replaced > 0) sum.commands_non_finite += static_cast<int>(c.commands_replaced);
   return result;
 }
