@@ -49,7 +49,7 @@ mkdir -p "${OUT_DIR}"
 
 echo "==> plot"
 [[ -f "${PLOT_SCRIPT}" ]] || die "plot script ${PLOT_SCRIPT} not found"
-MPLBACKEND=Agg "${PYTHON}" "${PLOT_SCRIPT}" "${OUT_DIR}/on" "${OUT_DIR}/off" ||
+MPLBACKEND=Agg "${PYTHON}" "${PLOT_SCRIPT}" "${OUT_DIR}/on" "${OUT_DIR}/off" --out "${OUT_DIR}" ||
   die "${PYTHON} ${PLOT_SCRIPT} ${OUT_DIR}/on ${OUT_DIR}/off"
 
 echo
