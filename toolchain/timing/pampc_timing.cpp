@@ -3,14 +3,19 @@
 // worker threads on the other cores. Contract: ../../shared/DESIGN.md ("Timing analysis").
 //
 //   pampc-timing [--reference hover|circle] [--perception on|off] [--horizon-nodes N]
-//                [--iterations K] [--load N] [--pin CPU] [--deadline-us D] [--scalar float|double]
-//                [--json] [--callgrind-phase prepare|feedback|total]
+//                [--iterations K] [--load N] [--load-kind cpu|memory] [--pin CPU] [--fifo]
+//                [--deadline-us D] [--scalar float|double] [--json]
+//                [--callgrind-phase prepare|feedback|total]
 //
 // Each tick: feedback(x_hat) (timed: "feedback"), the plant (the model, integrated finely) and
 // the next references (not timed), shift + prepare (timed: "prepare"). tick = dt = 0.1 s, so the
 // shift moves by exactly one node. The estimate is the plant state plus seeded noise (1 mm, 1 mm/s).
 // --callgrind-phase: under valgrind --tool=callgrind --collect-atstart=no, collects only the
 // chosen phase of the measured ticks (instructions.sh divides by K).
+// --load N: N background threads, pinned round-robin to the cores other than --pin (unpinned
+// when --pin is not given). cpu: a floating-point loop in registers; memory: a read-modify-write
+// stream over 64 MiB per worker (far larger than any L2/L3 here), which competes for the memory
+// bus and the shared cache. --fifo: SCHED_FIFO for the measuring thread where permitted.
 #include <pthread.h>
 #include <sched.h>
 
@@ -21,6 +26,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <cerrno>
+#include <cstdint>
 #include <fstream>
 #include <memory>
 #include <random>
@@ -51,7 +58,9 @@ struct Options {
   int horizon_nodes = 20;
   int iterations = 10000;
   int load = 0;
+  bool load_memory = false;  // --load-kind memory
   int pin = -1;
+  bool fifo = false;
   double deadline_us = 10000;
   bool json = false;
   std::string scalar = (std::strcmp(PAMPC_STRINGIFY_SCALAR, "float") == 0) ? "float" : "double";
@@ -110,7 +119,8 @@ void usage() {
   std::fprintf(stderr,
                "usage: pampc-timing [--reference hover|circle] [--perception on|off]\n"
                "  [--horizon-nodes N (1..%d, default 20)] [--iterations K (default 10000)]\n"
-               "  [--load N busy workers] [--pin CPU] [--deadline-us D (default 10000)]\n"
+               "  [--load N busy workers] [--load-kind cpu|memory (default cpu)] [--pin CPU]\n"
+               "  [--fifo (SCHED_FIFO where permitted)] [--deadline-us D (default 10000)]\n"
                "  [--scalar float|double] [--json] [--callgrind-phase prepare|feedback|total]\n",
                kCap);
 }
@@ -126,6 +136,8 @@ bool parse(int argc, char** argv, Options& o) {
     const char* v = nullptr;
     if (a == "--json") {
       o.json = true;
+    } else if (a == "--fifo") {
+      o.fifo = true;
     } else if (a == "--help" || a == "-h") {
       usage();
       std::exit(0);
@@ -149,6 +161,10 @@ bool parse(int argc, char** argv, Options& o) {
     } else if (a == "--load") {
       o.load = std::atoi(v);
       if (o.load < 0 || o.load > 256) return false;
+    } else if (a == "--load-kind") {
+      if (std::strcmp(v, "cpu") == 0) o.load_memory = false;
+      else if (std::strcmp(v, "memory") == 0) o.load_memory = true;
+      else return false;
     } else if (a == "--pin") {
       o.pin = std::atoi(v);
       if (o.pin < 0) return false;
@@ -248,6 +264,60 @@ void printStatsText(const char* name, const Stats& s) {
               name, s.mean, s.std, s.p50, s.p99, s.p999, s.max);
 }
 
+// One background worker: signals `ready` once it is loading the machine, then works until `stop`,
+// counting rounds of work in `rounds` (proof it ran during the measurement).
+void loadWorker(const std::atomic<bool>& stop, bool memory, std::atomic<int>& ready,
+                std::atomic<std::uint64_t>& rounds) {
+  if (!memory) {
+    ready.fetch_add(1);
+    volatile double sink = 1.0;
+    while (!stop.load(std::memory_order_relaxed)) {
+      for (int i = 0; i < 10000; ++i) sink = sink * 1.0000001 + 1e-9;
+      rounds.fetch_add(1, std::memory_order_relaxed);
+    }
+    return;
+  }
+  constexpr std::size_t kBytes = std::size_t(64) << 20;  // 64 MiB: misses every cache level
+  constexpr std::size_t kChunkWords = (std::size_t(1) << 20) / sizeof(std::uint64_t);  // 1 MiB
+  std::vector<std::uint64_t> buf(kBytes / sizeof(std::uint64_t), 1);  // touched: pages resident
+  ready.fetch_add(1);
+  for (std::size_t base = 0; !stop.load(std::memory_order_relaxed);
+       base = (base + kChunkWords) % buf.size()) {
+    // one word per 64-byte line, so each access is a new line (bandwidth, not arithmetic)
+    for (std::size_t i = base; i < base + kChunkWords; i += 8) buf[i] += 1;
+    rounds.fetch_add(1, std::memory_order_relaxed);  // one round = 1 MiB streamed
+  }
+}
+
+// ASCII histogram of `v` (us): 20 bins from the minimum to p99.9, the rest in one overflow row.
+void printHistogram(const std::vector<double>& v, const Stats& s) {
+  if (v.empty()) return;
+  constexpr int kBins = 20, kWidth = 50;
+  const double lo = *std::min_element(v.begin(), v.end());
+  const double hi = std::max(s.p999, lo + 1e-3);
+  const double w = (hi - lo) / kBins;
+  int count[kBins + 1] = {};
+  for (double x : v) count[x > hi ? kBins : std::min(kBins - 1, static_cast<int>((x - lo) / w))]++;
+  const int peak = *std::max_element(count, count + kBins + 1);
+  std::printf("histogram of total (us), %zu ticks:\n", v.size());
+  for (int b = 0; b <= kBins; ++b) {
+    const int bar = static_cast<int>(std::lround(double(count[b]) * kWidth / peak));
+    if (b < kBins)
+      std::printf("  %9.1f .. %9.1f |", lo + b * w, lo + (b + 1) * w);
+    else
+      std::printf("  %9.1f .. %9.1f |", hi, s.max);
+    std::printf("%-*s %d\n", kWidth, std::string(static_cast<size_t>(bar), '#').c_str(), count[b]);
+  }
+}
+
+// SCHED_FIFO for the calling thread; false (with errno in `err`) where not permitted.
+bool requestFifo(int& err) {
+  sched_param sp{};
+  sp.sched_priority = std::min(80, sched_get_priority_max(SCHED_FIFO));
+  err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  return err == 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -260,25 +330,36 @@ int main(int argc, char** argv) {
   bool pinned = true;
   if (o.pin >= 0) pinned = pinTo(o.pin);
   std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> load_passes{0};
+  std::atomic<int> load_ready{0};
   std::vector<std::thread> workers;
-  const unsigned ncpu = std::max(1u, std::thread::hardware_concurrency());
+  const int ncpu = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (o.load > 0 && o.pin >= 0 && ncpu < 2)
+    std::fprintf(stderr, "pampc-timing: one CPU only: load workers share the measured core\n");
   for (int w = 0; w < o.load; ++w) {
-    workers.emplace_back([&stop, w, &o, ncpu] {
-      // on the other cores when pinned (round robin), else wherever the scheduler puts them
-      if (o.pin >= 0 && ncpu > 1) {
-        int cpu = static_cast<int>((o.pin + 1 + w) % ncpu);
-        if (cpu == o.pin) cpu = (cpu + 1) % static_cast<int>(ncpu);
-        pinTo(cpu);
-      }
-      volatile double sink = 1.0;
-      while (!stop.load(std::memory_order_relaxed)) {
-        for (int i = 0; i < 10000; ++i) sink = sink * 1.0000001 + 1e-9;
-      }
+    // worker w on the w-th core after --pin, skipping --pin itself (so never the measured core)
+    const int cpu = (o.pin >= 0 && ncpu > 1) ? (o.pin + 1 + w % (ncpu - 1)) % ncpu : -1;
+    workers.emplace_back([&stop, &load_ready, &load_passes, cpu, &o] {
+      if (cpu >= 0) pinTo(cpu);
+      loadWorker(stop, o.load_memory, load_ready, load_passes);
     });
+  }
+  // measure only once every worker loads the machine (the memory ones first fill their buffer)
+  while (load_ready.load() < o.load) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  // FIFO after the workers start: they inherit SCHED_OTHER and must not starve the machine.
+  bool fifo = false;
+  if (o.fifo) {
+    int err = 0;
+    fifo = requestFifo(err);
+    if (!fifo)
+      std::fprintf(stderr, "pampc-timing: SCHED_FIFO refused (%s): measuring with SCHED_OTHER\n",
+                   std::strerror(err));
   }
   const Result r = (o.scalar == "float") ? run<float>(o) : run<double>(o);
   stop = true;
   for (auto& w : workers) w.join();
+  if (o.load > 0 && load_passes.load() == 0)
+    std::fprintf(stderr, "pampc-timing: WARNING: the load workers did no work during the run\n");
   if (!r.error.empty()) {
     std::fprintf(stderr, "pampc-timing: %s\n", r.error.c_str());
     return 1;
@@ -295,15 +376,19 @@ int main(int argc, char** argv) {
     std::printf("  \"iterations\": %d,\n  \"horizon_nodes\": %d,\n  \"load\": %d,\n"
                 "  \"deadline_us\": %.1f,\n  \"deadline_misses\": %d,\n  \"scalar\": \"%s\",\n"
                 "  \"emulated\": %s,\n  \"reference\": \"%s\",\n  \"perception\": %s,\n"
-                "  \"pin\": %d,\n  \"pinned\": %s,\n  \"solver_failures\": %d\n}\n",
+                "  \"pin\": %d,\n  \"pinned\": %s,\n  \"solver_failures\": %d,\n"
+                "  \"load_kind\": \"%s\",\n  \"fifo\": %s\n}\n",
                 o.iterations, o.horizon_nodes, o.load, o.deadline_us, misses, o.scalar.c_str(),
                 emulated ? "true" : "false", ref, o.perception ? "true" : "false", o.pin,
-                (o.pin >= 0 && pinned) ? "true" : "false", r.failures);
+                (o.pin >= 0 && pinned) ? "true" : "false", r.failures,
+                o.load_memory ? "memory" : "cpu", fifo ? "true" : "false");
   } else {
     std::printf("pampc-timing: SQP-RTI on PAMPC, reference %s, perception %s, N = %d, %s, "
-                "%d ticks, load %d, pin %d%s\n",
+                "%d ticks, load %d (%s, %llu worker rounds), pin %d%s, SCHED_FIFO %s\n",
                 ref, o.perception ? "on" : "off", o.horizon_nodes, o.scalar.c_str(), o.iterations,
-                o.load, o.pin, (o.pin >= 0 && !pinned) ? " (pinning refused)" : "");
+                o.load, o.load_memory ? "memory" : "cpu",
+                static_cast<unsigned long long>(load_passes.load()), o.pin,
+                (o.pin >= 0 && !pinned) ? " (pinning refused)" : "", fifo ? "on" : "off");
     if (emulated)
       std::printf("EMULATED: running under user-mode emulation (qemu); these times say nothing "
                   "about the target board\n");
@@ -311,6 +396,7 @@ int main(int argc, char** argv) {
     printStatsText("prepare", sp);
     printStatsText("feedback", sf);
     printStatsText("total", st);
+    printHistogram(r.total_us, st);
     std::printf("deadline %.0f us: %d misses; solver failures: %d\n", o.deadline_us, misses,
                 r.failures);
   }
