@@ -19,3 +19,8 @@ if(TARGET pampc-board)
   add_test(NAME PampcBoard.RunsOneSecondOnStandInsWritingOneIdleCsvRowPerTick
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/board_smoke.sh $<TARGET_FILE:pampc-board>)
 endif()
+# ... and on the MAVLink/UDP I/O with no estimator on loopback: idle, no setpoints, exit 0.
+if(TARGET pampc-board AND TARGET pampc_mavlink)
+  add_test(NAME PampcBoard.RunsOneSecondOnMavlinkLoopbackIdleWithoutEstimateSendingNoSetpoints
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/board_smoke_mavlink.sh $<TARGET_FILE:pampc-board>)
+endif()

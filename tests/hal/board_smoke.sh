@@ -5,7 +5,7 @@ set -eu
 board="$1"
 dir="$(mktemp -d)"
 trap 'rm -rf "$dir"' EXIT
-"$board" --duration-s 1 --priority 0 --no-mlock --log "$dir/log.csv" 2>"$dir/stderr"
+"$board" --io standin --duration-s 1 --priority 0 --no-mlock --log "$dir/log.csv" 2>"$dir/stderr"
 rows=$(($(wc -l <"$dir/log.csv") - 1))
 [ "$rows" -eq 100 ] || { echo "expected 100 rows, got $rows"; exit 1; }
 head -1 "$dir/log.csv" | grep -q '^tick,t_s,' || { echo "bad header"; exit 1; }
