@@ -16,3 +16,9 @@ add_executable(controller_tests
   controller_closed_loop_test.cpp)
 target_link_libraries(controller_tests PRIVATE pampc_firmware pampc_alloc_counter GTest::gtest_main)
 gtest_discover_tests(controller_tests DISCOVERY_MODE PRE_TEST)
+
+# Latency compensation and K = 2 weighted points of interest (PampcController<double, 20, 2>
+# is instantiated in this test only).
+add_executable(controller_features_tests controller_latency_and_points_test.cpp)
+target_link_libraries(controller_features_tests PRIVATE pampc_firmware GTest::gtest_main)
+gtest_discover_tests(controller_features_tests DISCOVERY_MODE PRE_TEST)
