@@ -265,7 +265,10 @@ TEST(PampcControllerPoints, WeightOneZeroEqualsTheSinglePointControllerOnPointOn
   EXPECT_LT(d, 1e-6);
   // the two points are told apart: point 2 alone gives a different command
   double rate2 = 0;
-  EXPECT_GT(maxDifferenceK2VersusK1(1, 0, kPoint2, &rate2), 1e-3);
+  const double d_other = maxDifferenceK2VersusK1(1, 0, kPoint2, &rate2);
+  std::printf("[ figures  ] K=2 weights (1,0) vs K=1 point 2: max |command difference| %.2e\n",
+              d_other);
+  EXPECT_GT(d_other, 1e-3);
 }
 
 TEST(PampcControllerPoints, WeightZeroOneEqualsTheSinglePointControllerOnPointTwo) {
