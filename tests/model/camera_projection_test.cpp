@@ -159,9 +159,10 @@ TEST(CameraProjection, JacobiansWithPixelFocalLengthsMatchCentralDifferences) {
 // Float Jacobians against central differences of the same chain evaluated in double: the float
 // rounding of the analytic formulas is what is checked, not the (poor) float difference quotient.
 // Float tolerance: 1e-3 (the issue's bound) on x86-64 and aarch64. On 32-bit ARM (armhf, the
-// board) the worst of these samples reaches 1.2e-2: float Jacobians there are about 10x less
-// accurate than on x86-64, cause not yet found (suspect: Eigen's ARMv7 NEON division and sqrt,
-// which refine reciprocal estimates). Open item, recorded in issue #2; the bound is 2e-2 there.
+// board) the worst of these samples reaches 1.2e-2 in the full armhf build, while a build of
+// this suite alone measures 2.3e-4 on the same sources (with or without EIGEN_DONT_VECTORIZE):
+// the float code the full build links (the library's explicit instantiations) rounds worse.
+// Cause not yet found; open item of issue #2. The bound is 2e-2 there.
 #if defined(__arm__)
 constexpr double kFloatJacobianTolerance = 2e-2;
 #else
