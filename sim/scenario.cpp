@@ -226,6 +226,21 @@ void parseFault(const YAML::Node& n, const std::string& path, FaultSpec& f) {
   require(f.delay_ms >= 0, "'" + path + ".delay_ms' must be >= 0");
 }
 
+// A scenario list ("landmarks", "faults", ...): each element parsed by parse_one under the
+// dotted path "key.i", so errors name the element.
+template <class Spec>
+void parseList(const YAML::Node& list, const std::string& key,
+               void (*parse_one)(const YAML::Node&, const std::string&, Spec&),
+               std::vector<Spec>& out) {
+  require(list.IsSequence(), "'" + key + "' must be a list");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Spec spec;
+    parse_one(list[i], key + "." + std::to_string(i), spec);
+    out.push_back(spec);
+  }
+}
+
+
 // --set a.b.c=value: walks (and creates) maps, indexes sequences by number, and stores the
 // value parsed as YAML ("3" -> 3, "[1,2,3]" -> list, "null" -> null).
 void applyOverride(YAML::Node& root, const std::string& assignment) {
@@ -329,24 +344,8 @@ Scenario fromNode(const YAML::Node& root) {
     r.readVec<3>("velocity_m_s", s.poi.velocity_m_s);
     r.finish();
   }
-  if (top.has("landmarks")) {
-    const YAML::Node l = top.child("landmarks");
-    require(l.IsSequence(), "'landmarks' must be a list");
-    for (std::size_t i = 0; i < l.size(); ++i) {
-      LandmarkSpec lm;
-      parseLandmark(l[i], "landmarks." + std::to_string(i), lm);
-      s.landmarks.push_back(lm);
-    }
-  }
-  if (top.has("occluders")) {
-    const YAML::Node l = top.child("occluders");
-    require(l.IsSequence(), "'occluders' must be a list");
-    for (std::size_t i = 0; i < l.size(); ++i) {
-      OccluderSpec oc;
-      parseOccluder(l[i], "occluders." + std::to_string(i), oc);
-      s.occluders.push_back(oc);
-    }
-  }
+  if (top.has("landmarks")) parseList(top.child("landmarks"), "landmarks", parseLandmark, s.landmarks);
+  if (top.has("occluders")) parseList(top.child("occluders"), "occluders", parseOccluder, s.occluders);
   {
     top.present("camera");
     KeyReader r(top.child("camera"), "camera");
@@ -429,15 +428,7 @@ Scenario fromNode(const YAML::Node& root) {
     require(!c || c.IsNull() || c.IsMap(), "'controller' must be a map");
     if (c && c.IsMap()) readControllerMap(c, "", s.controller);
   }
-  if (top.has("faults")) {
-    const YAML::Node l = top.child("faults");
-    require(l.IsSequence(), "'faults' must be a list");
-    for (std::size_t i = 0; i < l.size(); ++i) {
-      FaultSpec f;
-      parseFault(l[i], "faults." + std::to_string(i), f);
-      s.faults.push_back(f);
-    }
-  }
+  if (top.has("faults")) parseList(top.child("faults"), "faults", parseFault, s.faults);
   {
     top.present("physics");
     KeyReader r(top.child("physics"), "physics");
