@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "firmware/common/eigen_exact_float.hpp"
+
 namespace pampc {
 
 template <typename S, int Rows>

@@ -158,16 +158,10 @@ TEST(CameraProjection, JacobiansWithPixelFocalLengthsMatchCentralDifferences) {
 
 // Float Jacobians against central differences of the same chain evaluated in double: the float
 // rounding of the analytic formulas is what is checked, not the (poor) float difference quotient.
-// Float tolerance: 1e-3 (the issue's bound) on x86-64 and aarch64. On 32-bit ARM (armhf, the
-// board) the worst of these samples reaches 1.2e-2 in the full armhf build, while a build of
-// this suite alone measures 2.3e-4 on the same sources (with or without EIGEN_DONT_VECTORIZE):
-// the float code the full build links (the library's explicit instantiations) rounds worse.
-// Cause not yet found; open item of issue #2. The bound is 2e-2 there.
-#if defined(__arm__)
-constexpr double kFloatJacobianTolerance = 2e-2;
-#else
+// Float tolerance: the issue's 1e-3 on every target. On 32-bit ARM this holds only because
+// Eigen's approximate NEON division is switched off (firmware/common/eigen_exact_float.hpp);
+// with it, the image-velocity rows near the depth floor reached 1.2e-2.
 constexpr double kFloatJacobianTolerance = 1e-3;
-#endif
 
 TEST(CameraProjection, FloatJacobiansMatchCentralDifferences) {
   std::mt19937 rng(13);

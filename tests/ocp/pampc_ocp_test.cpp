@@ -145,14 +145,9 @@ TEST(PampcOcp, StageResidualJacobiansMatchCentralDifferences) {
   EXPECT_GT(perception_rows, 1000);
 }
 
-// Float tolerance: 1e-3 (the issue's bound) on x86-64 and aarch64. On 32-bit ARM (armhf, the
-// board) the worst node of this test reaches 1.7e-2, about 10x worse than x86-64: an open item
-// (see camera_projection_test.cpp and issue #2); the bound is 3e-2 there.
-#if defined(__arm__)
-constexpr double kFloatJacobianTolerance = 3e-2;
-#else
+// Float tolerance: the issue's 1e-3 on every target (on 32-bit ARM thanks to exact float
+// division in Eigen, see firmware/common/eigen_exact_float.hpp; without it 1.7e-2).
 constexpr double kFloatJacobianTolerance = 1e-3;
-#endif
 
 TEST(PampcOcp, FloatStageResidualJacobiansMatchCentralDifferencesOfTheDoubleProblem) {
   Rng rng(4);
