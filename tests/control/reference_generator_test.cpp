@@ -1,8 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <limits>
-
 #include <cmath>
 
 #include "firmware/control/reference_generator.hpp"
@@ -81,8 +78,7 @@ TYPED_TEST(ReferenceGeneratorTest, InterpolatedAttitudeIsUnitAndTakesTheShortWay
   s[1].attitude = -quat::fromYaw(S(0.4));  // same attitude as +q: must not swing through 180
   ASSERT_EQ(this->gen.setTrajectory(s, 2), Status::kOk);
   const Vec4<S> q = this->gen.sample(S(0.5)).x_ref.template segment<4>(sx::kQuat);
-  // unit to rounding: 1e-6, or 32 ulp in float (armhf's float normalisation lands at ~12 ulp)
-  EXPECT_NEAR(q.norm(), S(1), std::max(S(1e-6), S(32) * std::numeric_limits<S>::epsilon()));
+  EXPECT_NEAR(q.norm(), S(1), S(1e-6));  // 8 ulp in float, on every target
   const S yaw = S(2) * std::atan2(q[3], q[0]);
   EXPECT_NEAR(yaw, S(0.3), S(1e-3));
 }

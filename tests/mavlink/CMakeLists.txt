@@ -7,7 +7,9 @@ endif()
 # float handling).
 add_executable(mavlink_codec_tests codec_test.cpp px4_adapter_test.cpp)
 target_link_libraries(mavlink_codec_tests PRIVATE pampc_mavlink pampc_alloc_counter GTest::gtest_main)
-gtest_discover_tests(mavlink_codec_tests DISCOVERY_MODE PRE_TEST)
+# The typed PX4-adapter suite is named Px4Adapter.Test<0> (float) / <1> (double): no RTTI in
+# test binaries, so pretty type names would collide in ctest (NO_PRETTY_TYPES).
+gtest_discover_tests(mavlink_codec_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_TYPES)
 
 # The rest is host only: sockets, processes, node/npm for the independent implementation.
 if(CMAKE_CROSSCOMPILING)

@@ -407,7 +407,7 @@ TEST(CameraProjection, ImageRowJacobiansEqualTheFullChainInDouble) {
 }
 
 TEST(CameraProjection, ImageRowJacobiansEqualTheFullChainInFloat) {
-  checkImageJacobiansEqualFullChain<float>(5e-5);  // two float evaluation orders; armhf: 1.2e-5
+  checkImageJacobiansEqualFullChain<float>(1e-5);  // two float evaluation orders
 }
 
 TEST(CameraProjection, DepthFloorIsC1AtBothKinks) {
