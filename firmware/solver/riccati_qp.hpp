@@ -87,26 +87,14 @@ class RiccatiQpSolver {
 
   RiccatiQpSolver() { resetWorkingSet(); }
 
-  Status prepare(const Data& qp) {
-    prepared_ = false;
-    const Status v = validate(qp);
-    if (v != Status::kOk) return v;
-    N_ = qp.horizon_nodes;
-    sanitiseWorkingSet(qp);
-    if (settings.method == QpMethod::kInteriorPoint) {
-      prepared_ = true;  // nothing can be factorised ahead: the barrier changes H
-      factor_valid_ = false;
-      return Status::kOk;
-    }
-    const Status f = factoriseFrom(qp, N_);
-    if (f != Status::kOk) {
-      resetWorkingSet();
-      factor_valid_ = false;
-      return f;
-    }
-    prepared_ = true;
-    return Status::kOk;
-  }
+  Status prepare(const Data& qp) { return prepareImpl(qp, true); }
+
+  // prepare() for a caller that has already checked every matrix and vector of qp for
+  // finiteness (SqpRti::linearise does, in one running sum): skips that second pass over the
+  // matrices (~35k instructions at N = 20). The horizon, the bounds (NaN, ordering) and the
+  // soft penalties are still validated. Non-finite matrices passed here are not detected
+  // before the factorisation; use prepare() for data from anywhere else.
+  Status prepareCheckedData(const Data& qp) { return prepareImpl(qp, false); }
 
   Status solve(const Data& qp, const Vec<S, NX>& dx0, Solution& sol) {
     counters_.last_active_set_iterations = 0;
@@ -153,20 +141,44 @@ class RiccatiQpSolver {
   using Stage = qp_detail::RiccatiStage<S, NX, NU>;
   using Ipm = RiccatiInteriorPoint<S, NX, NU, NSB, N_MAX>;
 
-  Status validate(const Data& qp) const {
+  Status prepareImpl(const Data& qp, bool check_matrices) {
+    prepared_ = false;
+    const Status v = validate(qp, check_matrices);
+    if (v != Status::kOk) return v;
+    N_ = qp.horizon_nodes;
+    sanitiseWorkingSet(qp);
+    if (settings.method == QpMethod::kInteriorPoint) {
+      prepared_ = true;  // nothing can be factorised ahead: the barrier changes H
+      factor_valid_ = false;
+      return Status::kOk;
+    }
+    const Status f = factoriseFrom(qp, N_);
+    if (f != Status::kOk) {
+      resetWorkingSet();
+      factor_valid_ = false;
+      return f;
+    }
+    prepared_ = true;
+    return Status::kOk;
+  }
+
+  // check_matrices false: the caller vouches for A, B, b, Q, S, R, q, r (prepareCheckedData).
+  Status validate(const Data& qp, bool check_matrices) const {
     const int N = qp.horizon_nodes;
     if (N < 1 || N > N_MAX) return Status::kInvalidArgument;
     for (int i = 0; i < N; ++i) {
-      if (!qp.A[i].allFinite() || !qp.B[i].allFinite() || !qp.b[i].allFinite() ||
-          !qp.Q[i].allFinite() || !qp.S_ux[i].allFinite() || !qp.R[i].allFinite() ||
-          !qp.q[i].allFinite() || !qp.r[i].allFinite())
+      if (check_matrices &&
+          (!qp.A[i].allFinite() || !qp.B[i].allFinite() || !qp.b[i].allFinite() ||
+           !qp.Q[i].allFinite() || !qp.S_ux[i].allFinite() || !qp.R[i].allFinite() ||
+           !qp.q[i].allFinite() || !qp.r[i].allFinite()))
         return Status::kNonFiniteInput;
       for (int j = 0; j < NU; ++j) {
         if (std::isnan(qp.du_lb[i](j)) || std::isnan(qp.du_ub[i](j)))
           return Status::kNonFiniteInput;
       }
     }
-    if (!qp.Q[N].allFinite() || !qp.q[N].allFinite()) return Status::kNonFiniteInput;
+    if (check_matrices && (!qp.Q[N].allFinite() || !qp.q[N].allFinite()))
+      return Status::kNonFiniteInput;
     for (int k = 0; k < NSB; ++k) {
       if (!std::isfinite(qp.soft_rho(k))) return Status::kNonFiniteInput;
       for (int i = 0; i <= N; ++i)

@@ -27,6 +27,7 @@
 
 #include <array>
 #include <cmath>
+#include <utility>
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
@@ -108,7 +109,7 @@ class SqpRti {
   Status prepare(const Ocp& ocp) {
     const Status ls = linearise(ocp);
     if (ls != Status::kOk) return ls;
-    const Status qs = qp_.prepare(qp_data_);
+    const Status qs = prepareQp();
     if (!isUsable(qs)) {
       qp_.resetWorkingSet();
       return prepare_status_ = qs;
@@ -270,6 +271,17 @@ class SqpRti {
     for (int i = 0; i <= n; ++i) acc += t.x[i].sum();
     for (int i = 0; i < n; ++i) acc += t.u[i].sum();
     return std::isfinite(acc);
+  }
+
+  // linearise() has checked every matrix and vector of qp_data_ for finiteness (its running
+  // sum `check`): a QP that offers it skips its own second pass over them.
+  template <class Q = Qp>
+  auto prepareQp() -> decltype(std::declval<Q&>().prepareCheckedData(std::declval<const QpData&>())) {
+    return qp_.prepareCheckedData(qp_data_);
+  }
+  template <class Q = Qp, class... Ignored>
+  Status prepareQp(Ignored...) {
+    return qp_.prepare(qp_data_);
   }
 
   // Accepts a changed runtime horizon: a longer one is filled by simulating the last input.

@@ -291,5 +291,33 @@ TEST_F(RiccatiQpBadInput, InfiniteBoundsAreNeverActive) {
     }
 }
 
+
+TEST_F(RiccatiQpBadInput, CheckedDataPrepareSolvesLikePrepareAndStillValidatesBounds) {
+  // prepareCheckedData (the SQP's path: it has checked the matrices itself) skips only the
+  // finiteness pass over the matrices: same answer, same refusals of bounds and horizons.
+  auto full = std::make_unique<Solver>();
+  auto sol_full = std::make_unique<Solution<double>>();
+  ASSERT_EQ(full->prepare(*qp), Status::kOk);
+  ASSERT_EQ(full->solve(*qp, dx0, *sol_full), Status::kOk);
+  ASSERT_EQ(solver->prepareCheckedData(*qp), Status::kOk);
+  ASSERT_EQ(solver->solve(*qp, dx0, *sol), Status::kOk);
+  EXPECT_EQ(maxDiff(*sol, *sol_full, qp->horizon_nodes), 0.0);
+
+  const double ub_old = qp->du_ub[2](0), xs_lb_old = qp->xs_lb[20](2);
+  qp->du_ub[2](0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(solver->prepareCheckedData(*qp), Status::kNonFiniteInput);
+  qp->du_ub[2](0) = ub_old;
+  qp->xs_lb[20](2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(solver->prepareCheckedData(*qp), Status::kNonFiniteInput);
+  qp->xs_lb[20](2) = xs_lb_old;
+  ASSERT_EQ(solver->prepareCheckedData(*qp), Status::kOk);
+  qp->du_lb[5](2) = 2.0;
+  qp->du_ub[5](2) = 1.5;
+  EXPECT_EQ(solver->prepareCheckedData(*qp), Status::kInvalidArgument);
+  EXPECT_EQ(solver->solve(*qp, dx0, *sol), Status::kNotInitialised);
+  qp->horizon_nodes = kNmax + 1;
+  EXPECT_EQ(solver->prepareCheckedData(*qp), Status::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace pampc
