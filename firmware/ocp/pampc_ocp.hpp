@@ -247,6 +247,55 @@ class PampcOcp {
 
   void stageWeight(int i, Vec<S, kNy>& w) const { w = stage_w_[clampNode(i, N_MAX - 1)]; }
 
+  // Optional fast path of ocp_concept.hpp: the Gauss-Newton blocks of stage i,
+  //   [Q S'; S R] = J' W J,  [q; r] = J' W r_i,  J = [dr_dx dr_du]  (r_i, W_i as above),
+  // written directly from the structure of the residual instead of through the zero-padded
+  // 17 x 14 Jacobian: position, velocity and input rows are unit rows (diagonal terms only),
+  // the attitude rows touch only q, and only the perception rows are dense. Equal to J'WJ of
+  // stageResidual/stageWeight up to rounding (tests/ocp checks it).
+  void stageGaussNewton(int i, const State& x, const Input& u, Mat<S, kNx, kNx>& Q,
+                        Mat<S, kNu, kNx>& S_ux, Mat<S, kNu, kNu>& R, Vec<S, kNx>& q,
+                        Vec<S, kNu>& r) const {
+    i = clampNode(i, N_MAX - 1);
+    const Vec<S, kNy>& w = stage_w_[i];
+    stateGaussNewton(node_[i], x, w.template head<9>(), Q, q);
+    S_ux.setZero();
+    R.setZero();
+    r.setZero();
+    const Poi& poi = pois_[i];
+    for (int k = 0; k < K_MAX; ++k) {
+      const int row = rowPoiPosition(k);
+      if (!(w[row] > S(0)) && !(w[row + 2] > S(0))) continue;
+      CameraProjection<S> proj;
+      ImageJacobians<S> jac;
+      camera_.projectImageWithJacobians(x, u, poi.position_w[k], poi.velocity_w[k], proj, jac);
+      // image position rows: on (p, q) only
+      const Mat<S, 2, 7> ws_j = w.template segment<2>(row).asDiagonal() * jac.ds_dpq;
+      Q.template topLeftCorner<7, 7>().noalias() += jac.ds_dpq.transpose() * ws_j;
+      q.template head<7>().noalias() += ws_j.transpose() * proj.s;
+      // image velocity rows: on x and the body rates (not on thrust)
+      const Mat<S, 2, kNx> wd_jx = w.template segment<2>(row + 2).asDiagonal() * jac.dsdot_dx;
+      const Mat<S, 2, 3> wd_jw = w.template segment<2>(row + 2).asDiagonal() * jac.dsdot_dw;
+      Q.noalias() += jac.dsdot_dx.transpose() * wd_jx;
+      q.noalias() += wd_jx.transpose() * proj.s_dot;
+      S_ux.template bottomRows<3>().noalias() += jac.dsdot_dw.transpose() * wd_jx;
+      R.template bottomRightCorner<3, 3>().noalias() += jac.dsdot_dw.transpose() * wd_jw;
+      r.template tail<3>().noalias() += wd_jw.transpose() * proj.s_dot;
+    }
+    // J'(WJ) is symmetric only up to rounding: make it exact, as the generic path is.
+    symmetrise(Q);
+    symmetrise(R);
+    const Vec<S, kNu> wu = w.template segment<kNu>(kRowInput);
+    R.diagonal() += wu;
+    r += wu.cwiseProduct(u - refs_[i].u_ref);
+  }
+
+  // The same for the terminal residual: Q = J' W_N J, q = J' W_N r_N.
+  void terminalGaussNewton(const State& x, Mat<S, kNx, kNx>& Q, Vec<S, kNx>& q) const {
+    stateGaussNewton(node_[nodes_], x, terminal_w_, Q, q);
+    symmetrise(Q);
+  }
+
   void terminalResidual(const State& x, Vec<S, kNyN>& r, Mat<S, kNyN, kNx>& dr_dx) const {
     dr_dx.setZero();
     stateRows(node_[nodes_], x, r.template head<9>(), dr_dx.template topRows<9>());
@@ -351,6 +400,38 @@ class PampcOcp {
           S(0), S(-4) * qx, S(-4) * qy, S(0);
       dr_dx.template block<3, 4>(kRowAtt, sx::kQuat) = j;
     }
+  }
+
+  template <int M>
+  static void symmetrise(Mat<S, M, M>& a) {
+    for (int c = 0; c < M; ++c)
+      for (int r = c + 1; r < M; ++r) {
+        const S m = S(0.5) * (a(r, c) + a(c, r));
+        a(r, c) = m;
+        a(c, r) = m;
+      }
+  }
+
+  // Gauss-Newton blocks of rows 0-8 (weights w9): overwrites Q and q. Position and velocity
+  // rows are unit rows: weight on the diagonal; the attitude rows: J_att' W J_att on q.
+  template <class W9>
+  static void stateGaussNewton(const NodeData& n, const State& x, const W9& w9,
+                               Mat<S, kNx, kNx>& Q, Vec<S, kNx>& q) {
+    Vec<S, 9> r9;
+    Mat<S, 9, kNx> j9 = Mat<S, 9, kNx>::Zero();
+    stateRows(n, x, r9, j9);
+    Q.setZero();
+    q.setZero();
+    for (int k = 0; k < 3; ++k) {
+      Q(sx::kPos + k, sx::kPos + k) = w9[kRowPos + k];
+      q[sx::kPos + k] = w9[kRowPos + k] * r9[kRowPos + k];
+      Q(sx::kVel + k, sx::kVel + k) = w9[kRowVel + k];
+      q[sx::kVel + k] = w9[kRowVel + k] * r9[kRowVel + k];
+    }
+    const Mat<S, 3, 4> ja = j9.template block<3, 4>(kRowAtt, sx::kQuat);
+    const Mat<S, 3, 4> wja = w9.template segment<3>(kRowAtt).asDiagonal() * ja;
+    Q.template block<4, 4>(sx::kQuat, sx::kQuat).noalias() = ja.transpose() * wja;
+    q.template segment<4>(sx::kQuat).noalias() = wja.transpose() * r9.template segment<3>(kRowAtt);
   }
 
   Status applyCamera(const PampcCamera<S>& c) {

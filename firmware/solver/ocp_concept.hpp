@@ -31,6 +31,12 @@
 //   void softStatePenalty(Vec<S,kNsb>& rho) const;                   // > 0
 //   void normaliseState(Vec<S,kNx>& x) const;   // project onto the manifold (unit quaternion)
 //   bool isFinite() const;                      // all references / parameters finite
+// Optionally (SqpRti uses them when present, else J'WJ from the residuals above):
+//   void stageGaussNewton(int i, const Vec<S,kNx>& x, const Vec<S,kNu>& u, Mat<S,kNx,kNx>& Q,
+//                         Mat<S,kNu,kNx>& S, Mat<S,kNu,kNu>& R, Vec<S,kNx>& q, Vec<S,kNu>& r) const;
+//   void terminalGaussNewton(const Vec<S,kNx>& x, Mat<S,kNx,kNx>& Q, Vec<S,kNx>& q) const;
+//     the Gauss-Newton blocks J'WJ, J'Wr of stageResidual / terminalResidual formed directly
+//     (an OCP that knows its residuals' sparsity does it in a fraction of the generic cost).
 #pragma once
 
 #include <type_traits>

@@ -129,9 +129,6 @@ class SqpRti {
     const int n = n_;
     qp_data_.horizon_nodes = n;
 
-    Vec<S, NY> r, w;
-    Mat<S, NY, NX> rx;
-    Mat<S, NY, NU> ru;
     Vec<S, NSB1> slb, sub;
     Input lb, ub;
     State x_next;
@@ -144,38 +141,22 @@ class SqpRti {
                                             qp_data_.B[i]);
       qp_data_.b[i] = x_next - t.x[i + 1];
 
-      ocp.stageResidual(i, t.x[i], t.u[i], r, rx, ru);
-      ocp.stageWeight(i, w);
-      gn_.reset();
-      gn_.addResidual(r, rx, &ru, w);
-      gn_.finish();
-      qp_data_.Q[i] = gn_.H.template topLeftCorner<NX, NX>();
-      qp_data_.S_ux[i] = gn_.H.template bottomLeftCorner<NU, NX>();
-      qp_data_.R[i] = gn_.H.template bottomRightCorner<NU, NU>();
-      qp_data_.q[i] = gn_.g.template head<NX>();
-      qp_data_.r[i] = gn_.g.template tail<NU>();
+      stageGaussNewton(ocp, i, t.x[i], t.u[i]);
 
       ocp.inputBounds(i, lb, ub);
       qp_data_.du_lb[i] = lb - t.u[i];
       qp_data_.du_ub[i] = ub - t.u[i];
       softBounds(ocp, i, t.x[i], slb, sub);
 
+      // A NaN or Inf in a residual Jacobian reaches the diagonal of J'WJ (w_k J_kj^2), and
+      // |off-diagonal| <= sqrt(product of diagonals): the diagonals and gradients suffice.
       check += qp_data_.b[i].sum() + qp_data_.A[i].sum() + qp_data_.B[i].sum() +
-               gn_.g.sum() + gn_.H.diagonal().sum();
+               qp_data_.q[i].sum() + qp_data_.r[i].sum() + qp_data_.Q[i].diagonal().sum() +
+               qp_data_.R[i].diagonal().sum();
     }
-    {
-      Vec<S, NYN> rn, wn;
-      Mat<S, NYN, NX> rnx;
-      ocp.terminalResidual(t.x[n], rn, rnx);
-      ocp.terminalWeight(wn);
-      gn_.reset();
-      gn_.addResidual(rn, rnx, static_cast<const Mat<S, NYN, NU>*>(nullptr), wn);
-      gn_.finish();
-      qp_data_.Q[n] = gn_.H.template topLeftCorner<NX, NX>();
-      qp_data_.q[n] = gn_.g.template head<NX>();
-      softBounds(ocp, n, t.x[n], slb, sub);
-      check += gn_.g.sum() + gn_.H.diagonal().sum();
-    }
+    terminalGaussNewton(ocp, t.x[n]);
+    softBounds(ocp, n, t.x[n], slb, sub);
+    check += qp_data_.q[n].sum() + qp_data_.Q[n].diagonal().sum();
     if (!std::isfinite(check)) {
       qp_.resetWorkingSet();
       return prepare_status_ = Status::kNonFiniteResult;
@@ -271,6 +252,52 @@ class SqpRti {
     for (int i = 0; i <= n; ++i) acc += t.x[i].sum();
     for (int i = 0; i < n; ++i) acc += t.u[i].sum();
     return std::isfinite(acc);
+  }
+
+  // Gauss-Newton blocks of stage i into qp_data_: the OCP's direct stageGaussNewton when it
+  // has one (PampcOcp), else J'WJ accumulated from stageResidual / stageWeight.
+  template <class O = Ocp>
+  auto stageGaussNewton(const O& ocp, int i, const State& x, const Input& u)
+      -> decltype(ocp.stageGaussNewton(i, x, u, std::declval<Mat<S, NX, NX>&>(),
+                                       std::declval<Mat<S, NU, NX>&>(),
+                                       std::declval<Mat<S, NU, NU>&>(), std::declval<State&>(),
+                                       std::declval<Input&>())) {
+    ocp.stageGaussNewton(i, x, u, qp_data_.Q[i], qp_data_.S_ux[i], qp_data_.R[i], qp_data_.q[i],
+                         qp_data_.r[i]);
+  }
+  template <class O = Ocp, class... Ignored>
+  void stageGaussNewton(const O& ocp, int i, const State& x, const Input& u, Ignored...) {
+    Vec<S, NY> r, w;
+    Mat<S, NY, NX> rx;
+    Mat<S, NY, NU> ru;
+    ocp.stageResidual(i, x, u, r, rx, ru);
+    ocp.stageWeight(i, w);
+    gn_.reset();
+    gn_.addResidual(r, rx, &ru, w);
+    gn_.finish();
+    qp_data_.Q[i] = gn_.H.template topLeftCorner<NX, NX>();
+    qp_data_.S_ux[i] = gn_.H.template bottomLeftCorner<NU, NX>();
+    qp_data_.R[i] = gn_.H.template bottomRightCorner<NU, NU>();
+    qp_data_.q[i] = gn_.g.template head<NX>();
+    qp_data_.r[i] = gn_.g.template tail<NU>();
+  }
+  template <class O = Ocp>
+  auto terminalGaussNewton(const O& ocp, const State& x)
+      -> decltype(ocp.terminalGaussNewton(x, std::declval<Mat<S, NX, NX>&>(),
+                                          std::declval<State&>())) {
+    ocp.terminalGaussNewton(x, qp_data_.Q[n_], qp_data_.q[n_]);
+  }
+  template <class O = Ocp, class... Ignored>
+  void terminalGaussNewton(const O& ocp, const State& x, Ignored...) {
+    Vec<S, NYN> rn, wn;
+    Mat<S, NYN, NX> rnx;
+    ocp.terminalResidual(x, rn, rnx);
+    ocp.terminalWeight(wn);
+    gn_.reset();
+    gn_.addResidual(rn, rnx, static_cast<const Mat<S, NYN, NU>*>(nullptr), wn);
+    gn_.finish();
+    qp_data_.Q[n_] = gn_.H.template topLeftCorner<NX, NX>();
+    qp_data_.q[n_] = gn_.g.template head<NX>();
   }
 
   // linearise() has checked every matrix and vector of qp_data_ for finiteness (its running
