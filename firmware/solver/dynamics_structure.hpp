@@ -17,10 +17,9 @@
 
 #include "firmware/common/types.hpp"
 #include "firmware/model/state_layout.hpp"
+#include "firmware/solver/dynamics_structure_kind.hpp"
 
 namespace pampc {
-
-enum class DynamicsStructure { kDense, kQuadrotor };
 
 template <class Ocp, class = void>
 struct DynamicsStructureOf {

@@ -18,6 +18,7 @@
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
+#include "firmware/solver/dynamics_structure_kind.hpp"
 
 namespace pampc {
 
@@ -25,6 +26,11 @@ template <typename S, int NX, int NU, int NSB, int N_MAX>
 struct OcpQpData {
   static_assert(NX > 0 && NU > 0 && NSB >= 0 && N_MAX > 0, "bad QP dimensions");
   int horizon_nodes = N_MAX;  // N, 1 <= N <= N_MAX
+  // Sparsity of every A_i. kQuadrotor (only with the quadrotor layout NX = 10, NU = 4):
+  // A = [I Apq D; 0 Aqq 0; 0 Avq I] with D diagonal (what the RK4 quadrotor kernel produces),
+  // so the Riccati recursion multiplies only by the 4 attitude columns. The entries outside
+  // the pattern must be exactly those (RiccatiQpSolver::prepare() checks it).
+  DynamicsStructure dynamics_structure = DynamicsStructure::kDense;
 
   std::array<Mat<S, NX, NX>, N_MAX> A;          // [N]   dynamics sensitivity d x_{i+1} / d x_i
   std::array<Mat<S, NX, NU>, N_MAX> B;          // [N]   d x_{i+1} / d u_i

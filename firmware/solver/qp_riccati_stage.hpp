@@ -18,6 +18,7 @@
 #include <limits>
 
 #include "firmware/common/types.hpp"
+#include "firmware/solver/dynamics_structure_kind.hpp"
 
 namespace pampc {
 namespace qp_detail {
@@ -89,23 +90,101 @@ struct StageFixing {
   const Vec<S, NU>* value;   // NU values (read only where fixed)
 };
 
+// The products of a backward step that involve A, for the two patterns of ocp_qp.hpp's
+// dynamics_structure. kQuadrotor (x = [p, q, v], see dynamics_structure.hpp):
+//   A = [I Apq D; 0 Aqq 0; 0 Avq I], D diagonal (dt), i.e. A e_p = e_p, A e_v = D e_p + e_v:
+// only the 4 attitude columns Aq = A[:, q] are dense. Then
+//   P A   = [P_:p, P Aq, P_:p D + P_:v]                         (400 instead of 1000 mult.)
+//   A'M   : rows p = M_p:, rows v = D M_p: + M_v:, rows q = Aq' M
+//   A'P A : rows p and v from P A as above, the q-p and q-v blocks by symmetry, only the
+//           q-q block Aq' (P Aq) is a product                   (160 instead of 1000)
+// The quadrotor layout of firmware/model/state_layout.hpp, restated so that QP code does not
+// depend on the model (sqp_rti.hpp static_asserts that the two agree).
+struct QuadrotorLayout {
+  static constexpr int kNx = 10, kNu = 4;
+  static constexpr int kPos = 0, kQuat = 3, kVel = 7;
+};
+
+template <typename S, int NX, int NU, bool kQuad>
+struct StageProductsWithA;
+
+template <typename S, int NX, int NU>
+struct StageProductsWithA<S, NX, NU, false> {
+  static void PA(const Mat<S, NX, NX>& P, const Mat<S, NX, NX>& A, Mat<S, NX, NX>& out) {
+    out.noalias() = P * A;
+  }
+  static void AtPA(const Mat<S, NX, NX>& A, const Mat<S, NX, NX>& PA, Mat<S, NX, NX>& out) {
+    out.noalias() = A.transpose() * PA;
+  }
+  template <int M>
+  static void MtA(const Mat<S, NX, M>& Mx, const Mat<S, NX, NX>& A, Mat<S, M, NX>& out) {
+    out.noalias() = Mx.transpose() * A;  // (A' Mx)'
+  }
+  static void Atv(const Mat<S, NX, NX>& A, const Vec<S, NX>& v, Vec<S, NX>& out) {
+    out.noalias() = A.transpose() * v;
+  }
+};
+
+template <typename S, int NX, int NU>
+struct StageProductsWithA<S, NX, NU, true> {
+  using L = QuadrotorLayout;
+  static_assert(NX == L::kNx && NU == L::kNu, "the quadrotor pattern needs the quadrotor layout");
+  static constexpr int P = L::kPos, Q = L::kQuat, V = L::kVel;
+  static Vec3<S> d(const Mat<S, NX, NX>& A) {
+    return Vec3<S>(A(P, V), A(P + 1, V + 1), A(P + 2, V + 2));
+  }
+  static void PA(const Mat<S, NX, NX>& Pm, const Mat<S, NX, NX>& A, Mat<S, NX, NX>& out) {
+    out.template middleCols<3>(P) = Pm.template middleCols<3>(P);
+    out.template middleCols<4>(Q).noalias() = Pm * A.template middleCols<4>(Q);
+    out.template middleCols<3>(V) =
+        Pm.template middleCols<3>(P) * d(A).asDiagonal() + Pm.template middleCols<3>(V);
+  }
+  // A' (P A) for symmetric P, from PA = P A.
+  static void AtPA(const Mat<S, NX, NX>& A, const Mat<S, NX, NX>& PA, Mat<S, NX, NX>& out) {
+    out.template middleRows<3>(P) = PA.template middleRows<3>(P);
+    out.template middleRows<3>(V) =
+        d(A).asDiagonal() * PA.template middleRows<3>(P) + PA.template middleRows<3>(V);
+    out.template block<4, 3>(Q, P) = out.template block<3, 4>(P, Q).transpose();
+    out.template block<4, 3>(Q, V) = out.template block<3, 4>(V, Q).transpose();
+    out.template block<4, 4>(Q, Q).noalias() =
+        A.template middleCols<4>(Q).transpose() * PA.template middleCols<4>(Q);
+  }
+  // out = Mx' A = (A' Mx)'.
+  template <int M>
+  static void MtA(const Mat<S, NX, M>& Mx, const Mat<S, NX, NX>& A, Mat<S, M, NX>& out) {
+    out.template middleCols<3>(P) = Mx.template middleRows<3>(P).transpose();
+    out.template middleCols<4>(Q).noalias() = Mx.transpose() * A.template middleCols<4>(Q);
+    out.template middleCols<3>(V) =
+        (d(A).asDiagonal() * Mx.template middleRows<3>(P) + Mx.template middleRows<3>(V))
+            .transpose();
+  }
+  static void Atv(const Mat<S, NX, NX>& A, const Vec<S, NX>& v, Vec<S, NX>& out) {
+    out.template segment<3>(P) = v.template segment<3>(P);
+    out.template segment<4>(Q).noalias() = A.template middleCols<4>(Q).transpose() * v;
+    out.template segment<3>(V) =
+        d(A).cwiseProduct(v.template segment<3>(P)) + v.template segment<3>(V);
+  }
+};
+
 // One backward Riccati step (see the file comment). dQ / dR are diagonal additions (soft
 // penalties, barrier terms). If want_value is false, P_out / p_out are not computed (stage 0,
 // whose state is given). Returns false if the masked H is not positive definite.
-template <typename S, int NX, int NU>
+template <typename S, int NX, int NU, bool kQuadA = false>
 bool riccatiStep(const Mat<S, NX, NX>& A, const Mat<S, NX, NU>& B, const Vec<S, NX>& b,
                  const Mat<S, NX, NX>& Q, const Vec<S, NX>& dQ, const Vec<S, NX>& q,
                  const Mat<S, NU, NX>& Sx, const Mat<S, NU, NU>& R, const Vec<S, NU>& dR,
                  const Vec<S, NU>& r, const StageFixing<S, NU>& fix,
                  const Mat<S, NX, NX>& P_next, const Vec<S, NX>& p_next, bool want_value,
                  RiccatiStage<S, NX, NU>& st, Mat<S, NX, NX>& P_out, Vec<S, NX>& p_out) {
-  const Mat<S, NX, NX> PA = P_next * A;
+  using WithA = StageProductsWithA<S, NX, NU, kQuadA>;
+  Mat<S, NX, NX> PA;
+  WithA::PA(P_next, A, PA);
   const Mat<S, NX, NU> PB = P_next * B;
   const Vec<S, NX> Pb_p = P_next * b + p_next;
   st.H.noalias() = B.transpose() * PB;
   st.H += R;
   st.H.diagonal() += dR;
-  st.G.noalias() = B.transpose() * PA;
+  WithA::template MtA<NU>(PB, A, st.G);  // B'PA = (PB)'A
   st.G += Sx;
   st.g.noalias() = B.transpose() * Pb_p;
   st.g += r;
@@ -150,7 +229,7 @@ bool riccatiStep(const Mat<S, NX, NX>& A, const Mat<S, NX, NU>& B, const Vec<S, 
   st.k = kk;
 
   if (want_value) {
-    P_out.noalias() = A.transpose() * PA;
+    WithA::AtPA(A, PA, P_out);
     P_out += Q;
     P_out.diagonal() += dQ;
     P_out.noalias() -= Y.transpose() * Y;
@@ -161,7 +240,7 @@ bool riccatiStep(const Mat<S, NX, NX>& A, const Mat<S, NX, NU>& B, const Vec<S, 
         P_out(rr, c) = m;
         P_out(c, rr) = m;
       }
-    p_out.noalias() = A.transpose() * Pb_p;
+    WithA::Atv(A, Pb_p, p_out);
     p_out += q;
     p_out.noalias() += st.G.transpose() * st.k;
   }

@@ -162,6 +162,31 @@ class RiccatiQpSolver {
     return Status::kOk;
   }
 
+  // The structured Riccati products exist for the quadrotor layout only; other sizes ignore
+  // the flag (their A is used dense).
+  using QuadLayout = qp_detail::QuadrotorLayout;
+  static constexpr bool kQuadrotorLayout = (NX == QuadLayout::kNx && NU == QuadLayout::kNu);
+  static bool quadrotorA(const Data& qp) {
+    return kQuadrotorLayout && qp.dynamics_structure == DynamicsStructure::kQuadrotor;
+  }
+  // Every entry of A outside the kQuadrotor pattern has its exact value (0; 1 on the p-p and
+  // v-v diagonals; 0 off the diagonal of the p-v block).
+  static bool quadrotorPatternOfA(const Mat<S, NX, NX>& A) {
+    constexpr int P = QuadLayout::kPos, Q = QuadLayout::kQuat, V = QuadLayout::kVel;
+    for (int c = 0; c < NX; ++c) {
+      if (c >= Q && c < V) {
+        continue;  // attitude columns: dense
+      }
+      for (int r = 0; r < NX; ++r) {
+        S expected = S(0);
+        if (r == c) expected = S(1);                               // p-p and v-v identity
+        if (c >= V && r == c - V + P) expected = A(r, c);          // p-v diagonal: free
+        if (A(r, c) != expected) return false;
+      }
+    }
+    return true;
+  }
+
   // check_matrices false: the caller vouches for A, B, b, Q, S, R, q, r (prepareCheckedData).
   Status validate(const Data& qp, bool check_matrices) const {
     const int N = qp.horizon_nodes;
@@ -179,6 +204,10 @@ class RiccatiQpSolver {
     }
     if (check_matrices && (!qp.Q[N].allFinite() || !qp.q[N].allFinite()))
       return Status::kNonFiniteInput;
+    if (check_matrices && quadrotorA(qp)) {
+      for (int i = 0; i < N; ++i)
+        if (!quadrotorPatternOfA(qp.A[i])) return Status::kInvalidArgument;
+    }
     for (int k = 0; k < NSB; ++k) {
       if (!std::isfinite(qp.soft_rho(k))) return Status::kNonFiniteInput;
       for (int i = 0; i <= N; ++i)
@@ -255,11 +284,15 @@ class RiccatiQpSolver {
       }
       const qp_detail::StageFixing<S, NU> fix{ws_u_[i], &fixed_value_[i]};
       ++counters_.stage_factorisations;
-      if (!qp_detail::riccatiStep<S, NX, NU>(qp.A[i], qp.B[i], qp.b[i], qp.Q[i], dQ, qmod,
-                                             qp.S_ux[i], qp.R[i], zero_u, qp.r[i], fix,
-                                             P_[i + 1], p_[i + 1], i > 0, stage_[i], P_[i],
-                                             p_[i]))
-        return Status::kNotPositiveDefinite;
+      const bool ok =
+          quadrotorA(qp)
+              ? qp_detail::riccatiStep<S, NX, NU, kQuadrotorLayout>(
+                    qp.A[i], qp.B[i], qp.b[i], qp.Q[i], dQ, qmod, qp.S_ux[i], qp.R[i], zero_u,
+                    qp.r[i], fix, P_[i + 1], p_[i + 1], i > 0, stage_[i], P_[i], p_[i])
+              : qp_detail::riccatiStep<S, NX, NU, false>(
+                    qp.A[i], qp.B[i], qp.b[i], qp.Q[i], dQ, qmod, qp.S_ux[i], qp.R[i], zero_u,
+                    qp.r[i], fix, P_[i + 1], p_[i + 1], i > 0, stage_[i], P_[i], p_[i]);
+      if (!ok) return Status::kNotPositiveDefinite;
     }
     factor_valid_ = true;
     return Status::kOk;

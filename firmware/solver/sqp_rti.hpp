@@ -34,6 +34,7 @@
 #include "firmware/solver/gauss_newton.hpp"
 #include "firmware/solver/ocp_concept.hpp"
 #include "firmware/solver/ocp_qp.hpp"
+#include "firmware/solver/qp_riccati_stage.hpp"
 #include "firmware/solver/rk4_integrator.hpp"
 
 #if __has_include("firmware/solver/riccati_qp_instances.hpp")
@@ -45,6 +46,12 @@
 #endif
 
 namespace pampc {
+
+static_assert(qp_detail::QuadrotorLayout::kNx == kNx && qp_detail::QuadrotorLayout::kNu == kNu &&
+                  qp_detail::QuadrotorLayout::kPos == sx::kPos &&
+                  qp_detail::QuadrotorLayout::kQuat == sx::kQuat &&
+                  qp_detail::QuadrotorLayout::kVel == sx::kVel,
+              "the QP's quadrotor pattern must use the model's state layout");
 
 #ifdef PAMPC_HAVE_RICCATI_QP
 template <class Ocp>
@@ -128,6 +135,7 @@ class SqpRti {
     const Traj& t = traj_[active_];
     const int n = n_;
     qp_data_.horizon_nodes = n;
+    qp_data_.dynamics_structure = DynamicsStructureOf<Ocp>::value;  // the integrator's A pattern
 
     Vec<S, NSB1> slb, sub;
     Input lb, ub;

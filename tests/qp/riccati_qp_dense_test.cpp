@@ -210,5 +210,86 @@ TEST(RiccatiQp, MatchesDenseKktInFloatToItsTolerance) {
   RecordProperty("worst_relative_error", std::to_string(worst));
 }
 
+// Random QPs whose A_i have the quadrotor pattern of ocp_qp.hpp (A e_p = e_p,
+// A e_v = dt e_p + e_v, attitude columns dense), marked kQuadrotor: the structured Riccati
+// products must give the dense KKT answer, and the same answer as the unmarked (dense) QP.
+constexpr int kPos = qp_detail::QuadrotorLayout::kPos;
+constexpr int kQuat = qp_detail::QuadrotorLayout::kQuat;
+constexpr int kVel = qp_detail::QuadrotorLayout::kVel;
+
+void imposeQuadrotorPattern(std::mt19937& rng, Data<double>& qp) {
+  std::uniform_real_distribution<double> ud(0.05, 0.2);
+  for (int i = 0; i < qp.horizon_nodes; ++i) {
+    Eigen::Matrix<double, kNx, kNx>& A = qp.A[i];
+    const double dt = ud(rng);
+    A.middleCols<3>(kPos).setZero();
+    A.middleCols<3>(kVel).setZero();
+    for (int k = 0; k < 3; ++k) {
+      A(kPos + k, kPos + k) = 1.0;
+      A(kPos + k, kVel + k) = dt;
+      A(kVel + k, kVel + k) = 1.0;
+    }
+  }
+  qp.dynamics_structure = DynamicsStructure::kQuadrotor;
+}
+
+TEST(RiccatiQp, QuadrotorStructuredDynamicsMatchDenseKktAndTheDensePath) {
+  std::mt19937 rng(777);
+  auto solver = std::make_unique<Solver<double>>();
+  auto dense_solver = std::make_unique<Solver<double>>();
+  auto qp = std::make_unique<Data<double>>();
+  auto dense_qp = std::make_unique<Data<double>>();
+  auto sol = std::make_unique<Solution<double>>();
+  auto dense_sol = std::make_unique<Solution<double>>();
+  Eigen::Matrix<double, kNx, 1> dx0;
+  ActiveCounts counts;
+  double worst = 0.0;
+  for (int t = 0; t < 60; ++t) {
+    RandomQpOptions o;
+    o.horizon_nodes = (t % 3 == 0) ? 20 : 6;
+    o.psd_q = (t % 2 == 0);
+    o.dx0_scale = 0.5;
+    makeRandomQp(rng, o, *qp, dx0);
+    imposeQuadrotorPattern(rng, *qp);
+    solver->resetWorkingSet();
+    const std::string label = "structured QP " + std::to_string(t);
+    expectMatchesDense(*solver, *qp, dx0, counts, label.c_str());
+    if (HasFatalFailure()) return;
+    // The same QP through the dense products (flag off): equal to round-off.
+    *dense_qp = *qp;
+    dense_qp->dynamics_structure = DynamicsStructure::kDense;
+    solver->resetWorkingSet();
+    dense_solver->resetWorkingSet();
+    ASSERT_EQ(solver->prepare(*qp), Status::kOk);
+    ASSERT_EQ(solver->solve(*qp, dx0, *sol), Status::kOk);
+    ASSERT_EQ(dense_solver->prepare(*dense_qp), Status::kOk);
+    ASSERT_EQ(dense_solver->solve(*dense_qp, dx0, *dense_sol), Status::kOk);
+    double scale = 1.0, diff = 0.0;
+    for (int i = 0; i < o.horizon_nodes; ++i) {
+      diff = std::max(diff, (sol->du[i] - dense_sol->du[i]).lpNorm<Eigen::Infinity>());
+      scale = std::max(scale, dense_sol->du[i].lpNorm<Eigen::Infinity>());
+    }
+    worst = std::max(worst, diff / scale);
+  }
+  EXPECT_LT(worst, 1e-10);
+  EXPECT_GT(counts.input_active, 100);
+  EXPECT_GT(counts.input_free, 100);
+}
+
+TEST(RiccatiQp, QuadrotorFlagOnADenseAIsAnInvalidArgument) {
+  std::mt19937 rng(778);
+  auto solver = std::make_unique<Solver<double>>();
+  auto qp = std::make_unique<Data<double>>();
+  Eigen::Matrix<double, kNx, 1> dx0;
+  makeRandomQp(rng, RandomQpOptions{}, *qp, dx0);
+  imposeQuadrotorPattern(rng, *qp);
+  ASSERT_EQ(solver->prepare(*qp), Status::kOk);
+  qp->A[7](kQuat + 1, kVel + 2) = 1e-3;  // q depending on v: outside the pattern
+  EXPECT_EQ(solver->prepare(*qp), Status::kInvalidArgument);
+  qp->A[7](kQuat + 1, kVel + 2) = 0.0;
+  qp->A[3](kPos, kVel + 1) = 0.1;  // off the diagonal of the p-v block
+  EXPECT_EQ(solver->prepare(*qp), Status::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace pampc
