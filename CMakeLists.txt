@@ -52,6 +52,19 @@ target_link_libraries(pampc_host_rules INTERFACE Eigen3::Eigen)
 
 add_subdirectory(firmware)
 add_subdirectory(hal)
+# Board report (toolchain/board-report.sh, tests/board): GCC writes each object's call graph with
+# the stack frame of every function (a .ci file next to the .o) for the firmware library, the
+# board I/O and pampc-board, so the report can sum the static worst-case stack of a control
+# tick. Changes no generated code. On by default in cross builds (GCC only).
+option(PAMPC_STACK_CALLGRAPH "Write -fcallgraph-info=su call graphs for the board report"
+       ${CMAKE_CROSSCOMPILING})
+if(PAMPC_STACK_CALLGRAPH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  foreach(_t pampc_firmware pampc_hal_linux pampc_mavlink pampc-board)
+    if(TARGET ${_t})
+      target_compile_options(${_t} PRIVATE -fcallgraph-info=su)
+    endif()
+  endforeach()
+endif()
 if(PAMPC_BUILD_SIM AND NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(sim)
 endif()

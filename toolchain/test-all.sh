@@ -68,7 +68,10 @@ build_and_test() {  # label, preset, build dir
     cmake --preset "${preset}" -B "${dir}"
   quiet_step "${label} build" "${dir}/test-all-build.log" \
     cmake --build "${dir}" -j "${jobs}"
+  rm -f "${dir}/board-report.txt"  # board build report (tests/board, armhf): written by ctest
   test_step "${label} tests" "${dir}"
+  # ctest shows a passing test's output only on failure: print the board report here.
+  if [[ -s "${dir}/board-report.txt" ]]; then cat "${dir}/board-report.txt"; fi
   summary[${#summary[@]} - 1]+=" ($(elapsed "${t0}"))"
 }
 

@@ -1,8 +1,19 @@
 // pampc-board: the firmware app on the linux HAL, 100 Hz real-time loop.
 //
-//   pampc-board [--duration-s S] [--rate-hz HZ] [--priority P] [--cpu N] [--no-mlock]
-//               [--log FILE|-|none] [--set NAME=VALUE ...]
+//   pampc-board [--params FILE] [--set NAME=VALUE ...] [--hover X,Y,Z,YAW_DEG]
+//               [--hover-x M] [--hover-y M] [--hover-z M] [--hover-yaw-deg DEG]
+//               [--hover-thrust F] [--check-params]
+//               [--duration-s S] [--rate-hz HZ] [--priority P] [--cpu N] [--no-mlock]
+//               [--log FILE|-|none]
 //               [--io standin|mavlink] [--udp-bind HOST:PORT] [--udp-peer HOST:PORT]
+//
+// Parameters (hal/linux/board_params.hpp; example toolchain/board/pampc.conf): the defaults,
+// then the --params file, then every --set, then the --hover* / --hover-thrust flags, whatever
+// their order on the command line. A bad line in the file, a refused --set or an inconsistent
+// complete set stops the app before it opens anything (exit 2, every error printed with file
+// and line); nothing is half-applied. --check-params reads and checks them, prints the result
+// and exits (0: good). --hover-thrust is PX4's MPC_THR_HOVER (hal/linux/mavlink/README.md).
+// Without a hover reference the vehicle holds where it is at the first estimate.
 //
 // --io mavlink (the default when built with hal/linux/mavlink): MAVLink v2 over UDP in PX4's
 // offboard convention (hal/linux/mavlink/README.md): ODOMETRY and PAMPC_POI in, SET_ATTITUDE_TARGET
@@ -12,14 +23,18 @@
 // --io standin (hal/linux/standin_io.hpp): no estimator, the estimate is always invalid, the
 // controller never initialises and commands idle; commands are discarded and counted.
 // Everything else is what will fly: the loop, the privileges, the log.
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include "firmware/app/controller_parameter_store.hpp"
 #include "firmware/app/flight_app_types.hpp"
 #include "hal/interfaces/ring_log_sink.hpp"
+#include "hal/linux/board_params.hpp"
 #include "hal/linux/log_drain.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/rt_loop.hpp"
@@ -36,6 +51,9 @@
 #ifndef PAMPC_SCALAR
 #define PAMPC_SCALAR float
 #endif
+
+static_assert(pampc::app::kAppHorizonCapacity == pampc::kDefaultHorizonCapacity,
+              "board_params.cpp validates against kDefaultHorizonCapacity");
 
 namespace {
 
@@ -54,7 +72,7 @@ rt::StandInDiscardCommands<Scalar> g_commands;
 mavlink::UdpBoardIo<Scalar> g_udp(g_clock);
 #endif
 hal::RingLogSink<Scalar, kLogRecords> g_log;
-app::ControllerParameterStore<Scalar> g_params;
+app::ControllerParameterStore<Scalar> g_params;  // the controller's parameters (staged set)
 app::FlightApp<Scalar>* g_app = nullptr;  // built in main() once --io is known (static storage)
 
 enum class IoKind { kStandIn, kMavlink };
@@ -85,12 +103,22 @@ struct Options {
   std::uint16_t bind_port = 14540;
   char peer_host[64] = "";  // empty: reply to the sender of the last valid frame
   std::uint16_t peer_port = 14580;
+  const char* params_path = nullptr;
+  std::vector<std::string> sets;  // --set NAME=VALUE, applied after the file, in order
+  // --hover* / --hover-thrust, applied last (the kHover* bits say which were given)
+  double hover[4] = {0.0, 0.0, 0.0, 0.0};  // x, y, z (m), yaw (deg)
+  unsigned hover_given = 0;
+  double hover_thrust = -1.0;  // < 0: not given
+  bool check_only = false;
 };
 
 void usage() {
   std::fprintf(stderr,
-               "usage: pampc-board [--duration-s S] [--rate-hz HZ] [--priority P (0: no SCHED_FIFO)]\n"
-               "                   [--cpu N] [--no-mlock] [--log FILE|-|none] [--set NAME=VALUE ...]\n"
+               "usage: pampc-board [--params FILE] [--set NAME=VALUE ...] [--check-params]\n"
+               "                   [--hover X,Y,Z,YAW_DEG | --hover-x M --hover-y M --hover-z M\n"
+               "                    [--hover-yaw-deg DEG]] [--hover-thrust F (PX4 MPC_THR_HOVER)]\n"
+               "                   [--duration-s S] [--rate-hz HZ] [--priority P (0: no SCHED_FIFO)]\n"
+               "                   [--cpu N] [--no-mlock] [--log FILE|-|none]\n"
                "                   [--io standin|mavlink (default %s)]\n"
                "                   [--udp-bind HOST:PORT (default 0.0.0.0:14540)]\n"
                "                   [--udp-peer HOST:PORT (default: sender of the last valid frame)]\n",
@@ -133,21 +161,43 @@ bool parse(int argc, char** argv, Options& o) {
         return false;
       }
     } else if (std::strcmp(a, "--set") == 0 && has_value) {
-      char name[128];
-      const char* kv = argv[++i];
-      const char* eq = std::strchr(kv, '=');
-      if (eq == nullptr || static_cast<size_t>(eq - kv) >= sizeof name) {
-        std::fprintf(stderr, "pampc-board: --set wants NAME=VALUE, got '%s'\n", kv);
+      o.sets.push_back(argv[++i]);
+    } else if (std::strcmp(a, "--params") == 0 && has_value) {
+      o.params_path = argv[++i];
+    } else if (std::strcmp(a, "--check-params") == 0) {
+      o.check_only = true;
+    } else if (std::strcmp(a, "--hover") == 0 && has_value) {
+      const char* v = argv[++i];
+      double h[4];
+      int used = 0;
+      if (std::sscanf(v, " %lf , %lf , %lf , %lf %n", &h[0], &h[1], &h[2], &h[3], &used) != 4 ||
+          v[used] != '\0' || !std::isfinite(h[0] + h[1] + h[2] + h[3])) {
+        std::fprintf(stderr, "pampc-board: --hover wants X,Y,Z,YAW_DEG (m, m, m, deg), got '%s'\n", v);
         return false;
       }
-      std::memcpy(name, kv, static_cast<size_t>(eq - kv));
-      name[eq - kv] = '\0';
+      for (int k = 0; k < 4; ++k) o.hover[k] = h[k];
+      o.hover_given |= board::kHoverPosition | board::kHoverYaw;
+    } else if ((std::strcmp(a, "--hover-x") == 0 || std::strcmp(a, "--hover-y") == 0 ||
+                std::strcmp(a, "--hover-z") == 0 || std::strcmp(a, "--hover-yaw-deg") == 0 ||
+                std::strcmp(a, "--hover-thrust") == 0) &&
+               has_value) {
+      const char* v = argv[++i];
       char* end = nullptr;
-      const double v = std::strtod(eq + 1, &end);
-      const Status s = (end == eq + 1 || *end != '\0') ? Status::kInvalidArgument : g_params.set(name, v);
-      if (s != Status::kOk) {
-        std::fprintf(stderr, "pampc-board: --set %s refused (%s)\n", kv, toString(s));
+      const double x = std::strtod(v, &end);
+      if (end == v || *end != '\0' || !std::isfinite(x)) {
+        std::fprintf(stderr, "pampc-board: %s wants a number, got '%s'\n", a, v);
         return false;
+      }
+      const char axis = a[8];  // the letter after "--hover-"
+      if (std::strcmp(a, "--hover-thrust") == 0) {
+        o.hover_thrust = x;
+      } else if (std::strcmp(a, "--hover-yaw-deg") == 0) {
+        o.hover[3] = x;
+        o.hover_given |= board::kHoverYaw;
+      } else {
+        const int k = axis - 'x';
+        o.hover[k] = x;
+        o.hover_given |= 1u << k;
       }
     } else {
       usage();
@@ -161,11 +211,65 @@ bool parse(int argc, char** argv, Options& o) {
   return true;
 }
 
+// Defaults -> --params file -> --set -> --hover* / --hover-thrust, then the complete set is
+// checked. False (with every reason printed) if anything is refused; `out` is untouched then.
+bool loadSettings(const Options& o, board::BoardSettings<Scalar>& out, int* file_keys) {
+  board::BoardSettings<Scalar> s = out;
+  std::vector<std::string> errors;
+  if (o.params_path != nullptr && !board::readSettingsFile(o.params_path, s, errors, file_keys)) {
+    for (const std::string& e : errors) std::fprintf(stderr, "pampc-board: %s\n", e.c_str());
+    std::fprintf(stderr, "pampc-board: refusing to start: %zu error(s) in the parameter file %s; "
+                 "nothing was applied\n", errors.size(), o.params_path);
+    return false;
+  }
+  for (const std::string& kv : o.sets) {
+    const std::size_t eq = kv.find('=');
+    std::string reason = "wants NAME=VALUE";
+    if (eq == std::string::npos || !board::applySetting(s, kv.substr(0, eq), kv.substr(eq + 1), reason)) {
+      std::fprintf(stderr, "pampc-board: --set %s refused (%s)\n", kv.c_str(), reason.c_str());
+      return false;
+    }
+  }
+  for (int k = 0; k < 3; ++k)
+    if (o.hover_given & (1u << k)) s.hover_position_m[k] = o.hover[k];
+  if (o.hover_given & board::kHoverYaw) s.hover_yaw_deg = o.hover[3];
+  s.hover_set |= o.hover_given;
+  if (o.hover_thrust >= 0.0) s.hover_thrust_normalised = o.hover_thrust;
+  std::string reason;
+  if (!board::validateSettings(s, reason)) {
+    std::fprintf(stderr, "pampc-board: parameters refused (%s%s): %s\n",
+                 o.params_path ? "file " : "defaults", o.params_path ? o.params_path : "",
+                 reason.c_str());
+    return false;
+  }
+  out = s;
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Options opt;
   if (!parse(argc, argv, opt)) return 2;
+
+  static board::BoardSettings<Scalar> settings;  // defaults; static: the store is ~1 KB
+  int file_keys = 0;
+  if (!loadSettings(opt, settings, &file_keys)) return 2;
+  g_params = settings.controller;
+  char hover_text[96] = "hold at the first estimate";
+  if (settings.hasHoverReference())
+    std::snprintf(hover_text, sizeof hover_text, "(%.2f, %.2f, %.2f) m, yaw %.1f deg",
+                  settings.hover_position_m[0], settings.hover_position_m[1],
+                  settings.hover_position_m[2], settings.hover_yaw_deg);
+  char params_text[300];
+  std::snprintf(params_text, sizeof params_text,
+                "%s%s (%d keys), %zu --set; hover reference %s; PX4 hover thrust %.3f",
+                opt.params_path ? "file " : "", opt.params_path ? opt.params_path : "defaults",
+                file_keys, opt.sets.size(), hover_text, settings.hover_thrust_normalised);
+  if (opt.check_only) {
+    std::fprintf(stderr, "pampc-board: parameters OK: %s\n", params_text);
+    return 0;
+  }
 
   app::FlightAppHal<Scalar> io{&g_clock, &g_estimates, &g_pois, &g_commands, nullptr, nullptr,
                                &g_log};
@@ -178,6 +282,8 @@ int main(int argc, char** argv) {
     link.bind_port = opt.bind_port;
     link.remote_address = opt.peer_host[0] != '\0' ? opt.peer_host : nullptr;
     link.remote_port = opt.peer_port;
+    link.thrust_map.hover_thrust_normalised = static_cast<Scalar>(settings.hover_thrust_normalised);
+    link.thrust_map.gravity_m_s2 = g_params.staged().gravity_m_s2;  // the controller's hover thrust
     if (g_udp.open(link) != Status::kOk) {
       std::fprintf(stderr, "pampc-board: cannot open the MAVLink UDP link on %s:%u (%s)\n",
                    opt.bind_host, static_cast<unsigned>(opt.bind_port),
@@ -203,9 +309,19 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "pampc-board: controller parameters refused: %s\n", reason ? reason : "?");
     return 2;
   }
-  if (g_app->rateLoop().configure(VehicleParams<Scalar>()) != Status::kOk) {
+  if (g_app->rateLoop().configure(settings.vehicle) != Status::kOk) {
     std::fprintf(stderr, "pampc-board: vehicle parameters refused\n");
     return 2;
+  }
+  if (settings.hasHoverReference()) {
+    const Vec3<Scalar> p(static_cast<Scalar>(settings.hover_position_m[0]),
+                         static_cast<Scalar>(settings.hover_position_m[1]),
+                         static_cast<Scalar>(settings.hover_position_m[2]));
+    const double yaw_rad = settings.hover_yaw_deg * 3.14159265358979323846 / 180.0;
+    if (g_app->setHoverReference(p, static_cast<Scalar>(yaw_rad), false) != Status::kOk) {
+      std::fprintf(stderr, "pampc-board: hover reference refused\n");
+      return 2;
+    }
   }
 
   std::FILE* log_file = nullptr;
@@ -240,6 +356,7 @@ int main(int argc, char** argv) {
                "pampc-board: %.0f Hz, scalar %s, SCHED_FIFO %s, affinity %s, mlockall %s; I/O: %s\n",
                opt.rate_hz, sizeof(Scalar) == 4 ? "float" : "double", granted.fifo ? "on" : "off",
                granted.affinity ? "on" : "off", granted.memory_locked ? "on" : "off", io_text);
+  std::fprintf(stderr, "pampc-board: parameters: %s\n", params_text);
 
   const rt::LoopStats stats = loop.run([](const rt::TickContext& ctx) {
     if (ctx.previous_overran) g_app->reportOverrun();

@@ -4,6 +4,7 @@ if(CMAKE_CROSSCOMPILING)
   return()
 endif()
 foreach(case SshDryRunPrintsEveryCommandAndRunsNone AdbDryRunPrintsEveryCommandAndRunsNone
+             DefaultsPushTheStrippedBinaryAndTheBoardParameterFile
              MissingBinaryIsAClearErrorWithNonZeroExit BadArgumentsAreRefused)
   add_test(NAME DeployScript.${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy_test.sh ${case} ${PROJECT_SOURCE_DIR}/toolchain/deploy)

@@ -16,8 +16,8 @@ done
 export PATH="${work}/fakebin:${PATH}"
 binary="${work}/pampc-board"
 printf 'not really an ARM binary\n' > "${binary}"
-params="${work}/params.yaml"
-printf 'controller: {}\n' > "${params}"
+params="${work}/pampc.conf"
+printf 'Q_pos_z = 500\n' > "${params}"
 
 fails=0
 check() {  # description, condition...
@@ -38,8 +38,8 @@ case "${case_name}" in
 ssh -p 2222 pilot@10.0.0.7 'mkdir -p /opt/pampc/bin /opt/pampc/etc'
 scp -q -P 2222 ${binary} pilot@10.0.0.7:/opt/pampc/bin/pampc-board.new
 ssh -p 2222 pilot@10.0.0.7 'chmod 755 /opt/pampc/bin/pampc-board.new && mv -f /opt/pampc/bin/pampc-board.new /opt/pampc/bin/pampc-board'
-scp -q -P 2222 ${params} pilot@10.0.0.7:/opt/pampc/etc/pampc.yaml.new
-ssh -p 2222 pilot@10.0.0.7 'mv -f /opt/pampc/etc/pampc.yaml.new /opt/pampc/etc/pampc.yaml'
+scp -q -P 2222 ${params} pilot@10.0.0.7:/opt/pampc/etc/pampc.conf.new
+ssh -p 2222 pilot@10.0.0.7 'mv -f /opt/pampc/etc/pampc.conf.new /opt/pampc/etc/pampc.conf'
 scp -q -P 2222 ${root}/toolchain/board/pampc.service pilot@10.0.0.7:/etc/systemd/system/pampc.service
 ssh -p 2222 pilot@10.0.0.7 'systemctl daemon-reload && systemctl enable pampc.service'
 ssh -p 2222 pilot@10.0.0.7 'systemctl restart pampc.service'
@@ -57,8 +57,8 @@ adb -s SERIAL42 wait-for-device
 adb -s SERIAL42 shell 'mkdir -p /data/pampc/bin /data/pampc/etc'
 adb -s SERIAL42 push ${binary} /data/pampc/bin/pampc-board.new
 adb -s SERIAL42 shell 'chmod 755 /data/pampc/bin/pampc-board.new && mv -f /data/pampc/bin/pampc-board.new /data/pampc/bin/pampc-board'
-adb -s SERIAL42 push ${params} /data/pampc/etc/pampc.yaml.new
-adb -s SERIAL42 shell 'mv -f /data/pampc/etc/pampc.yaml.new /data/pampc/etc/pampc.yaml'
+adb -s SERIAL42 push ${params} /data/pampc/etc/pampc.conf.new
+adb -s SERIAL42 shell 'mv -f /data/pampc/etc/pampc.conf.new /data/pampc/etc/pampc.conf'
 adb -s SERIAL42 push ${root}/toolchain/board/pampc.init /etc/init.d/pampc
 adb -s SERIAL42 shell 'chmod 755 /etc/init.d/pampc && update-rc.d pampc defaults'
 EXP
@@ -67,6 +67,25 @@ EXP
     # Without --dry-run the same call runs the (fake) transport: the dry run is what stops it.
     "${deploy}" --via adb --target SERIAL42 --binary "${binary}" --params "${params}" > /dev/null 2>&1
     check "a real run calls adb" grep -q "^adb -s SERIAL42 push ${binary}" "${work}/called"
+    ;;
+  DefaultsPushTheStrippedBinaryAndTheBoardParameterFile)
+    # Without --binary / --params: the armhf build's stripped binary and toolchain/board/pampc.conf,
+    # the same file that pampc-board --params reads and the service passes.
+    fake_root="${work}/root"
+    mkdir -p "${fake_root}/toolchain/board" "${fake_root}/build-armhf/hal/linux"
+    cp "${deploy}" "${fake_root}/toolchain/deploy"
+    cp "${root}/toolchain/board/pampc.conf" "${root}/toolchain/board/pampc.service" "${fake_root}/toolchain/board/"
+    cp "${binary}" "${fake_root}/build-armhf/hal/linux/pampc-board.stripped"
+    "${fake_root}/toolchain/deploy" --dry-run --via ssh --target pilot@board > "${work}/out" 2> "${work}/err"
+    check "pushes the stripped armhf binary" \
+      grep -qx "scp -q ${fake_root}/build-armhf/hal/linux/pampc-board.stripped pilot@board:/opt/pampc/bin/pampc-board.new" "${work}/out"
+    check "pushes toolchain/board/pampc.conf as /opt/pampc/etc/pampc.conf" \
+      grep -qx "scp -q ${fake_root}/toolchain/board/pampc.conf pilot@board:/opt/pampc/etc/pampc.conf.new" "${work}/out"
+    check "the service starts the binary with that parameter file" \
+      grep -q -- "--params /opt/pampc/etc/pampc.conf" "${root}/toolchain/board/pampc.service"
+    check "the init script passes the same file" \
+      grep -qx "PARAMS=/opt/pampc/etc/pampc.conf" "${root}/toolchain/board/pampc.init"
+    check "no transport command was run" nothing_ran
     ;;
   MissingBinaryIsAClearErrorWithNonZeroExit)
     rc=0

@@ -1,0 +1,416 @@
+// The board's parameter file reader (format and keys: board_params.hpp).
+// stdio, not iostreams: the static board binary would carry ~0.5 MB of libstdc++'s locale and
+// stream code for two file reads.
+#include "hal/linux/board_params.hpp"
+
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <map>
+
+#include "firmware/control/controller_params.hpp"
+
+namespace pampc {
+namespace board {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Single-value range of a key, checked line by line so the message can name the line. Only
+// what a value must satisfy on its own; relations between values (min < max, horizon / dt an
+// integer, |q_B_C| = 1) are the complete set's check (validateSettings).
+struct Range {
+  const char* key;
+  double lo, hi;
+  bool lo_open, hi_open;  // true: the bound itself is outside
+  bool integer;
+};
+
+const Range kRanges[] = {
+    {"Q_pos_xy", 0, kInf, false, true, false},
+    {"Q_pos_z", 0, kInf, false, true, false},
+    {"Q_attitude", 0, kInf, false, true, false},
+    {"Q_velocity", 0, kInf, false, true, false},
+    {"Q_perception", 0, kInf, false, true, false},
+    {"Q_perception_velocity", 0, kInf, false, true, false},
+    {"R_thrust", 0, kInf, true, true, false},
+    {"R_pitchroll", 0, kInf, true, true, false},
+    {"R_yaw", 0, kInf, true, true, false},
+    {"terminal_state_scale", 0, kInf, false, true, false},
+    {"state_cost_exponential", -10, 10, false, false, false},
+    {"perception_cost_exponential", -10, 10, false, false, false},
+    {"min_thrust", 0, kInf, false, true, false},
+    {"max_thrust", 0, kInf, true, true, false},
+    {"max_bodyrate_xy", 0, kInf, true, true, false},
+    {"max_bodyrate_z", 0, kInf, true, true, false},
+    {"max_velocity", 0, kInf, true, true, false},
+    {"velocity_slack_weight", 0, kInf, true, true, false},
+    {"fx", 0, kInf, true, true, false},
+    {"fy", 0, kInf, true, true, false},
+    {"min_depth_m", 0, kInf, true, true, false},
+    {"q_B_C.w", -1, 1, false, false, false},
+    {"q_B_C.x", -1, 1, false, false, false},
+    {"q_B_C.y", -1, 1, false, false, false},
+    {"q_B_C.z", -1, 1, false, false, false},
+    {"horizon_s", 0, kInf, true, true, false},
+    {"dt_s", 0, kInf, true, true, false},
+    {"control_period_s", 0, kInf, true, true, false},
+    {"perception_enabled", 0, 1, false, false, true},
+    {"integrator_substeps", 1, 16, false, false, true},
+    {"gravity_m_s2", 0, kInf, true, true, false},
+    {"latency_compensation_s", 0, kInf, false, true, false},
+    {"estimate_stale_timeout_s", 0, kInf, true, true, false},
+    {"shifted_solution_max_age_s", 0, kInf, false, true, false},
+    {"estimate_quaternion_norm_tolerance", 0, 0.5, true, false, false},
+    {"init_max_iterations", 1, 1000, false, false, true},
+    {"init_tolerance", 0, kInf, true, true, false},
+    {"hover_hold.attitude_gain_1_s", 0, kInf, false, true, false},
+    {"hover_hold.velocity_gain_1_s", 0, kInf, false, true, false},
+    {"hover_hold.max_tilt_rad", 0, 1.2, true, false, false},
+    {"hover_hold.max_bodyrate_rad_s", 0, kInf, true, true, false},
+    // vehicle
+    {"mass_kg", 0, kInf, true, true, false},
+    {"inertia_kg_m2.x", 0, kInf, true, true, false},
+    {"inertia_kg_m2.y", 0, kInf, true, true, false},
+    {"inertia_kg_m2.z", 0, kInf, true, true, false},
+    {"arm_length_m", 0, kInf, true, true, false},
+    {"rotor_torque_constant_m", 0, kInf, true, true, false},
+    {"motor_min_thrust_n", 0, kInf, false, true, false},
+    {"motor_max_thrust_n", 0, kInf, true, true, false},
+    // PX4 link, reference
+    {"hover_thrust_normalised", 0, 1, true, false, false},
+    {"hover_yaw_deg", -360, 360, false, false, false},
+};
+
+const Range* findRange(const std::string& component) {
+  for (const Range& r : kRanges)
+    if (component == r.key) return &r;
+  return nullptr;
+}
+
+std::string formatNumber(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+// "" when v is inside; else what it must be.
+std::string rangeViolation(const Range& r, double v) {
+  if (r.integer && v != std::floor(v)) return "must be an integer";
+  const bool low = r.lo_open ? !(v > r.lo) : !(v >= r.lo);
+  const bool high = r.hi_open ? !(v < r.hi) : !(v <= r.hi);
+  if (!low && !high) return "";
+  std::string lo = r.lo == -kInf ? "" : (r.lo_open ? "> " : ">= ") + formatNumber(r.lo);
+  std::string hi = r.hi == kInf ? "" : (r.hi_open ? "< " : "<= ") + formatNumber(r.hi);
+  if (r.integer && r.lo == 0 && r.hi == 1) return "must be 0 or 1";
+  if (!lo.empty() && !hi.empty()) return "must be " + lo + " and " + hi;
+  return "must be " + (lo.empty() ? hi : lo);
+}
+
+std::string trim(const std::string& t) {
+  const char* ws = " \t\r\n";
+  const std::size_t a = t.find_first_not_of(ws);
+  if (a == std::string::npos) return "";
+  const std::size_t b = t.find_last_not_of(ws);
+  return t.substr(a, b - a + 1);
+}
+
+// Comma-separated finite numbers. False with a reason.
+bool parseNumbers(const std::string& value, std::vector<double>& out, std::string& reason) {
+  out.clear();
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = value.find(',', start);
+    const std::string item = trim(value.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (item.empty()) {
+      reason = value.empty() ? "no value after '='" : "empty element in '" + value + "'";
+      return false;
+    }
+    errno = 0;
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (end == item.c_str() || *end != '\0') {
+      reason = "'" + item + "' is not a number";
+      return false;
+    }
+    if (!std::isfinite(v) || errno == ERANGE) {
+      reason = "'" + item + "' is not a finite number";
+      return false;
+    }
+    out.push_back(v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return true;
+}
+
+bool validKeySyntax(const std::string& key) {
+  if (key.empty() || !(std::isalpha(static_cast<unsigned char>(key[0])) || key[0] == '_')) return false;
+  for (char c : key)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.')) return false;
+  return true;
+}
+
+// Vector keys: name -> component suffixes (also the canonical scalar names).
+struct VectorKey {
+  const char* name;
+  const char* components[4];
+  int count;
+};
+const VectorKey kVectors[] = {
+    {"p_B_C", {"x", "y", "z", nullptr}, 3},
+    {"q_B_C", {"w", "x", "y", "z"}, 4},
+    {"inertia_kg_m2", {"x", "y", "z", nullptr}, 3},
+    {"hover_position_m", {"x", "y", "z", nullptr}, 3},
+};
+
+// p_B_C.0 -> p_B_C.x (the store's index form and the letter form are the same slot).
+std::string canonical(const std::string& key) {
+  for (const VectorKey& v : kVectors) {
+    const std::string prefix = std::string(v.name) + ".";
+    if (key.size() == prefix.size() + 1 && key.compare(0, prefix.size(), prefix) == 0) {
+      const char c = key.back();
+      if (c >= '0' && c < '0' + v.count) return prefix + v.components[c - '0'];
+    }
+  }
+  return key;
+}
+
+// One scalar slot, by canonical name. False: unknown.
+template <typename S>
+bool setScalar(BoardSettings<S>& s, const std::string& name, double v) {
+  VehicleParams<S>& veh = s.vehicle;
+  struct VehEntry {
+    const char* name;
+    S* slot;
+  };
+  const VehEntry vehicle[] = {
+      {"mass_kg", &veh.mass_kg},
+      {"inertia_kg_m2.x", &veh.inertia_kg_m2[0]},
+      {"inertia_kg_m2.y", &veh.inertia_kg_m2[1]},
+      {"inertia_kg_m2.z", &veh.inertia_kg_m2[2]},
+      {"arm_length_m", &veh.arm_length_m},
+      {"rotor_torque_constant_m", &veh.rotor_torque_constant_m},
+      {"motor_min_thrust_n", &veh.motor_min_thrust_n},
+      {"motor_max_thrust_n", &veh.motor_max_thrust_n},
+  };
+  for (const VehEntry& e : vehicle) {
+    if (name == e.name) {
+      *e.slot = static_cast<S>(v);
+      return true;
+    }
+  }
+  if (name == "hover_thrust_normalised") {
+    s.hover_thrust_normalised = v;
+    return true;
+  }
+  const char* hover_axes[] = {"hover_position_m.x", "hover_position_m.y", "hover_position_m.z"};
+  for (int i = 0; i < 3; ++i) {
+    if (name == hover_axes[i]) {
+      s.hover_position_m[i] = v;
+      s.hover_set |= (1u << i);
+      return true;
+    }
+  }
+  if (name == "hover_yaw_deg") {
+    s.hover_yaw_deg = v;
+    s.hover_set |= kHoverYaw;
+    return true;
+  }
+  return s.controller.set(name.c_str(), v) == Status::kOk;
+}
+
+template <typename S>
+bool isKnownScalar(const BoardSettings<S>& s, const std::string& name) {
+  BoardSettings<S> probe = s;  // a throw-away copy: the known names are exactly those that set
+  return setScalar(probe, name, 1.0) || [&] {
+    double dummy = 0.0;
+    return s.controller.get(name.c_str(), &dummy) == Status::kOk;
+  }();
+}
+
+}  // namespace
+
+template <typename S>
+bool applySetting(BoardSettings<S>& s, const std::string& key, const std::string& value,
+                  std::string& reason, std::vector<std::string>* components) {
+  if (!validKeySyntax(key)) {
+    reason = "'" + key + "' is not a key (letters, digits, '_' and '.')";
+    return false;
+  }
+  // Which scalar slots does this key write?
+  std::vector<std::string> slots;
+  const VectorKey* vec = nullptr;
+  for (const VectorKey& v : kVectors)
+    if (key == v.name) vec = &v;
+  if (vec != nullptr) {
+    for (int i = 0; i < vec->count; ++i) slots.push_back(std::string(vec->name) + "." + vec->components[i]);
+  } else {
+    slots.push_back(canonical(key));
+    if (!isKnownScalar(s, slots[0])) {
+      reason = "unknown key '" + key + "'";
+      return false;
+    }
+  }
+  std::vector<double> numbers;
+  if (!parseNumbers(value, numbers, reason)) {
+    reason = "'" + key + "': " + reason;
+    return false;
+  }
+  if (numbers.size() != slots.size()) {
+    reason = "'" + key + "' wants " + std::to_string(slots.size()) +
+             (slots.size() == 1 ? " value" : " comma-separated values") + ", got " +
+             std::to_string(numbers.size());
+    return false;
+  }
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    const Range* r = findRange(slots[i]);
+    const std::string why = r != nullptr ? rangeViolation(*r, numbers[i]) : "";
+    if (!why.empty()) {
+      reason = "'" + slots[i] + "' = " + formatNumber(numbers[i]) + " is out of range: " + why;
+      return false;
+    }
+  }
+  BoardSettings<S> next = s;  // all slots or none
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    if (!setScalar(next, slots[i], numbers[i])) {
+      reason = "'" + slots[i] + "' = " + formatNumber(numbers[i]) + " refused by the parameter store";
+      return false;
+    }
+  }
+  s = next;
+  if (components != nullptr) *components = slots;
+  return true;
+}
+
+// The board app's horizon capacity is kDefaultHorizonCapacity (board_main.cpp asserts that
+// app::kAppHorizonCapacity is the same): not included here, so this reader does not compile
+// the solver headers.
+template <typename S>
+bool validateSettings(const BoardSettings<S>& s, std::string& reason) {
+  const char* why = nullptr;
+  if (validate(s.controller.staged(), kDefaultHorizonCapacity, &why) != Status::kOk) {
+    reason = std::string("controller parameters: ") + (why ? why : "refused");
+    return false;
+  }
+  if (validate(s.vehicle, &why) != Status::kOk) {
+    reason = std::string("vehicle parameters: ") + (why ? why : "refused");
+    return false;
+  }
+  if (!(s.hover_thrust_normalised > 0.0 && s.hover_thrust_normalised <= 1.0)) {
+    reason = "hover_thrust_normalised must lie in (0, 1]";
+    return false;
+  }
+  if (s.hover_set != 0 && (s.hover_set & kHoverPosition) != kHoverPosition) {
+    reason = "hover reference incomplete: x, y and z of hover_position_m are all needed "
+             "(hover_yaw_deg alone, or only some axes, is not a setpoint)";
+    return false;
+  }
+  return true;
+}
+
+template <typename S>
+bool parseSettings(const std::string& text, const std::string& file_name, BoardSettings<S>& s,
+                   std::vector<std::string>& errors, int* keys) {
+  BoardSettings<S> work = s;
+  std::map<std::string, int> first_line;  // canonical slot -> line that set it
+  std::size_t pos = 0;
+  std::string raw;
+  int line_no = 0;
+  int count = 0;
+  const std::size_t errors_before = errors.size();
+  auto error = [&](const std::string& what) {
+    errors.push_back(file_name + ":" + std::to_string(line_no) + ": " + what);
+  };
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    raw = text.substr(pos, nl == std::string::npos ? std::string::npos : nl - pos);
+    pos = nl == std::string::npos ? text.size() : nl + 1;
+    ++line_no;
+    const std::size_t hash = raw.find('#');
+    const std::string line = trim(hash == std::string::npos ? raw : raw.substr(0, hash));
+    if (line.empty()) continue;
+    const std::size_t eq = line.find('=');
+    if (eq == std::string::npos) {
+      error("expected 'KEY = VALUE', got '" + line + "'");
+      continue;
+    }
+    const std::string key = trim(line.substr(0, eq));
+    const std::string value = trim(line.substr(eq + 1));
+    if (key.empty()) {
+      error("no key before '='");
+      continue;
+    }
+    std::vector<std::string> slots;
+    std::string reason;
+    BoardSettings<S> trial = work;
+    if (!applySetting(trial, key, value, reason, &slots)) {
+      error(reason);
+      continue;
+    }
+    bool duplicate = false;
+    for (const std::string& slot : slots) {
+      const auto it = first_line.find(slot);
+      if (it != first_line.end()) {
+        error("duplicate key '" + key + "' (" + slot + " already set on line " +
+              std::to_string(it->second) + ")");
+        duplicate = true;
+        break;
+      }
+    }
+    if (duplicate) continue;
+    for (const std::string& slot : slots) first_line[slot] = line_no;
+    work = trial;
+    ++count;
+  }
+  if (errors.size() != errors_before) return false;
+  std::string reason;
+  if (!validateSettings(work, reason)) {
+    errors.push_back(file_name + ": the complete parameter set is refused: " + reason);
+    return false;
+  }
+  s = work;
+  if (keys != nullptr) *keys = count;
+  return true;
+}
+
+template <typename S>
+bool readSettingsFile(const std::string& path, BoardSettings<S>& s, std::vector<std::string>& errors,
+                      int* keys) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) {
+    errors.push_back(path + ": cannot open the parameter file (" + std::strerror(errno) + ")");
+    return false;
+  }
+  std::string text;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed) {
+    errors.push_back(path + ": read error");
+    return false;
+  }
+  return parseSettings(text, path, s, errors, keys);
+}
+
+#define PAMPC_BOARD_PARAMS_INSTANTIATE(S)                                                          \
+  template struct BoardSettings<S>;                                                                \
+  template bool applySetting(BoardSettings<S>&, const std::string&, const std::string&,            \
+                             std::string&, std::vector<std::string>*);                            \
+  template bool validateSettings(const BoardSettings<S>&, std::string&);                           \
+  template bool parseSettings(const std::string&, const std::string&, BoardSettings<S>&,          \
+                              std::vector<std::string>&, int*);                                    \
+  template bool readSettingsFile(const std::string&, BoardSettings<S>&, std::vector<std::string>&, \
+                                 int*);
+PAMPC_BOARD_PARAMS_INSTANTIATE(float)
+PAMPC_BOARD_PARAMS_INSTANTIATE(double)
+#undef PAMPC_BOARD_PARAMS_INSTANTIATE
+
+}  // namespace board
+}  // namespace pampc

@@ -1,0 +1,81 @@
+// The board's parameter file (pampc-board --params FILE; example: toolchain/board/pampc.conf).
+//
+// Format, one setting per line:
+//     # comment (from '#' to the end of the line, anywhere)
+//     KEY = VALUE                 a number: 200, 0.1, -3e-2
+//     KEY = V1, V2, V3            a vector (p_B_C: 3, q_B_C: 4 as w, x, y, z, ...)
+// Blank lines are ignored; there are no sections and no quoting. Every key may appear once.
+//
+// Keys (units are in the names or in toolchain/board/pampc.conf):
+//   controller  every name of setParameter() in firmware/control/controller_params.hpp
+//               (Q_pos_xy ... max_thrust, horizon_s, dt_s, perception_enabled, fx, fy,
+//               p_B_C.x / p_B_C.0, hover_hold.max_tilt_rad, ...) and the vectors p_B_C, q_B_C;
+//               written into the controller's parameter store (ControllerParameterStore)
+//   vehicle     the VehicleParams names: mass_kg, inertia_kg_m2 (3), arm_length_m,
+//               rotor_torque_constant_m, motor_min_thrust_n, motor_max_thrust_n
+//   PX4 link    hover_thrust_normalised: PX4's MPC_THR_HOVER of this vehicle, (0, 1]
+//               (thrust map of hal/linux/mavlink/README.md)
+//   reference   hover_position_m (x, y, z; m, world ENU) and hover_yaw_deg: the hover setpoint;
+//               without them the vehicle holds where it is at the first estimate
+//
+// Errors: every bad line is reported as "FILE:LINE: reason" (syntax, unknown key, duplicate
+// key, not a number, wrong number of values, value out of range); then the complete set is
+// checked for consistency (min_thrust < max_thrust, whole horizon nodes, unit q_B_C, ...).
+// Reading works on a copy: on any error nothing is applied.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "firmware/app/controller_parameter_store.hpp"
+#include "firmware/common/types.hpp"
+#include "firmware/control/vehicle_params.hpp"
+
+namespace pampc {
+namespace board {
+
+// Bits of BoardSettings::hover_set.
+enum : unsigned { kHoverX = 1u, kHoverY = 2u, kHoverZ = 4u, kHoverYaw = 8u, kHoverPosition = 7u };
+
+template <typename S>
+struct BoardSettings {
+  app::ControllerParameterStore<S> controller;  // the controller's parameter store (staged set)
+  VehicleParams<S> vehicle;
+  double hover_thrust_normalised = 0.5;  // PX4 MPC_THR_HOVER
+  double hover_position_m[3] = {0.0, 0.0, 0.0};
+  double hover_yaw_deg = 0.0;
+  unsigned hover_set = 0;  // which hover components were given (kHover* bits)
+
+  bool hasHoverReference() const { return hover_set != 0; }
+};
+
+// Applies one setting (the file's KEY = VALUE, also pampc-board --set KEY=VALUE) to `s`.
+// False with a reason ("unknown key 'Q_pos'", "'mass_kg' = -1 is out of range: must be > 0",
+// ...); `s` is unchanged then. `components` (optional) receives the canonical names of the
+// scalar slots written (p_B_C -> p_B_C.x, p_B_C.y, p_B_C.z), used to find duplicates.
+template <typename S>
+bool applySetting(BoardSettings<S>& s, const std::string& key, const std::string& value,
+                  std::string& reason, std::vector<std::string>* components = nullptr);
+
+// Consistency of the complete set (controller validate() with the app's horizon capacity,
+// vehicle validate(), thrust map, hover reference complete). False with a reason.
+template <typename S>
+bool validateSettings(const BoardSettings<S>& s, std::string& reason);
+
+// Parses a whole file's text (file_name is only used in the messages). On success `s` holds the
+// result and `keys` (optional) the number of settings read; on failure `s` is untouched and
+// `errors` has one "FILE:LINE: reason" per bad line (or "FILE: reason" for the complete set).
+template <typename S>
+bool parseSettings(const std::string& text, const std::string& file_name, BoardSettings<S>& s,
+                   std::vector<std::string>& errors, int* keys = nullptr);
+
+// Reads the file at `path` and parses it (a missing / unreadable file is an error too).
+template <typename S>
+bool readSettingsFile(const std::string& path, BoardSettings<S>& s, std::vector<std::string>& errors,
+                      int* keys = nullptr);
+
+extern template struct BoardSettings<float>;
+extern template struct BoardSettings<double>;
+
+}  // namespace board
+}  // namespace pampc

@@ -1,0 +1,42 @@
+#!/bin/sh
+# pampc-board's parameter flags: the deployed example file (toolchain/board/pampc.conf) passes
+# --check-params; a bad file stops the app before it runs (exit != 0) with FILE:LINE: reason for
+# every bad line and "nothing was applied"; the hover / thrust flags are checked and reported.
+set -eu
+board="$1"
+conf="$2"
+dir="$(mktemp -d)"
+trap 'rm -rf "$dir"' EXIT
+fail() { echo "FAIL: $*"; cat "$dir/err" 2>/dev/null; exit 1; }
+
+"$board" --params "$conf" --check-params 2>"$dir/err" || fail "the deployed file is refused"
+grep -q "parameters OK: file $conf" "$dir/err" || fail "no OK line"
+
+# a bad file: two bad lines, both reported, refused before the loop starts
+printf 'Q_pos_xy = 100\nQ_pos = 1\nmax_thrust = -2\n' > "$dir/bad.conf"
+rc=0
+"$board" --params "$dir/bad.conf" --io standin --duration-s 1 --priority 0 --no-mlock --log "$dir/log.csv" 2>"$dir/err" || rc=$?
+[ "$rc" -ne 0 ] || fail "a bad file was accepted"
+grep -q "$dir/bad.conf:2: unknown key 'Q_pos'" "$dir/err" || fail "line 2 not reported"
+grep -q "$dir/bad.conf:3: 'max_thrust' = -2 is out of range" "$dir/err" || fail "line 3 not reported"
+grep -q "nothing was applied" "$dir/err" || fail "no refusal line"
+[ ! -e "$dir/log.csv" ] || fail "the app ran (log written) with a bad file"
+
+# a missing file
+if "$board" --params "$dir/none.conf" --check-params 2>"$dir/err"; then fail "a missing file was accepted"; fi
+grep -q "$dir/none.conf: cannot open" "$dir/err" || fail "missing file not named"
+
+# hover reference and PX4 hover thrust flags (they override the file)
+"$board" --params "$conf" --hover 1,2,1.5,90 --hover-thrust 0.45 --check-params 2>"$dir/err" || fail "--hover refused"
+grep -q "hover reference (1.00, 2.00, 1.50) m, yaw 90.0 deg; PX4 hover thrust 0.450" "$dir/err" || fail "hover not reported"
+"$board" --hover-x 1 --hover-y 0 --hover-z 2 --check-params 2>"$dir/err" || fail "--hover-x/y/z refused"
+grep -q "hover reference (1.00, 0.00, 2.00) m, yaw 0.0 deg" "$dir/err" || fail "per-axis hover not reported"
+if "$board" --hover-z 2 --check-params 2>"$dir/err"; then fail "an incomplete hover was accepted"; fi
+grep -q "hover reference incomplete" "$dir/err" || fail "no incomplete-hover reason"
+if "$board" --hover-thrust 1.5 --check-params 2>"$dir/err"; then fail "hover thrust 1.5 accepted"; fi
+if "$board" --hover 1,2,3 --check-params 2>"$dir/err"; then fail "--hover with 3 values accepted"; fi
+# --set goes through the same checks (vehicle names too)
+"$board" --set mass_kg=0.5 --set Q_pos_z=400 --check-params 2>"$dir/err" || fail "--set refused"
+if "$board" --set mass_kg=-1 --check-params 2>"$dir/err"; then fail "--set mass_kg=-1 accepted"; fi
+grep -q "out of range" "$dir/err" || fail "no range reason for --set"
+echo ok
