@@ -1,11 +1,25 @@
 // pampc-timing: wall-clock statistics of the SQP-RTI tick (prepare + feedback) on the PAMPC OCP
-// over a synthetic tick sequence (toolchain/timing/synthetic_scenario.hpp), idle or with busy
-// worker threads on the other cores. Contract: ../../shared/DESIGN.md ("Timing analysis").
+// over a synthetic tick sequence (toolchain/timing/synthetic_scenario.hpp) or a SIL log.csv
+// (--replay), idle or with busy worker threads on the other cores. Contract:
+// ../../shared/DESIGN.md ("Timing analysis").
 //
 //   pampc-timing [--reference hover|circle] [--perception on|off] [--horizon-nodes N]
 //                [--iterations K] [--load N] [--load-kind cpu|memory] [--pin CPU] [--fifo]
 //                [--deadline-us D] [--scalar float|double] [--json]
 //                [--callgrind-phase prepare|feedback|total]
+//                [--shadow-phase none|prepare|feedback|total] [--replay LOG.csv]
+//
+// --replay LOG.csv: instead of the synthetic sequence, one tick per row of a pampc-sil log.csv
+// (replay_log.hpp): PampcController (default ControllerParams, --horizon-nodes, --perception)
+// gets the row's recorded estimate, its point of interest and its reference position / yaw as a
+// hover setpoint; feedback(est, poi, t) is timed as "feedback", prepare(t) as "prepare". The
+// controller initialises (untimed, like the SIL's init tick) at the first row with a usable
+// estimate; rows before that are idle ticks. --iterations is ignored (ticks = rows).
+// --shadow-phase (instruction counting, instructions-armhf.sh): every tick also copies the OCP
+// and the solver into a scratch pair (before feedback and again before shift + prepare) and runs
+// PHASE on the copy (none: the copies only). The copy runs exactly the instructions of the real
+// phase, so the guest instruction count of a PHASE run minus that of a none run is PHASE's
+// instructions over the K ticks; nothing else differs (no clocks, no statistics are taken).
 //
 // Each tick: feedback(x_hat) (timed: "feedback"), the plant (the model, integrated finely) and
 // the next references (not timed), shift + prepare (timed: "prepare"). tick = dt = 0.1 s, so the
@@ -16,6 +30,7 @@
 // when --pin is not given). cpu: a floating-point loop in registers; memory: a read-modify-write
 // stream over 64 MiB per worker (far larger than any L2/L3 here), which competes for the memory
 // bus and the shared cache. --fifo: SCHED_FIFO for the measuring thread where permitted.
+#include <alloca.h>
 #include <pthread.h>
 #include <sched.h>
 
@@ -44,7 +59,9 @@
   } while (0)
 #endif
 
+#include "firmware/control/pampc_controller.hpp"
 #include "firmware/solver/sqp_rti_instances.hpp"
+#include "toolchain/timing/replay_log.hpp"
 #include "toolchain/timing/synthetic_scenario.hpp"
 
 namespace {
@@ -65,6 +82,8 @@ struct Options {
   bool json = false;
   std::string scalar = (std::strcmp(PAMPC_STRINGIFY_SCALAR, "float") == 0) ? "float" : "double";
   std::string callgrind_phase;  // empty: none
+  std::string shadow_phase;     // empty: off; none|prepare|feedback|total
+  std::string replay_path;      // empty: synthetic sequence
 };
 
 struct Stats {
@@ -92,20 +111,29 @@ Stats statsOf(std::vector<double> v) {
   return s;
 }
 
-// True under user-mode emulation: an ARM build that sees an x86 host's /proc/cpuinfo (qemu-user
-// passes it through), or the environment says so (QEMU_LD_PREFIX is what the emulator runner sets).
-bool runningEmulated() {
-  if (const char* e = std::getenv("PAMPC_EMULATED")) return std::strcmp(e, "0") != 0;
-  if (std::getenv("QEMU_LD_PREFIX") != nullptr) return true;
+// Whether we run under user-mode emulation, and the evidence (empty when native). qemu-user
+// fakes uname(), but not /proc/sys/kernel/arch (Linux >= 6.1: the real kernel's machine) and,
+// in qemu 7.2, not /proc/cpuinfo for arm (an x86 host's "vendor_id" lines show through).
+// PAMPC_EMULATED=0|1 overrides; QEMU_LD_PREFIX is what the emulator runner may set.
+std::string emulationEvidence() {
+  if (const char* e = std::getenv("PAMPC_EMULATED"))
+    return std::strcmp(e, "0") != 0 ? "PAMPC_EMULATED is set" : "";
 #if defined(__arm__) || defined(__aarch64__)
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.find("GenuineIntel") != std::string::npos ||
-        line.find("AuthenticAMD") != std::string::npos || line.rfind("vendor_id", 0) == 0)
-      return true;
+  {
+    std::ifstream f("/proc/sys/kernel/arch");
+    std::string arch;
+    if (f >> arch && arch.rfind("arm", 0) != 0 && arch.rfind("aarch64", 0) != 0)
+      return "ARM build on a " + arch + " kernel (/proc/sys/kernel/arch)";
+  }
+  {
+    std::ifstream f("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(f, line))
+      if (line.rfind("vendor_id", 0) == 0) return "ARM build, x86 /proc/cpuinfo (" + line + ")";
+  }
 #endif
-  return false;
+  if (std::getenv("QEMU_LD_PREFIX") != nullptr) return "QEMU_LD_PREFIX is set";
+  return "";
 }
 
 bool pinTo(int cpu) {
@@ -121,7 +149,8 @@ void usage() {
                "  [--horizon-nodes N (1..%d, default 20)] [--iterations K (default 10000)]\n"
                "  [--load N busy workers] [--load-kind cpu|memory (default cpu)] [--pin CPU]\n"
                "  [--fifo (SCHED_FIFO where permitted)] [--deadline-us D (default 10000)]\n"
-               "  [--scalar float|double] [--json] [--callgrind-phase prepare|feedback|total]\n",
+               "  [--scalar float|double] [--json] [--callgrind-phase prepare|feedback|total]\n"
+               "  [--shadow-phase none|prepare|feedback|total] [--replay LOG.csv]\n",
                kCap);
 }
 
@@ -179,6 +208,14 @@ bool parse(int argc, char** argv, Options& o) {
       if (o.callgrind_phase != "prepare" && o.callgrind_phase != "feedback" &&
           o.callgrind_phase != "total")
         return false;
+    } else if (a == "--shadow-phase") {
+      o.shadow_phase = v;
+      if (o.shadow_phase != "none" && o.shadow_phase != "prepare" &&
+          o.shadow_phase != "feedback" && o.shadow_phase != "total")
+        return false;
+    } else if (a == "--replay") {
+      o.replay_path = v;
+      if (o.replay_path.empty()) return false;
     } else {
       std::fprintf(stderr, "pampc-timing: unknown option %s\n", a.c_str());
       return false;
@@ -191,6 +228,8 @@ struct Result {
   std::vector<double> prepare_us, feedback_us, total_us;
   int failures = 0;
   std::string error;
+  // replay only
+  int init_ticks = 0, idle_ticks = 0, fallback_ticks = 0;
 };
 
 template <typename S>
@@ -224,28 +263,112 @@ Result run(const Options& o) {
   res.total_us.reserve(o.iterations);
   const bool cg_fb = o.callgrind_phase == "feedback" || o.callgrind_phase == "total";
   const bool cg_pr = o.callgrind_phase == "prepare" || o.callgrind_phase == "total";
+  // --shadow-phase: the scratch pair (allocated in every shadow mode, so it cancels too)
+  const bool shadow = !o.shadow_phase.empty();
+  // volatile: read every tick, so the compiler cannot unswitch the loop into one version per
+  // mode (versions whose other instructions differ by a few per tick would not cancel)
+  const volatile bool sh_fb = o.shadow_phase == "feedback" || o.shadow_phase == "total";
+  const volatile bool sh_pr = o.shadow_phase == "prepare" || o.shadow_phase == "total";
+  std::unique_ptr<Ocp> ocp_copy;
+  std::unique_ptr<Solver> sqp_copy;
+  if (shadow) {
+    ocp_copy = std::make_unique<Ocp>(*ocp);
+    sqp_copy = std::make_unique<Solver>(*sqp);
+  }
+  // no clock reads when counting instructions: their cost is not the controller's
+  auto now = [shadow] { return shadow ? Clock::time_point{} : Clock::now(); };
   double t = 0;
   for (int k = 0; k < o.iterations; ++k) {
     pampc::Vec<S, pampc::kNx> x_hat = x;
     for (int j : {0, 1, 2, 7, 8, 9}) x_hat[j] += S(noise(rng));
+    if (shadow) {
+      *ocp_copy = *ocp;
+      *sqp_copy = *sqp;
+      if (sh_fb) (void)sqp_copy->feedback(*ocp_copy, x_hat);
+    }
     if (cg_fb) PAMPC_TOGGLE_COLLECT();
-    const auto t0 = Clock::now();
+    const auto t0 = now();
     const pampc::Status fs = sqp->feedback(*ocp, x_hat);
-    const auto t1 = Clock::now();
+    const auto t1 = now();
     if (cg_fb) PAMPC_TOGGLE_COLLECT();
     if (!pampc::isUsable(fs)) ++res.failures;
     Sc::simulatePlant(*ocp, x, sqp->input(0), S(0.1));
     t += 0.1;
     sc.setReferences(*ocp, t);
+    if (shadow) {
+      *ocp_copy = *ocp;
+      *sqp_copy = *sqp;
+      if (sh_pr) {
+        sqp_copy->shift(*ocp_copy);
+        (void)sqp_copy->prepare(*ocp_copy);
+      }
+    }
     if (cg_pr) PAMPC_TOGGLE_COLLECT();
-    const auto t2 = Clock::now();
+    const auto t2 = now();
     sqp->shift(*ocp);
     const pampc::Status ps = sqp->prepare(*ocp);
-    const auto t3 = Clock::now();
+    const auto t3 = now();
     if (cg_pr) PAMPC_TOGGLE_COLLECT();
     if (!pampc::isUsable(ps)) ++res.failures;
     const double fb = std::chrono::duration<double, std::micro>(t1 - t0).count();
     const double pr = std::chrono::duration<double, std::micro>(t3 - t2).count();
+    res.feedback_us.push_back(fb);
+    res.prepare_us.push_back(pr);
+    res.total_us.push_back(fb + pr);
+  }
+  return res;
+}
+
+// --replay: one controller tick per log row (see the header comment).
+template <typename S>
+Result runReplay(const Options& o, const std::vector<pampc::timing::ReplayRow>& rows) {
+  using Controller = pampc::PampcController<S>;
+  Result res;
+  auto ctrl = std::make_unique<Controller>();  // hundreds of kB: heap (host tool)
+  pampc::ControllerParams<S> p;
+  p.horizon_s = S(o.horizon_nodes) * p.dt_s;
+  p.perception_enabled = o.perception;
+  const char* why = nullptr;
+  if (ctrl->configure(p, &why) != pampc::Status::kOk) {
+    res.error = std::string("the controller refused its parameters: ") + (why ? why : "?");
+    return res;
+  }
+  res.prepare_us.reserve(rows.size());
+  res.feedback_us.reserve(rows.size());
+  res.total_us.reserve(rows.size());
+  bool have_ref = false;
+  pampc::timing::ReplayRow last_ref;
+  for (const pampc::timing::ReplayRow& r : rows) {
+    const S t = S(r.t_s);
+    pampc::StateEstimate<S> est;
+    est.stamp_s = S(r.est_stamp_s);
+    for (int i = 0; i < pampc::kNx; ++i) est.x[i] = S(r.est_x[i]);
+    est.valid = r.est_valid;
+    pampc::PoiMeasurement<S> poi;
+    poi.stamp_s = t;
+    poi.position_w = pampc::Vec3<S>(S(r.poi_w_m[0]), S(r.poi_w_m[1]), S(r.poi_w_m[2]));
+    poi.tracked_features = static_cast<std::uint16_t>(std::min(r.tracked_features, 65535));
+    poi.valid = r.poi_exists;
+    // the hover setpoint, re-sent only when the logged reference changes (as the SIL does)
+    if (!have_ref || std::memcmp(r.ref_p_m, last_ref.ref_p_m, sizeof r.ref_p_m) != 0 ||
+        r.ref_yaw_rad != last_ref.ref_yaw_rad || r.ref_free_heading != last_ref.ref_free_heading) {
+      ctrl->setHoverReference(pampc::Vec3<S>(S(r.ref_p_m[0]), S(r.ref_p_m[1]), S(r.ref_p_m[2])),
+                              S(r.ref_yaw_rad), r.ref_free_heading);
+      last_ref = r;
+      have_ref = true;
+    }
+    if (!ctrl->isInitialised() && ctrl->initialise(est) == pampc::Status::kOk) ++res.init_ticks;
+    const auto t0 = Clock::now();
+    const pampc::RateCommand<S> cmd = ctrl->feedback(est, poi, t);
+    const auto t1 = Clock::now();
+    const pampc::Status ps = ctrl->prepare(t);
+    const auto t2 = Clock::now();
+    if (cmd.source == pampc::CommandSource::kIdle) ++res.idle_ticks;
+    else if (cmd.source != pampc::CommandSource::kPampc) ++res.fallback_ticks;
+    if (ctrl->isInitialised() && !pampc::isUsable(ps)) ++res.failures;
+    if (cmd.fallback_reasons & pampc::kFallbackSolverFailed) ++res.failures;
+    const double fb = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    const double pr = std::chrono::duration<double, std::micro>(t2 - t1).count();
     res.feedback_us.push_back(fb);
     res.prepare_us.push_back(pr);
     res.total_us.push_back(fb + pr);
@@ -310,6 +433,24 @@ void printHistogram(const std::vector<double>& v, const Stats& s) {
   }
 }
 
+// A string as JSON string content (quotes, backslashes, control characters escaped).
+std::string jsonEscaped(const std::string& in) {
+  std::string out;
+  for (const unsigned char c : in) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", c);
+      out += b;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
 // SCHED_FIFO for the calling thread; false (with errno in `err`) where not permitted.
 bool requestFifo(int& err) {
   sched_param sp{};
@@ -318,15 +459,37 @@ bool requestFifo(int& err) {
   return err == 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The whole tool; main() only fixes the stack's alignment first.
+__attribute__((noinline)) int timingMain(int argc, char** argv) {
   Options o;
   if (!parse(argc, argv, o)) {
     usage();
     return 2;
   }
-  const bool emulated = runningEmulated();
+  const std::string emulation = emulationEvidence();
+  const bool emulated = !emulation.empty();
+  const bool replay = !o.replay_path.empty();
+  std::vector<pampc::timing::ReplayRow> rows;
+  if (replay) {
+    std::string err;
+    if (!pampc::timing::readReplayLog(o.replay_path, rows, err)) {
+      std::fprintf(stderr, "pampc-timing: %s\n", err.c_str());
+      return 1;
+    }
+    if (o.horizon_nodes > pampc::kDefaultHorizonCapacity) {
+      std::fprintf(stderr, "pampc-timing: --replay runs PampcController (at most %d nodes)\n",
+                   pampc::kDefaultHorizonCapacity);
+      return 2;
+    }
+    if (!o.shadow_phase.empty() || !o.callgrind_phase.empty()) {
+      std::fprintf(stderr, "pampc-timing: --shadow-phase / --callgrind-phase are synthetic-only\n");
+      return 2;
+    }
+    o.iterations = static_cast<int>(rows.size());
+  }
+  if (emulated)  // said first and plainly (stderr, so --json output stays one object)
+    std::fprintf(stderr, "pampc-timing: EMULATED (%s): wall times are the emulator's, not the "
+                         "target's\n", emulation.c_str());
   bool pinned = true;
   if (o.pin >= 0) pinned = pinTo(o.pin);
   std::atomic<bool> stop{false};
@@ -355,7 +518,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "pampc-timing: SCHED_FIFO refused (%s): measuring with SCHED_OTHER\n",
                    std::strerror(err));
   }
-  const Result r = (o.scalar == "float") ? run<float>(o) : run<double>(o);
+  const Result r = replay ? ((o.scalar == "float") ? runReplay<float>(o, rows)
+                                                   : runReplay<double>(o, rows))
+                          : ((o.scalar == "float") ? run<float>(o) : run<double>(o));
   stop = true;
   for (auto& w : workers) w.join();
   if (o.load > 0 && load_passes.load() == 0)
@@ -364,10 +529,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "pampc-timing: %s\n", r.error.c_str());
     return 1;
   }
+  if (!o.shadow_phase.empty()) {  // instruction counting: no statistics (data-dependent work)
+    std::printf("pampc-timing: shadow phase %s, %d ticks, solver failures %d%s\n",
+                o.shadow_phase.c_str(), o.iterations, r.failures, emulated ? ", EMULATED" : "");
+    return 0;
+  }
   const Stats sp = statsOf(r.prepare_us), sf = statsOf(r.feedback_us), st = statsOf(r.total_us);
   int misses = 0;
   for (double v : r.total_us) misses += (v > o.deadline_us);
-  const char* ref = o.reference == pampc::timing::ReferenceKind::kHover ? "hover" : "circle";
+  const char* ref = replay ? "replay"
+                    : o.reference == pampc::timing::ReferenceKind::kHover ? "hover" : "circle";
   if (o.json) {
     std::printf("{\n");
     printStatsJson("prepare_us", sp, false);
@@ -377,11 +548,19 @@ int main(int argc, char** argv) {
                 "  \"deadline_us\": %.1f,\n  \"deadline_misses\": %d,\n  \"scalar\": \"%s\",\n"
                 "  \"emulated\": %s,\n  \"reference\": \"%s\",\n  \"perception\": %s,\n"
                 "  \"pin\": %d,\n  \"pinned\": %s,\n  \"solver_failures\": %d,\n"
-                "  \"load_kind\": \"%s\",\n  \"fifo\": %s\n}\n",
+                "  \"load_kind\": \"%s\",\n  \"fifo\": %s,\n",
                 o.iterations, o.horizon_nodes, o.load, o.deadline_us, misses, o.scalar.c_str(),
                 emulated ? "true" : "false", ref, o.perception ? "true" : "false", o.pin,
                 (o.pin >= 0 && pinned) ? "true" : "false", r.failures,
                 o.load_memory ? "memory" : "cpu", fifo ? "true" : "false");
+    std::printf("  \"emulation_evidence\": \"%s\",\n  \"source\": \"%s\"",
+                jsonEscaped(emulation).c_str(), replay ? "replay" : "synthetic");
+    if (replay)
+      std::printf(",\n  \"replay_file\": \"%s\",\n  \"rows\": %zu,\n  \"init_ticks\": %d,\n"
+                  "  \"idle_ticks\": %d,\n  \"fallback_ticks\": %d",
+                  jsonEscaped(o.replay_path).c_str(), rows.size(), r.init_ticks, r.idle_ticks,
+                  r.fallback_ticks);
+    std::printf("\n}\n");
   } else {
     std::printf("pampc-timing: SQP-RTI on PAMPC, reference %s, perception %s, N = %d, %s, "
                 "%d ticks, load %d (%s, %llu worker rounds), pin %d%s, SCHED_FIFO %s\n",
@@ -389,9 +568,13 @@ int main(int argc, char** argv) {
                 o.load, o.load_memory ? "memory" : "cpu",
                 static_cast<unsigned long long>(load_passes.load()), o.pin,
                 (o.pin >= 0 && !pinned) ? " (pinning refused)" : "", fifo ? "on" : "off");
+    if (replay)
+      std::printf("replay of %s: %zu rows = ticks, %d initialisation, %d idle (before it), "
+                  "%d fallback\n", o.replay_path.c_str(), rows.size(), r.init_ticks, r.idle_ticks,
+                  r.fallback_ticks);
     if (emulated)
-      std::printf("EMULATED: running under user-mode emulation (qemu); these times say nothing "
-                  "about the target board\n");
+      std::printf("EMULATED (%s): running under user-mode emulation (qemu); these times say "
+                  "nothing about the target board\n", emulation.c_str());
     std::printf("times in microseconds\n");
     printStatsText("prepare", sp);
     printStatsText("feedback", sf);
@@ -401,4 +584,18 @@ int main(int argc, char** argv) {
                 r.failures);
   }
   return 0;
+}
+
+}  // namespace
+
+// Instruction counts of the solver depend, by a few per tick, on the stack's alignment (aligned
+// vs unaligned paths in memcpy and vector code), and where the stack starts depends on the length
+// of argv and the environment: "--shadow-phase none" and "... feedback" would then differ by more
+// than the phase. Starting the tool on a 4 KiB boundary makes the counts of different runs
+// comparable (instructions-armhf.sh relies on it); it changes nothing else.
+int main(int argc, char** argv) {
+  const auto sp = reinterpret_cast<std::uintptr_t>(__builtin_frame_address(0));
+  void* pad = alloca(sp & 4095u);
+  asm volatile("" : : "r"(pad) : "memory");  // keep the alloca
+  return timingMain(argc, argv);
 }
