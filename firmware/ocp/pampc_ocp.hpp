@@ -269,18 +269,26 @@ class PampcOcp {
       CameraProjection<S> proj;
       ImageJacobians<S> jac;
       camera_.projectImageWithJacobians(x, u, poi.position_w[k], poi.velocity_w[k], proj, jac);
-      // image position rows: on (p, q) only
-      const Mat<S, 2, 7> ws_j = w.template segment<2>(row).asDiagonal() * jac.ds_dpq;
-      Q.template topLeftCorner<7, 7>().noalias() += jac.ds_dpq.transpose() * ws_j;
-      q.template head<7>().noalias() += ws_j.transpose() * proj.s;
-      // image velocity rows: on x and the body rates (not on thrust)
-      const Mat<S, 2, kNx> wd_jx = w.template segment<2>(row + 2).asDiagonal() * jac.dsdot_dx;
-      const Mat<S, 2, 3> wd_jw = w.template segment<2>(row + 2).asDiagonal() * jac.dsdot_dw;
-      Q.noalias() += jac.dsdot_dx.transpose() * wd_jx;
-      q.noalias() += wd_jx.transpose() * proj.s_dot;
-      S_ux.template bottomRows<3>().noalias() += jac.dsdot_dw.transpose() * wd_jx;
-      R.template bottomRightCorner<3, 3>().noalias() += jac.dsdot_dw.transpose() * wd_jw;
-      r.template tail<3>().noalias() += wd_jw.transpose() * proj.s_dot;
+      // One rank-1 term per row (contiguous column vectors: the products vectorise well).
+      for (int m = 0; m < 2; ++m) {
+        // image position row m: on (p, q) only
+        const S ws = w[row + m];
+        const Vec<S, 7> a = jac.ds_dpq.row(m).transpose();
+        const Vec<S, 7> wa = ws * a;
+        Q.template topLeftCorner<7, 7>().noalias() += wa * a.transpose();
+        q.template head<7>() += (ws * proj.s[m]) * a;
+        // image velocity row m: on x and the body rates (not on thrust)
+        const S wd = w[row + 2 + m];
+        const Vec<S, kNx> ax = jac.dsdot_dx.row(m).transpose();
+        const Vec<S, 3> aw = jac.dsdot_dw.row(m).transpose();
+        const Vec<S, kNx> wax = wd * ax;
+        const Vec<S, 3> waw = wd * aw;
+        Q.noalias() += wax * ax.transpose();
+        q += (wd * proj.s_dot[m]) * ax;
+        S_ux.template bottomRows<3>().noalias() += waw * ax.transpose();
+        R.template bottomRightCorner<3, 3>().noalias() += waw * aw.transpose();
+        r.template tail<3>() += (wd * proj.s_dot[m]) * aw;
+      }
     }
     // J'(WJ) is symmetric only up to rounding: make it exact, as the generic path is.
     symmetrise(Q);

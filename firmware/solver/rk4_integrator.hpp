@@ -118,8 +118,9 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kDense> {
 // Quadrotor kernel. Known parts of the sensitivity, for x = [p, q, v], u = [c, w]:
 //   d/dp0: [I; 0; 0] (f does not depend on p),  d/dv0: [t I; 0; I] (q and v' do not depend on v),
 //   dq/dv0 = 0, dq/dc = 0 (the attitude does not see v or c).
-// What is carried: the sensitivity w.r.t. z = [q0 (4), w (3), c (1)] (8 columns):
-//   Gp [3 x 8], Gq [4 x 7] (no c column), Gv [3 x 8].
+// What is carried: the sensitivity G = dx / dz w.r.t. z = [q0 (4), w (3), c (1)], one 10 x 8
+// matrix (rows p, q, v; the q rows of the c column stay exactly 0), so that the RK4 stage
+// updates are single contiguous vector operations and f_x G is one 7 x 4 by 4 x 8 product.
 template <class Ocp>
 struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
   using S = typename Ocp::Scalar;
@@ -146,10 +147,8 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
     Sens G, K, Ksum, Gt;
     MatA fx;
     MatB fu;
-    G.p.setZero();
-    G.q.setZero();
-    G.q.template leftCols<4>().setIdentity();
-    G.v.setZero();
+    G.setZero();
+    G.template block<4, 4>(Q, 0).setIdentity();
     for (int s = 0; s < substeps; ++s) {
       ocp.dynamicsWithJacobians(xs, u, k, fx, fu);
       derivative(fx, fu, G, K);
@@ -157,20 +156,20 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
       Ksum = K;
       for (int stage = 0; stage < 2; ++stage) {
         xt = xs + (h / S(2)) * k;
-        Gt.axpy(G, h / S(2), K);
+        Gt = G + (h / S(2)) * K;
         ocp.dynamicsWithJacobians(xt, u, k, fx, fu);
         derivative(fx, fu, Gt, K);
         ksum += S(2) * k;
-        Ksum.accumulate(S(2), K);
+        Ksum += S(2) * K;
       }
       xt = xs + h * k;
-      Gt.axpy(G, h, K);
+      Gt = G + h * K;
       ocp.dynamicsWithJacobians(xt, u, k, fx, fu);
       derivative(fx, fu, Gt, K);
       ksum += k;
-      Ksum.accumulate(S(1), K);
+      Ksum += K;
       xs += (h / S(6)) * ksum;
-      G.accumulate(h / S(6), Ksum);
+      G += (h / S(6)) * Ksum;
     }
     x_next = xs;
     scatter(G, dt_s, A, B);
@@ -183,46 +182,27 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
  private:
   static constexpr int P = sx::kPos, Q = sx::kQuat, V = sx::kVel;
   static constexpr int C = su::kThrust, W = su::kRate;
+  static_assert(P == 0 && Q == 3 && V == 7 && C == 0 && W == 1, "layout assumed below");
+  using Sens = Mat<S, NX, 8>;  // columns [q0 (4), w (3), c (1)]
 
-  struct Sens {
-    Mat<S, 3, 8> p;  // columns [q0 (4), w (3), c (1)]
-    Mat<S, 4, 7> q;  // columns [q0 (4), w (3)]
-    Mat<S, 3, 8> v;
-    void axpy(const Sens& a, S alpha, const Sens& b) {  // this = a + alpha b
-      p = a.p + alpha * b.p;
-      q = a.q + alpha * b.q;
-      v = a.v + alpha * b.v;
-    }
-    void accumulate(S alpha, const Sens& b) {  // this += alpha b
-      p += alpha * b.p;
-      q += alpha * b.q;
-      v += alpha * b.v;
-    }
-  };
-
-  // K = fx G + fu, using only the blocks of the pattern.
+  // K = fx G + fu, using only the blocks of the pattern: p' = v, and q', v' (rows 3-9) depend
+  // on the state only through q; fu enters q' through w and v' through c.
   static void derivative(const MatA& fx, const MatB& fu, const Sens& G, Sens& K) {
-    K.p = G.v;  // p' = v
-    K.q.noalias() = fx.template block<4, 4>(Q, Q) * G.q;
-    K.q.template rightCols<3>() += fu.template block<4, 3>(Q, W);
-    K.v.template leftCols<7>().noalias() = fx.template block<3, 4>(V, Q) * G.q;
-    K.v.col(7) = fu.template block<3, 1>(V, C);
+    K.template topRows<3>() = G.template bottomRows<3>();
+    K.template bottomRows<7>().noalias() =
+        fx.template block<7, 4>(Q, Q) * G.template middleRows<4>(Q);
+    K.template block<4, 3>(Q, 4) += fu.template block<4, 3>(Q, W);
+    K.template block<3, 1>(V, 7) += fu.template block<3, 1>(V, C);
   }
 
   static void scatter(const Sens& G, S dt_s, MatA& A, MatB& B) {
     A.setZero();
     A.template block<3, 3>(P, P).setIdentity();
-    A.template block<3, 4>(P, Q) = G.p.template leftCols<4>();
-    A.template block<4, 4>(Q, Q) = G.q.template leftCols<4>();
-    A.template block<3, 4>(V, Q) = G.v.template leftCols<4>();
+    A.template middleCols<4>(Q) = G.template leftCols<4>();
     A.template block<3, 3>(P, V).diagonal().setConstant(dt_s);
     A.template block<3, 3>(V, V).setIdentity();
-    B.template block<3, 3>(P, W) = G.p.template block<3, 3>(0, 4);
-    B.template block<4, 3>(Q, W) = G.q.template rightCols<3>();
-    B.template block<3, 3>(V, W) = G.v.template block<3, 3>(0, 4);
-    B.template block<3, 1>(P, C) = G.p.col(7);
-    B.template block<4, 1>(Q, C).setZero();
-    B.template block<3, 1>(V, C) = G.v.col(7);
+    B.template middleCols<3>(W) = G.template middleCols<3>(4);
+    B.col(C) = G.col(7);  // its q rows are exactly 0
   }
 };
 
