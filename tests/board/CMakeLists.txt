@@ -27,6 +27,16 @@ if(NOT CMAKE_CROSSCOMPILING)
              COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/board_params_cli.sh $<TARGET_FILE:pampc-board>
                      ${PROJECT_SOURCE_DIR}/toolchain/board/pampc.conf)
   endif()
+  # Closed loop over MAVLink/UDP against the mavlink suite's fake vehicle (a target of
+  # tests/mavlink, resolved at generate time; that suite is added after this one).
+  if(TARGET pampc-board AND TARGET pampc_mavlink AND EXISTS ${PROJECT_SOURCE_DIR}/tests/mavlink/fake_vehicle.cpp
+     AND (NOT PAMPC_TEST_SUITES OR "mavlink" IN_LIST PAMPC_TEST_SUITES))
+    add_test(NAME PampcBoard.FliesToTheParameterFilesHoverSetpointWithItsPx4HoverThrust
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/board_flies_params.sh $<TARGET_FILE:pampc-board>
+                     $<TARGET_FILE:mavlink_fake_vehicle>)
+    set_tests_properties(PampcBoard.FliesToTheParameterFilesHoverSetpointWithItsPx4HoverThrust
+                         PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
+  endif()
   return()
 endif()
 

@@ -1,0 +1,52 @@
+#!/bin/sh
+# pampc-board flies what its parameter file says: the file sets the hover setpoint and PX4's hover
+# thrust, the board binary closes the loop over MAVLink/UDP with mavlink_fake_vehicle (estimator +
+# flight controller on 127.0.0.1, the model integrated with the thrust map of ITS hover thrust).
+#  1. file: hover_position_m = 0.6, -0.4, 1.5, hover_thrust_normalised = 0.35; vehicle 0.35:
+#     the vehicle ends within 0.15 m of the file's setpoint (not where it started, (0, 0, 1)).
+#  2. the same file with --hover-thrust 0.5 against the 0.35 vehicle: the flag overrides the file
+#     and the wrong map must show (the vehicle gets 0.5/0.35 = 1.43x the thrust the MPC wants, an
+#     error the MPC without integral action cannot remove): the vertical error is > 0.1 m and
+#     more than 5x the matched run's (measured: 0.19 m vs 0.007 m).
+set -eu
+board="$1"
+vehicle="$2"
+dir="$(mktemp -d)"
+vpid=""
+trap '[ -n "$vpid" ] && kill "$vpid" 2>/dev/null; rm -rf "$dir"' EXIT
+fail() { echo "FAIL: $*"; for f in "$dir"/*.err "$dir"/*.txt; do [ -f "$f" ] && { echo "--- $f"; cat "$f"; }; done; exit 1; }
+
+cat > "$dir/hover.conf" <<CONF
+# test file: a hover setpoint away from the start, PX4 hover thrust of the (fake) vehicle
+hover_position_m = 0.6, -0.4, 1.5
+hover_yaw_deg = 0
+hover_thrust_normalised = 0.35
+CONF
+
+run() {  # name, extra pampc-board args...
+  name="$1"; shift
+  port=$((20000 + ($$ + ${#name}) % 20000))
+  "$vehicle" --app-port "$port" --report "$dir/$name.txt" --start 0,0,1 --hover-thrust 0.35 \
+    --duration-s 7 2>"$dir/$name-vehicle.err" &
+  vpid=$!
+  "$board" --params "$dir/hover.conf" "$@" --io mavlink --udp-bind "127.0.0.1:$port" \
+    --duration-s 6 --priority 0 --no-mlock --log none 2>"$dir/$name-board.err" || fail "$name: pampc-board exit $?"
+  wait "$vpid" || fail "$name: vehicle exit $?"
+  vpid=""
+  [ -s "$dir/$name.txt" ] || fail "$name: no vehicle report"
+  grep -q "hover reference (0.60, -0.40, 1.50) m" "$dir/$name-board.err" || fail "$name: file hover not used"
+  sed -n 's/^position_m=//p' "$dir/$name.txt"
+}
+
+p=$(run matched)
+echo "matched hover thrust: final position $p"
+echo "$p" | awk -F, '{ d = sqrt(($1 - 0.6)^2 + ($2 + 0.4)^2 + ($3 - 1.5)^2); print "  distance to the file setpoint " d " m"; exit !(d < 0.15) }' ||
+  fail "the vehicle did not reach the file's hover setpoint"
+
+ez_matched=$(echo "$p" | awk -F, '{ e = $3 - 1.5; print (e < 0 ? -e : e) }')
+p=$(run mismatched --hover-thrust 0.5)
+echo "--hover-thrust 0.5 against a 0.35 vehicle: final position $p"
+echo "$p" | awk -F, -v m="$ez_matched" '{ e = $3 - 1.5; if (e < 0) e = -e
+  print "  vertical error " e " m (matched: " m " m)"; exit !(e > 0.1 && e > 5 * m) }' ||
+  fail "--hover-thrust did not reach the PX4 thrust map"
+echo ok
