@@ -156,8 +156,8 @@ fi
 # ---- stack (painted) -----------------------------------------------------------------------
 st_out=$(run_target "${stack_test}" 2>&1); st_rc=$?
 st_lines=$(grep '^board-stack:' <<< "${st_out}")
-if [[ ${st_rc} -ne 0 || -z "${st_lines}" ]]; then
-  row stack FAIL "$(basename "${stack_test}") failed (exit ${st_rc}): $(grep -E 'FAILED|Failure|error' <<< "${st_out}" | head -n 5 | tr '\n' ' ')"
+if [[ -z "${st_lines}" ]]; then
+  row stack FAIL "$(basename "${stack_test}") printed no figures (exit ${st_rc}): $(grep -E 'FAILED|Failure|error' <<< "${st_out}" | head -n 5 | tr '\n' ' ')"
 else
   summary=$(awk -v budget="${stack_budget}" -v board="${scalar:-float}" '
     { for (i = 2; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
@@ -172,6 +172,8 @@ else
   max_bytes="${max_bytes// /}"
   if [[ "${verdict}" == *over* ]]; then
     row stack FAIL "tick stack high-water ${max_bytes} B (${max_where# }) >= budget ${stack_budget} B; ${phases}"
+  elif [[ ${st_rc} -ne 0 ]]; then
+    row stack FAIL "$(basename "${stack_test}") failed (exit ${st_rc}): $(grep -E '^\[  FAILED  \]|Failure' <<< "${st_out}" | head -n 4 | tr '\n' ' '); ${phases}"
   else
     row stack OK "tick stack high-water by painting (${emulator:+under ${emulator%% *}, }${machine:-target}): ${phases}max ${max_bytes} B < budget ${stack_budget} B"
   fi
