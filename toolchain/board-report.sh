@@ -31,7 +31,7 @@ binary="" stripped="" size_tool="" readelf="" nm_tool="" emulator="" workspace_p
 stack_test="" callgraph_dir="" stack_budget=65536 expect_fail="" out_file=""
 allowed_needed="libc.so.6 libm.so.6 libstdc++.so.6 libgcc_s.so.1 ld-linux-armhf.so.3 ld-linux.so.3 ld-linux-aarch64.so.1"
 
-usage() { sed -n '2,29p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,27p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while [[ $# -gt 0 ]]; do
   [[ $# -ge 2 ]] || usage
   case "$1" in
