@@ -58,3 +58,16 @@ if(NOT CMAKE_CROSSCOMPILING)
                    --plugin $<TARGET_FILE:pampc_insn_count> ${_insn_arm_args}
                    --iterations 3 --columns ${_insn_columns})
 endif()
+
+# Cross builds: their tests run under the emulator (CMAKE_CROSSCOMPILING_EMULATOR, qemu-arm /
+# qemu-aarch64), where pampc-timing must say so: in the JSON and in one line on stderr.
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  add_test(NAME PampcTiming.SaysPlainlyThatItRunsUnderEmulation
+           COMMAND pampc-timing --iterations 5 --json)
+  set_tests_properties(PampcTiming.SaysPlainlyThatItRunsUnderEmulation PROPERTIES
+                       PASS_REGULAR_EXPRESSION "\"emulated\": true")
+  add_test(NAME PampcTiming.SaysEmulatedOnStderrInTextMode
+           COMMAND pampc-timing --iterations 5)
+  set_tests_properties(PampcTiming.SaysEmulatedOnStderrInTextMode PROPERTIES
+                       PASS_REGULAR_EXPRESSION "EMULATED \\(")
+endif()

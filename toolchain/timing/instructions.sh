@@ -3,6 +3,8 @@
 # step; total), counted by valgrind's callgrind: deterministic for a given binary and inputs,
 # unlike wall time. Uses pampc-timing's --callgrind-phase, which toggles collection around the
 # chosen phase of the K measured ticks only (initialisation is not counted); the count is / K.
+# For the armhf build (qemu-arm, our TCG plugin) and a like-for-like host column see
+# instructions-armhf.sh (same phases, counted by differences of --shadow-phase runs).
 #
 # usage: toolchain/timing/instructions.sh [--binary PATH] [--build-dir DIR] [--iterations K]
 #          [--horizon-nodes N] [--scalar float|double] [--reference hover|circle]
@@ -30,7 +32,7 @@ while [[ $# -gt 0 ]]; do
     --reference) reference="$2"; shift 2 ;;
     --perception) perception="$2"; shift 2 ;;
     --json) json=1; shift ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) echo "instructions.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
