@@ -13,9 +13,11 @@
 # and total - (prepare + feedback) is printed as a check: a few instructions per tick at most
 # (total runs both copies in one tick; alignment-dependent library paths differ by a handful of
 # instructions; callgrind shows the same), i.e. ~1e-5 of the tick.
-# pampc-timing starts on a 4 KiB stack boundary and reads its mode flags as volatile, so argv
-# length and loop unswitching do not leak into the differences; the counts are identical run to
-# run for the same binary and arguments.
+# pampc-timing reads its mode flags as volatile (no loop unswitching into per-mode versions) and
+# starts on a fixed stack offset. The counts are identical run to run for the same binary,
+# arguments and environment. Measured, not understood: on armhf the count of the copies-only
+# work still moves by ~2-4 instructions per tick with the size of the environment (-E PAD=x),
+# so compare columns counted with the same environment; it is ~1e-5 of a tick.
 #
 # usage: toolchain/timing/instructions-armhf.sh [--arm-binary PATH] [--host-binary PATH]
 #          [--plugin PATH] [--iterations N] [--horizon-nodes N] [--reference hover|circle]
@@ -49,7 +51,7 @@ while [[ $# -gt 0 ]]; do
     --perception) perception="$2"; shift 2 ;;
     --columns) columns="$2"; shift 2 ;;
     --json) json=1; shift ;;
-    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
+    -h|--help) sed -n "2,$(( $(grep -n '^set -euo' "$0" | cut -d: -f1) - 1 ))p" "$0"; exit 0 ;;
     *) echo "instructions-armhf.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done

@@ -588,11 +588,11 @@ __attribute__((noinline)) int timingMain(int argc, char** argv) {
 
 }  // namespace
 
-// Instruction counts of the solver depend, by a few per tick, on the stack's alignment (aligned
-// vs unaligned paths in memcpy and vector code), and where the stack starts depends on the length
-// of argv and the environment: "--shadow-phase none" and "... feedback" would then differ by more
-// than the phase. Starting the tool on a 4 KiB boundary makes the counts of different runs
-// comparable (instructions-armhf.sh relies on it); it changes nothing else.
+// Where the stack starts depends on the length of argv and the environment, and instruction
+// counts can depend on alignment (aligned / unaligned paths in memcpy and vector code). Starting
+// the tool at a fixed offset in a 4 KiB page removes that source from the differences of
+// instructions-armhf.sh. (On armhf a dependence on the environment's size of ~2-4 instructions
+// per tick remains, cause not found; the script runs every count with the same environment.)
 int main(int argc, char** argv) {
   const auto sp = reinterpret_cast<std::uintptr_t>(__builtin_frame_address(0));
   void* pad = alloca(sp & 4095u);
