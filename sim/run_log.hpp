@@ -46,6 +46,12 @@ struct TickRow {
   double poi_reprojection_px = 0;  // distance from the principal point
   double poi_image_speed_px_s = 0;
   bool poi_speed_valid = false;
+  // the point of interest as delivered to the controller this tick (estimator frame: with the
+  // VIO drift, faults applied), so a replay (pampc-timing --replay) feeds what the firmware saw
+  double poi_meas_stamp_s = 0;
+  Eigen::Vector3d poi_meas_w_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d poi_meas_v_m_s = Eigen::Vector3d::Zero();
+  bool poi_meas_valid = false;
   Eigen::Vector3d cam_axis_w = Eigen::Vector3d::UnitX();  // optical axis in world (true camera)
   int tracked_features = 0;
   double vio_drift_m = 0;

@@ -228,6 +228,10 @@ RunResult runScenario(const Scenario& sc, const RunOptions& opt) {
     row.fallback = cmd.source != CommandSource::kPampc;
     // the point of interest the controller is asked to keep in view, seen by the TRUE camera
     row.poi_exists = metric_poi_exists;
+    row.poi_meas_stamp_s = static_cast<double>(pois.latest.stamp_s);
+    row.poi_meas_w_m = pois.latest.position_w.template cast<double>();
+    row.poi_meas_v_m_s = pois.latest.velocity_w.template cast<double>();
+    row.poi_meas_valid = pois.latest.valid;
     row.poi_w_m = metric_poi;
     const CameraPose pose = camera.pose(x);
     row.cam_axis_w = pose.r_w_c.col(2);

@@ -36,8 +36,17 @@ def data_rows(path):
         return sum(1 for row in csv.reader(f)) - 1  # minus the header
 
 
-def check_replay(binary, log):
+def has_delivered_poi(log):
+    with open(log, newline="") as f:
+        return "poi_meas_x" in next(csv.reader(f))
+
+
+def check_replay(binary, log, want_delivered=None):
     rows = data_rows(log)
+    delivered = has_delivered_poi(log)
+    if want_delivered is not None:
+        expect(delivered == want_delivered,
+               f"{log}: poi_meas_* columns {'present' if delivered else 'absent'}")
     expect(rows > 0, f"{log}: no data rows")
     p = run(binary, "--replay", log, "--json")
     expect(p.returncode == 0, f"--replay --json exit {p.returncode}: {p.stderr}")
@@ -49,6 +58,10 @@ def check_replay(binary, log):
     expect(doc.get("iterations") == rows, f"iterations {doc.get('iterations')} != {rows} rows")
     expect(doc.get("rows") == rows, f"rows {doc.get('rows')} != {rows}")
     expect(doc.get("source") == "replay", f"source {doc.get('source')!r}")
+    want_poi = "delivered" if delivered else "true"
+    expect(doc.get("replay_poi") == want_poi, f"replay_poi {doc.get('replay_poi')!r} != {want_poi!r}")
+    expect(("no poi_meas_* columns" in p.stderr) == (not delivered),
+           f"stderr note on the true point of interest wrong: {p.stderr.strip()!r}")
     expect(doc.get("init_ticks") == 1, f"init_ticks {doc.get('init_ticks')} (want 1 initialisation)")
     expect(doc.get("idle_ticks", -1) + doc.get("fallback_ticks", -1) < rows,
            f"every tick idle or fallback: {doc}")
@@ -111,6 +124,15 @@ def check_errors(binary, log, tmp):
             f.write(ln + "\n")
     expect_error(binary, back, [back + ":8:", "backwards"], "time backwards")
 
+    if "poi_meas_x" in header:  # the delivered point of interest: all of its columns or none
+        partial = os.path.join(tmp, "partial-poi.csv")
+        keep = [i for i, h in enumerate(header) if h != "poi_meas_vz"]
+        with open(partial, "w") as f:
+            for ln in lines:
+                fields = ln.split(",")
+                f.write(",".join(fields[i] for i in keep) + "\n")
+        expect_error(binary, partial, [partial + ":1:", "lacks poi_meas_vz"], "partial poi_meas")
+
     empty = os.path.join(tmp, "header-only.csv")
     with open(empty, "w") as f:
         f.write(lines[0] + "\n")
@@ -131,7 +153,9 @@ def main():
                                capture_output=True, text=True)
             expect(r.returncode == 0, f"pampc-sil exit {r.returncode}: {r.stderr}")
             if r.returncode == 0:
-                check_replay(binary, os.path.join(out, "log.csv"))
+                log = os.path.join(out, "log.csv")
+                check_replay(binary, log, want_delivered=True)  # today's SIL logs what it delivered
+                check_errors(binary, log, tmp)
     else:
         print(__doc__)
         sys.exit(2)

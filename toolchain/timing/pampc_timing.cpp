@@ -345,8 +345,9 @@ Result runReplay(const Options& o, const std::vector<pampc::timing::ReplayRow>& 
     for (int i = 0; i < pampc::kNx; ++i) est.x[i] = S(r.est_x[i]);
     est.valid = r.est_valid;
     pampc::PoiMeasurement<S> poi;
-    poi.stamp_s = t;
+    poi.stamp_s = S(r.poi_stamp_s);
     poi.position_w = pampc::Vec3<S>(S(r.poi_w_m[0]), S(r.poi_w_m[1]), S(r.poi_w_m[2]));
+    poi.velocity_w = pampc::Vec3<S>(S(r.poi_v_m_s[0]), S(r.poi_v_m_s[1]), S(r.poi_v_m_s[2]));
     poi.tracked_features = static_cast<std::uint16_t>(std::min(r.tracked_features, 65535));
     poi.valid = r.poi_exists;
     // the hover setpoint, re-sent only when the logged reference changes (as the SIL does)
@@ -470,12 +471,16 @@ __attribute__((noinline)) int timingMain(int argc, char** argv) {
   const bool emulated = !emulation.empty();
   const bool replay = !o.replay_path.empty();
   std::vector<pampc::timing::ReplayRow> rows;
+  bool replay_measured_poi = false;
   if (replay) {
     std::string err;
-    if (!pampc::timing::readReplayLog(o.replay_path, rows, err)) {
+    if (!pampc::timing::readReplayLog(o.replay_path, rows, err, &replay_measured_poi)) {
       std::fprintf(stderr, "pampc-timing: %s\n", err.c_str());
       return 1;
     }
+    if (!replay_measured_poi)  // an older log: say that the replay is not what the firmware saw
+      std::fprintf(stderr, "pampc-timing: %s has no poi_meas_* columns: replaying the true point "
+                   "of interest (no VIO drift, no POI faults)\n", o.replay_path.c_str());
     if (o.horizon_nodes > pampc::kDefaultHorizonCapacity) {
       std::fprintf(stderr, "pampc-timing: --replay runs PampcController (at most %d nodes)\n",
                    pampc::kDefaultHorizonCapacity);
@@ -557,9 +562,9 @@ __attribute__((noinline)) int timingMain(int argc, char** argv) {
                 jsonEscaped(emulation).c_str(), replay ? "replay" : "synthetic");
     if (replay)
       std::printf(",\n  \"replay_file\": \"%s\",\n  \"rows\": %zu,\n  \"init_ticks\": %d,\n"
-                  "  \"idle_ticks\": %d,\n  \"fallback_ticks\": %d",
+                  "  \"idle_ticks\": %d,\n  \"fallback_ticks\": %d,\n  \"replay_poi\": \"%s\"",
                   jsonEscaped(o.replay_path).c_str(), rows.size(), r.init_ticks, r.idle_ticks,
-                  r.fallback_ticks);
+                  r.fallback_ticks, replay_measured_poi ? "delivered" : "true");
     std::printf("\n}\n");
   } else {
     std::printf("pampc-timing: SQP-RTI on PAMPC, reference %s, perception %s, N = %d, %s, "
@@ -570,8 +575,9 @@ __attribute__((noinline)) int timingMain(int argc, char** argv) {
                 (o.pin >= 0 && !pinned) ? " (pinning refused)" : "", fifo ? "on" : "off");
     if (replay)
       std::printf("replay of %s: %zu rows = ticks, %d initialisation, %d idle (before it), "
-                  "%d fallback\n", o.replay_path.c_str(), rows.size(), r.init_ticks, r.idle_ticks,
-                  r.fallback_ticks);
+                  "%d fallback; point of interest: %s\n", o.replay_path.c_str(), rows.size(),
+                  r.init_ticks, r.idle_ticks, r.fallback_ticks,
+                  replay_measured_poi ? "as delivered (poi_meas_*)" : "true position (old log)");
     if (emulated)
       std::printf("EMULATED (%s): running under user-mode emulation (qemu); these times say "
                   "nothing about the target board\n", emulation.c_str());

@@ -41,7 +41,15 @@ const std::vector<std::string>& replayColumns() {
   return cols;
 }
 
-bool readReplayLog(const std::string& path, std::vector<ReplayRow>& rows, std::string& error) {
+const std::vector<std::string>& measuredPoiColumns() {
+  static const std::vector<std::string> cols = {"poi_meas_stamp_s", "poi_meas_x",  "poi_meas_y",
+                                                "poi_meas_z",       "poi_meas_vx", "poi_meas_vy",
+                                                "poi_meas_vz",      "poi_meas_valid"};
+  return cols;
+}
+
+bool readReplayLog(const std::string& path, std::vector<ReplayRow>& rows, std::string& error,
+                   bool* measured_poi) {
   rows.clear();
   std::ifstream f(path);
   if (!f) {
@@ -67,6 +75,23 @@ bool readReplayLog(const std::string& path, std::vector<ReplayRow>& rows, std::s
     error = path + ":1: missing column(s) " + missing + " (is this a pampc-sil log.csv?)";
     return false;
   }
+  // the delivered point of interest: all of its columns, or none (then the true one is used)
+  const std::vector<std::string>& meas = measuredPoiColumns();
+  std::vector<int> meas_index(meas.size(), -1);
+  std::string meas_missing, meas_found;
+  for (std::size_t c = 0; c < meas.size(); ++c) {
+    for (std::size_t h = 0; h < header.size(); ++h)
+      if (header[h] == meas[c]) meas_index[c] = static_cast<int>(h);
+    std::string& list = meas_index[c] < 0 ? meas_missing : meas_found;
+    list += (list.empty() ? "" : ", ") + meas[c];
+  }
+  if (!meas_found.empty() && !meas_missing.empty()) {
+    error = path + ":1: has " + meas_found + " but lacks " + meas_missing +
+            " (the delivered point of interest needs all of them)";
+    return false;
+  }
+  const bool use_meas = meas_missing.empty();
+  if (measured_poi) *measured_poi = use_meas;
   int lineno = 1;
   double last_t = -INFINITY;
   while (std::getline(f, line)) {
@@ -129,6 +154,25 @@ bool readReplayLog(const std::string& path, std::vector<ReplayRow>& rows, std::s
         error = where + "column " + want[c] + " is not finite";
         return false;
       }
+    }
+    r.poi_stamp_s = r.t_s;
+    if (use_meas) {
+      double m[8];
+      for (std::size_t c = 0; c < meas.size(); ++c) {
+        if (!toDouble(fields[meas_index[c]], m[c]) || !std::isfinite(m[c])) {
+          error = where + "column " + meas[c] + ": '" + fields[meas_index[c]] +
+                  "' is not a finite number";
+          return false;
+        }
+      }
+      if (m[7] != 0.0 && m[7] != 1.0) {
+        error = where + "column poi_meas_valid: '" + fields[meas_index[7]] + "' is not 0 or 1";
+        return false;
+      }
+      r.poi_stamp_s = m[0];
+      for (int i = 0; i < 3; ++i) r.poi_w_m[i] = m[1 + i];
+      for (int i = 0; i < 3; ++i) r.poi_v_m_s[i] = m[4 + i];
+      r.poi_exists = m[7] == 1.0;
     }
     rows.push_back(r);
   }
