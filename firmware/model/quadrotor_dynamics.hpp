@@ -34,6 +34,43 @@ struct QuadrotorDynamics {
     xdot[sx::kVel + 2] = (S(1) - S(2) * (qx * qx + qy * qy)) * c - gravity_m_s2;
   }
 
+  // xdot and only the non-trivial Jacobian blocks (the rest of df/dx, df/du is 0, except
+  // dp'/dv = I): dqv_dq = d[q'; v']/dq (7x4), dq_dw = dq'/dw (4x3), dv_dc = dv'/dc (3).
+  // The RK4 sensitivity kernel reads exactly these, so nothing zero is written or copied.
+  void evaluateWithAttitudeJacobians(const State& x, const Input& u, State& xdot,
+                                     Mat<S, 7, 4>& dqv_dq, Mat<S, 4, 3>& dq_dw,
+                                     Vec<S, 3>& dv_dc) const {
+    const S qw = x[sx::kQuat], qx = x[sx::kQuat + 1], qy = x[sx::kQuat + 2], qz = x[sx::kQuat + 3];
+    const S c = u[su::kThrust], wx = u[su::kRate], wy = u[su::kRate + 1], wz = u[su::kRate + 2];
+    const S hwx = S(0.5) * wx, hwy = S(0.5) * wy, hwz = S(0.5) * wz;
+    const S hqw = S(0.5) * qw, hqx = S(0.5) * qx, hqy = S(0.5) * qy, hqz = S(0.5) * qz;
+    xdot.template segment<3>(sx::kPos) = x.template segment<3>(sx::kVel);
+    // same expressions as evaluate(), so both give bit-identical xdot
+    xdot[sx::kQuat + 0] = S(0.5) * (-qx * wx - qy * wy - qz * wz);
+    xdot[sx::kQuat + 1] = S(0.5) * (qw * wx + qy * wz - qz * wy);
+    xdot[sx::kQuat + 2] = S(0.5) * (qw * wy - qx * wz + qz * wx);
+    xdot[sx::kQuat + 3] = S(0.5) * (qw * wz + qx * wy - qy * wx);
+    dv_dc[0] = S(2) * (qw * qy + qx * qz);
+    dv_dc[1] = S(2) * (qy * qz - qw * qx);
+    dv_dc[2] = S(1) - S(2) * (qx * qx + qy * qy);
+    xdot[sx::kVel + 0] = dv_dc[0] * c;
+    xdot[sx::kVel + 1] = dv_dc[1] * c;
+    xdot[sx::kVel + 2] = dv_dc[2] * c - gravity_m_s2;
+    // rows q' (0-3): 1/2 Lambda(w); rows v' (4-6): d(R e_z c)/dq
+    const S c2 = S(2) * c;
+    dqv_dq << S(0), -hwx, -hwy, -hwz,
+              hwx, S(0), hwz, -hwy,
+              hwy, -hwz, S(0), hwx,
+              hwz, hwy, -hwx, S(0),
+              c2 * qy, c2 * qz, c2 * qw, c2 * qx,
+              -c2 * qx, -c2 * qw, c2 * qz, c2 * qy,
+              S(0), -S(2) * c2 * qx, -S(2) * c2 * qy, S(0);
+    dq_dw << -hqx, -hqy, -hqz,
+             hqw, -hqz, hqy,
+             hqz, hqw, -hqx,
+             -hqy, hqx, hqw;
+  }
+
   // xdot and its exact Jacobians A = df/dx, B = df/du (dense storage, sparse content).
   void evaluateWithJacobians(const State& x, const Input& u, State& xdot, StateJac& dfdx,
                              InputJac& dfdu) const {

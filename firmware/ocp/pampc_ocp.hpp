@@ -218,6 +218,13 @@ class PampcOcp {
     dynamics_.evaluateWithJacobians(x, u, xdot, dfdx, dfdu);
   }
 
+  // optional (rk4_integrator.hpp, kQuadrotor kernel): only the non-zero Jacobian blocks
+  void dynamicsWithAttitudeJacobians(const State& x, const Input& u, State& xdot,
+                                     Mat<S, 7, 4>& dqv_dq, Mat<S, 4, 3>& dq_dw,
+                                     Vec<S, 3>& dv_dc) const {
+    dynamics_.evaluateWithAttitudeJacobians(x, u, xdot, dqv_dq, dq_dw, dv_dc);
+  }
+
   void stageResidual(int i, const State& x, const Input& u, Vec<S, kNy>& r,
                      Mat<S, kNy, kNx>& dr_dx, Mat<S, kNy, kNu>& dr_du) const {
     i = clampNode(i, N_MAX - 1);

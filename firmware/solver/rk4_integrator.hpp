@@ -15,6 +15,8 @@
 // The quaternion is not renormalised here: F is the plain RK4 map, which the NLP uses.
 #pragma once
 
+#include <type_traits>
+
 #include "firmware/common/types.hpp"
 #include "firmware/model/state_layout.hpp"
 #include "firmware/solver/dynamics_structure.hpp"
@@ -121,6 +123,20 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kDense> {
 // What is carried: the sensitivity G = dx / dz w.r.t. z = [q0 (4), w (3), c (1)], one 10 x 8
 // matrix (rows p, q, v; the q rows of the c column stay exactly 0), so that the RK4 stage
 // updates are single contiguous vector operations and f_x G is one 7 x 4 by 4 x 8 product.
+// Does the OCP offer the quadrotor Jacobian blocks directly (see PampcOcp::
+// dynamicsWithAttitudeJacobians)? Otherwise the kernel extracts them from the dense Jacobians.
+template <class Ocp, class = void>
+struct HasAttitudeJacobians : std::false_type {};
+template <class Ocp>
+struct HasAttitudeJacobians<
+    Ocp, std::void_t<decltype(std::declval<const Ocp&>().dynamicsWithAttitudeJacobians(
+             std::declval<const Vec<typename Ocp::Scalar, kNx>&>(),
+             std::declval<const Vec<typename Ocp::Scalar, kNu>&>(),
+             std::declval<Vec<typename Ocp::Scalar, kNx>&>(),
+             std::declval<Mat<typename Ocp::Scalar, 7, 4>&>(),
+             std::declval<Mat<typename Ocp::Scalar, 4, 3>&>(),
+             std::declval<Vec<typename Ocp::Scalar, 3>&>()))>> : std::true_type {};
+
 template <class Ocp>
 struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
   using S = typename Ocp::Scalar;
@@ -145,27 +161,26 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
     const S h = dt_s / S(substeps);
     State xs = x, k, ksum, xt;
     Sens G, K, Ksum, Gt;
-    MatA fx;
-    MatB fu;
     G.setZero();
     G.template block<4, 4>(Q, 0).setIdentity();
+    Jac J;
     for (int s = 0; s < substeps; ++s) {
-      ocp.dynamicsWithJacobians(xs, u, k, fx, fu);
-      derivative(fx, fu, G, K);
+      jacobians(ocp, xs, u, k, J);
+      derivative(J, G, K);
       ksum = k;
       Ksum = K;
       for (int stage = 0; stage < 2; ++stage) {
         xt = xs + (h / S(2)) * k;
         Gt = G + (h / S(2)) * K;
-        ocp.dynamicsWithJacobians(xt, u, k, fx, fu);
-        derivative(fx, fu, Gt, K);
+        jacobians(ocp, xt, u, k, J);
+        derivative(J, Gt, K);
         ksum += S(2) * k;
         Ksum += S(2) * K;
       }
       xt = xs + h * k;
       Gt = G + h * K;
-      ocp.dynamicsWithJacobians(xt, u, k, fx, fu);
-      derivative(fx, fu, Gt, K);
+      jacobians(ocp, xt, u, k, J);
+      derivative(J, Gt, K);
       ksum += k;
       Ksum += K;
       xs += (h / S(6)) * ksum;
@@ -185,14 +200,34 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
   static_assert(P == 0 && Q == 3 && V == 7 && C == 0 && W == 1, "layout assumed below");
   using Sens = Mat<S, NX, 8>;  // columns [q0 (4), w (3), c (1)]
 
+  // The non-trivial Jacobian blocks: d[q'; v']/dq, dq'/dw, dv'/dc (everything else is 0 but
+  // dp'/dv = I).
+  struct Jac {
+    Mat<S, 7, 4> qv_q;
+    Mat<S, 4, 3> q_w;
+    Vec<S, 3> v_c;
+  };
+
+  static void jacobians(const Ocp& ocp, const State& x, const Input& u, State& xdot, Jac& J) {
+    if constexpr (HasAttitudeJacobians<Ocp>::value) {
+      ocp.dynamicsWithAttitudeJacobians(x, u, xdot, J.qv_q, J.q_w, J.v_c);
+    } else {
+      MatA fx;
+      MatB fu;
+      ocp.dynamicsWithJacobians(x, u, xdot, fx, fu);
+      J.qv_q = fx.template block<7, 4>(Q, Q);
+      J.q_w = fu.template block<4, 3>(Q, W);
+      J.v_c = fu.template block<3, 1>(V, C);
+    }
+  }
+
   // K = fx G + fu, using only the blocks of the pattern: p' = v, and q', v' (rows 3-9) depend
   // on the state only through q; fu enters q' through w and v' through c.
-  static void derivative(const MatA& fx, const MatB& fu, const Sens& G, Sens& K) {
+  static void derivative(const Jac& J, const Sens& G, Sens& K) {
     K.template topRows<3>() = G.template bottomRows<3>();
-    K.template bottomRows<7>().noalias() =
-        fx.template block<7, 4>(Q, Q) * G.template middleRows<4>(Q);
-    K.template block<4, 3>(Q, 4) += fu.template block<4, 3>(Q, W);
-    K.template block<3, 1>(V, 7) += fu.template block<3, 1>(V, C);
+    K.template bottomRows<7>().noalias() = J.qv_q * G.template middleRows<4>(Q);
+    K.template block<4, 3>(Q, 4) += J.q_w;
+    K.template block<3, 1>(V, 7) += J.v_c;
   }
 
   static void scatter(const Sens& G, S dt_s, MatA& A, MatB& B) {

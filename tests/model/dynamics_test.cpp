@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "firmware/model/quaternion.hpp"
 
 namespace pampc {
@@ -98,4 +100,71 @@ TEST(QuadrotorDynamics, JacobiansMatchCentralDifferencesInFloat) {
 }
 
 }  // namespace
+// The structured entry point the RK4 kernel uses: its blocks against central differences of
+// evaluate(), its xdot equal to evaluate()'s, and the dense Jacobians zero outside those blocks.
+template <typename S>
+void checkAttitudeJacobiansAgainstCentralDifferences(double tol, double step) {
+  QuadrotorDynamics<S> f;
+  std::srand(11);
+  for (int k = 0; k < 1000; ++k) {
+    Vec<S, kNx> x = Vec<S, kNx>::Random();
+    Vec4<S> q = x.template segment<4>(sx::kQuat);
+    quat::normalise(q);
+    x.template segment<4>(sx::kQuat) = q;
+    Vec<S, kNu> u = Vec<S, kNu>::Random();
+    u[0] += S(10);
+    Vec<S, kNx> xdot, xdot_plain;
+    Mat<S, 7, 4> dqv_dq;
+    Mat<S, 4, 3> dq_dw;
+    Vec<S, 3> dv_dc;
+    f.evaluateWithAttitudeJacobians(x, u, xdot, dqv_dq, dq_dw, dv_dc);
+    f.evaluate(x, u, xdot_plain);
+    ASSERT_TRUE((xdot.array() == xdot_plain.array()).all()) << "sample " << k;
+    Mat<S, 7, 4> fd_q;
+    for (int j = 0; j < 4; ++j) {
+      Vec<S, kNx> xp = x, xm = x;
+      xp[sx::kQuat + j] += S(step);
+      xm[sx::kQuat + j] -= S(step);
+      Vec<S, kNx> fp, fm;
+      f.evaluate(xp, u, fp);
+      f.evaluate(xm, u, fm);
+      fd_q.col(j) = (fp - fm).template tail<7>() / S(2 * step);
+    }
+    Mat<S, kNx, kNu> fd_u;
+    for (int j = 0; j < kNu; ++j) {
+      Vec<S, kNu> up = u, um = u;
+      up[j] += S(step);
+      um[j] -= S(step);
+      Vec<S, kNx> fp, fm;
+      f.evaluate(x, up, fp);
+      f.evaluate(x, um, fm);
+      fd_u.col(j) = (fp - fm) / S(2 * step);
+    }
+    const double scale = 1.0 + double(fd_q.norm()) + double(fd_u.norm());
+    ASSERT_LT(double((dqv_dq - fd_q).norm()) / scale, tol) << "sample " << k;
+    ASSERT_LT(double((dq_dw - fd_u.template block<4, 3>(sx::kQuat, su::kRate)).norm()) / scale, tol);
+    ASSERT_LT(double((dv_dc - fd_u.template block<3, 1>(sx::kVel, su::kThrust)).norm()) / scale, tol);
+    // nothing outside the blocks: the dense Jacobians carry only these plus dp'/dv = I
+    Mat<S, kNx, kNx> A;
+    Mat<S, kNx, kNu> B;
+    f.evaluateWithJacobians(x, u, xdot_plain, A, B);
+    Mat<S, kNx, kNx> A_rebuilt = Mat<S, kNx, kNx>::Zero();
+    Mat<S, kNx, kNu> B_rebuilt = Mat<S, kNx, kNu>::Zero();
+    A_rebuilt.template block<3, 3>(sx::kPos, sx::kVel).setIdentity();
+    A_rebuilt.template block<7, 4>(sx::kQuat, sx::kQuat) = dqv_dq;
+    B_rebuilt.template block<4, 3>(sx::kQuat, su::kRate) = dq_dw;
+    B_rebuilt.template block<3, 1>(sx::kVel, su::kThrust) = dv_dc;
+    ASSERT_LT(double((A - A_rebuilt).norm()) + double((B - B_rebuilt).norm()),
+              100.0 * double(std::numeric_limits<S>::epsilon()) * scale);
+  }
+}
+
+TEST(QuadrotorDynamics, AttitudeJacobianBlocksMatchCentralDifferencesInDouble) {
+  checkAttitudeJacobiansAgainstCentralDifferences<double>(1e-6, 1e-6);
+}
+
+TEST(QuadrotorDynamics, AttitudeJacobianBlocksMatchCentralDifferencesInFloat) {
+  checkAttitudeJacobiansAgainstCentralDifferences<float>(1e-3, 1e-2);
+}
+
 }  // namespace pampc
