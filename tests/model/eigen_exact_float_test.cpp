@@ -1,5 +1,6 @@
 // Eigen float division and square root must round exactly like scalar IEEE arithmetic on every
-// target, including 32-bit ARM NEON, where Eigen's own packets approximate them (see
+// target, including 32-bit ARM NEON (division, sqrt) and x86 with EIGEN_FAST_MATH (sqrt), where
+// Eigen's own packets approximate them (see
 // firmware/common/eigen_exact_float.hpp). Each check compares an Eigen expression bit for bit
 // with a plain scalar loop over the same operands.
 #include "firmware/common/types.hpp"
