@@ -9,6 +9,7 @@
 
 #include "firmware/model/quaternion.hpp"
 #include "firmware/ocp/pampc_ocp.hpp"
+#include "tests/ocp/ocp_test_rng.hpp"
 
 namespace pampc {
 namespace {
@@ -21,18 +22,7 @@ struct Case {
   using Input = Vec<S, kNu>;
 };
 
-struct Rng {
-  std::mt19937 gen;
-  std::uniform_real_distribution<double> uni{-1.0, 1.0};
-  explicit Rng(unsigned seed) : gen(seed) {}
-  double operator()() { return uni(gen); }
-  Vec3<double> vec3(double s) { return Vec3<double>(s * (*this)(), s * (*this)(), s * (*this)()); }
-  Vec4<double> unitQuat() {
-    Vec4<double> q;
-    do { q = Vec4<double>((*this)(), (*this)(), (*this)(), (*this)()); } while (q.norm() < 0.1);
-    return q.normalized();
-  }
-};
+using ocp_test::Rng;
 
 // References (both attitude modes), points (some nodes with fewer points, some weights 0),
 // camera extrinsics and exponential weight decay, all random.

@@ -1,4 +1,5 @@
 #include "firmware/ocp/pampc_ocp.hpp"
+#include "tests/ocp/ocp_test_rng.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,18 +17,7 @@ using OcpF = PampcOcp<float, 10, 2>;
 using State = Vec<double, kNx>;
 using Input = Vec<double, kNu>;
 
-struct Rng {
-  std::mt19937 gen;
-  std::uniform_real_distribution<double> uni{-1.0, 1.0};
-  explicit Rng(unsigned seed) : gen(seed) {}
-  double operator()() { return uni(gen); }
-  Vec3<double> vec3(double s) { return Vec3<double>(s * (*this)(), s * (*this)(), s * (*this)()); }
-  Vec4<double> unitQuat() {
-    Vec4<double> q;
-    do { q = Vec4<double>((*this)(), (*this)(), (*this)(), (*this)()); } while (q.norm() < 0.1);
-    return q.normalized();
-  }
-};
+using ocp_test::Rng;
 
 State hoverState(const Vec3<double>& p = Vec3<double>::Zero()) {
   State x = State::Zero();
