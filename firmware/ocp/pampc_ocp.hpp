@@ -260,9 +260,11 @@ class PampcOcp {
   // 17 x 14 Jacobian: position, velocity and input rows are unit rows (diagonal terms only),
   // the attitude rows touch only q, and only the perception rows are dense. Equal to J'WJ of
   // stageResidual/stageWeight up to rounding (tests/ocp checks it).
-  void stageGaussNewton(int i, const State& x, const Input& u, Mat<S, kNx, kNx>& Q,
-                        Mat<S, kNu, kNx>& S_ux, Mat<S, kNu, kNu>& R, Vec<S, kNx>& q,
-                        Vec<S, kNu>& r) const {
+  // flatten: inline every Eigen helper (GCC 12 otherwise leaves per-packet kernels as calls).
+  __attribute__((flatten)) void stageGaussNewton(int i, const State& x, const Input& u,
+                                                 Mat<S, kNx, kNx>& Q, Mat<S, kNu, kNx>& S_ux,
+                                                 Mat<S, kNu, kNu>& R, Vec<S, kNx>& q,
+                                                 Vec<S, kNu>& r) const {
     i = clampNode(i, N_MAX - 1);
     const Vec<S, kNy>& w = stage_w_[i];
     stateGaussNewton(node_[i], x, w.template head<9>(), Q, q);

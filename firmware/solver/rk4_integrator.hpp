@@ -120,9 +120,15 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kDense> {
 // Quadrotor kernel. Known parts of the sensitivity, for x = [p, q, v], u = [c, w]:
 //   d/dp0: [I; 0; 0] (f does not depend on p),  d/dv0: [t I; 0; I] (q and v' do not depend on v),
 //   dq/dv0 = 0, dq/dc = 0 (the attitude does not see v or c).
-// What is carried: the sensitivity G = dx / dz w.r.t. z = [q0 (4), w (3), c (1)], one 10 x 8
-// matrix (rows p, q, v; the q rows of the c column stay exactly 0), so that the RK4 stage
-// updates are single contiguous vector operations and f_x G is one 7 x 4 by 4 x 8 product.
+// What is carried: the sensitivity dx / dz w.r.t. z = [q0 (4), w (3), c (1)], stored transposed
+// (one column per state row, so that the q rows and the v rows are each one contiguous block):
+//   T  (8 x 8): columns q (4), v (3) and one zero pad column; f_x G is one 8 x 4 by 4 x 8
+//               product, T_K = T_q J' with J = d[q'; v']/dq (padded);
+//   Tp (8 x 4): the p rows (and a pad column). They are not carried through the RK4 stages:
+//               since p' = v, the RK4 increment of p is h v + h^2/6 (kv1 + kv2 + kv3) (the
+//               same algebra as the stages), so per substep Tp += h T_v + h^2/6 (K1+K2+K3)_v.
+// f_x G reads only the q rows of G, so only those are formed at the stage points. The c entries
+// of the q rows stay exactly 0, as does the pad column.
 // Does the OCP offer the quadrotor Jacobian blocks directly (see PampcOcp::
 // dynamicsWithAttitudeJacobians)? Otherwise the kernel extracts them from the dense Jacobians.
 template <class Ocp, class = void>
@@ -156,38 +162,50 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
     simulate(ocp, x, u, ocp.dt(), ocp.integratorSubsteps(), x_next);
   }
 
-  static void simulateWithSensitivities(const Ocp& ocp, const State& x, const Input& u, S dt_s,
-                                        int substeps, State& x_next, MatA& A, MatB& B) {
+  // flatten: every Eigen helper is inlined here. Without it GCC 12 keeps some per-packet
+  // assignment kernels as out-of-line calls in this translation unit (seen in callgrind).
+  __attribute__((flatten)) static void simulateWithSensitivities(
+      const Ocp& ocp, const State& x, const Input& u, S dt_s, int substeps, State& x_next,
+      MatA& A, MatB& B) {
     const S h = dt_s / S(substeps);
+    const S h_2 = h / S(2), h_3 = h / S(3), h_6 = h / S(6), h2_6 = h * h / S(6);
     State xs = x, k, ksum, xt;
-    Sens G, K, Ksum, Gt;
-    G.setZero();
-    G.template block<4, 4>(Q, 0).setIdentity();
+    SensT T, K, T_next;
+    SensTq Tt_q;  // q columns at the stage point: all that f_x G reads
+    SensTp Tp;
+    T.setZero();
+    T.template topLeftCorner<4, 4>().setIdentity();
+    Tp.setZero();
     Jac J;
+    J.qv_q_t.template rightCols<1>().setZero();
     for (int s = 0; s < substeps; ++s) {
+      // stage 1; T_next accumulates T + h/6 (K1 + 2 K2 + 2 K3 + K4) as the stages come
       jacobians(ocp, xs, u, k, J);
-      derivative(J, G, K);
+      derivative(J, T.template leftCols<4>(), K);
       ksum = k;
-      Ksum = K;
+      T_next = T + h_6 * K;
+      Tp += h * T.template rightCols<4>() + h2_6 * K.template rightCols<4>();
+      // stages 2 and 3
       for (int stage = 0; stage < 2; ++stage) {
-        xt = xs + (h / S(2)) * k;
-        Gt = G + (h / S(2)) * K;
+        xt = xs + h_2 * k;
+        Tt_q = T.template leftCols<4>() + h_2 * K.template leftCols<4>();
         jacobians(ocp, xt, u, k, J);
-        derivative(J, Gt, K);
+        derivative(J, Tt_q, K);
         ksum += S(2) * k;
-        Ksum += S(2) * K;
+        T_next += h_3 * K;
+        Tp += h2_6 * K.template rightCols<4>();
       }
+      // stage 4
       xt = xs + h * k;
-      Gt = G + h * K;
+      Tt_q = T.template leftCols<4>() + h * K.template leftCols<4>();
       jacobians(ocp, xt, u, k, J);
-      derivative(J, Gt, K);
+      derivative(J, Tt_q, K);
       ksum += k;
-      Ksum += K;
-      xs += (h / S(6)) * ksum;
-      G += (h / S(6)) * Ksum;
+      T = T_next + h_6 * K;
+      xs += h_6 * ksum;
     }
     x_next = xs;
-    scatter(G, dt_s, A, B);
+    scatter(T, Tp, dt_s, A, B);
   }
   static void simulateWithSensitivities(const Ocp& ocp, const State& x, const Input& u,
                                         State& x_next, MatA& A, MatB& B) {
@@ -198,46 +216,55 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
   static constexpr int P = sx::kPos, Q = sx::kQuat, V = sx::kVel;
   static constexpr int C = su::kThrust, W = su::kRate;
   static_assert(P == 0 && Q == 3 && V == 7 && C == 0 && W == 1, "layout assumed below");
-  using Sens = Mat<S, NX, 8>;  // columns [q0 (4), w (3), c (1)]
+  static constexpr int kColW = 4;    // rows of T: z = [q0 (4), w (3), c (1)]
+  static constexpr int kColC = 7;
+  using SensT = Mat<S, 8, 8>;        // (dx/dz)' for x rows [q (4), v (3), pad]
+  using SensTq = Mat<S, 8, 4>;       // its q columns
+  using SensTp = Mat<S, 8, 4>;       // (dp/dz)' and a pad column (T's pad column: stays 0)
 
-  // The non-trivial Jacobian blocks: d[q'; v']/dq, dq'/dw, dv'/dc (everything else is 0 but
-  // dp'/dv = I).
+  // The non-trivial Jacobian blocks: d[q'; v']/dq transposed (with a zero pad column), dq'/dw,
+  // dv'/dc (everything else is 0 but dp'/dv = I).
   struct Jac {
-    Mat<S, 7, 4> qv_q;
+    Mat<S, 4, 8> qv_q_t;
     Mat<S, 4, 3> q_w;
     Vec<S, 3> v_c;
   };
 
   static void jacobians(const Ocp& ocp, const State& x, const Input& u, State& xdot, Jac& J) {
+    Mat<S, 7, 4> qv_q;
     if constexpr (HasAttitudeJacobians<Ocp>::value) {
-      ocp.dynamicsWithAttitudeJacobians(x, u, xdot, J.qv_q, J.q_w, J.v_c);
+      ocp.dynamicsWithAttitudeJacobians(x, u, xdot, qv_q, J.q_w, J.v_c);
     } else {
       MatA fx;
       MatB fu;
       ocp.dynamicsWithJacobians(x, u, xdot, fx, fu);
-      J.qv_q = fx.template block<7, 4>(Q, Q);
+      qv_q = fx.template block<7, 4>(Q, Q);
       J.q_w = fu.template block<4, 3>(Q, W);
       J.v_c = fu.template block<3, 1>(V, C);
     }
+    J.qv_q_t.template leftCols<7>() = qv_q.transpose();  // the pad column was zeroed by the caller
   }
 
-  // K = fx G + fu, using only the blocks of the pattern: p' = v, and q', v' (rows 3-9) depend
-  // on the state only through q; fu enters q' through w and v' through c.
-  static void derivative(const Jac& J, const Sens& G, Sens& K) {
-    K.template topRows<3>() = G.template bottomRows<3>();
-    K.template bottomRows<7>().noalias() = J.qv_q * G.template middleRows<4>(Q);
-    K.template block<4, 3>(Q, 4) += J.q_w;
-    K.template block<3, 1>(V, 7) += J.v_c;
+  // K' = (f_x G + f_u)' on the q/v rows: q', v' depend on the state only through q; f_u enters
+  // q' through w and v' through c. (The p rows, K_p = G_v, are folded into Tp, see above.)
+  template <class TqBlock>
+  static void derivative(const Jac& J, const TqBlock& T_q, SensT& K) {
+    K.noalias() = T_q * J.qv_q_t;
+    K.template block<3, 4>(kColW, 0) += J.q_w.transpose();
+    K.template block<1, 3>(kColC, 4) += J.v_c.transpose();
   }
 
-  static void scatter(const Sens& G, S dt_s, MatA& A, MatB& B) {
+  static void scatter(const SensT& T, const SensTp& Tp, S dt_s, MatA& A, MatB& B) {
     A.setZero();
     A.template block<3, 3>(P, P).setIdentity();
-    A.template middleCols<4>(Q) = G.template leftCols<4>();
+    A.template block<3, 4>(P, Q) = Tp.template topLeftCorner<4, 3>().transpose();
+    A.template block<7, 4>(Q, Q) = T.template topLeftCorner<4, 7>().transpose();
     A.template block<3, 3>(P, V).diagonal().setConstant(dt_s);
     A.template block<3, 3>(V, V).setIdentity();
-    B.template middleCols<3>(W) = G.template middleCols<3>(4);
-    B.col(C) = G.col(7);  // its q rows are exactly 0
+    B.template block<3, 3>(P, W) = Tp.template block<3, 3>(kColW, 0).transpose();
+    B.template block<7, 3>(Q, W) = T.template block<3, 7>(kColW, 0).transpose();
+    B.template block<3, 1>(P, C) = Tp.template block<1, 3>(kColC, 0).transpose();
+    B.template block<7, 1>(Q, C) = T.template block<1, 7>(kColC, 0).transpose();  // q: exactly 0
   }
 };
 

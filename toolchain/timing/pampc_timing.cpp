@@ -230,6 +230,16 @@ struct Result {
   std::string error;
   // replay only
   int init_ticks = 0, idle_ticks = 0, fallback_ticks = 0;
+
+  // One measured tick: the two phases' durations and their sum, in microseconds.
+  template <class Duration>
+  void recordTick(Duration feedback, Duration prepare) {
+    const double fb = std::chrono::duration<double, std::micro>(feedback).count();
+    const double pr = std::chrono::duration<double, std::micro>(prepare).count();
+    feedback_us.push_back(fb);
+    prepare_us.push_back(pr);
+    total_us.push_back(fb + pr);
+  }
 };
 
 template <typename S>
@@ -310,11 +320,7 @@ Result run(const Options& o) {
     const auto t3 = now();
     if (cg_pr) PAMPC_TOGGLE_COLLECT();
     if (!pampc::isUsable(ps)) ++res.failures;
-    const double fb = std::chrono::duration<double, std::micro>(t1 - t0).count();
-    const double pr = std::chrono::duration<double, std::micro>(t3 - t2).count();
-    res.feedback_us.push_back(fb);
-    res.prepare_us.push_back(pr);
-    res.total_us.push_back(fb + pr);
+    res.recordTick(t1 - t0, t3 - t2);
   }
   return res;
 }
@@ -368,11 +374,7 @@ Result runReplay(const Options& o, const std::vector<pampc::timing::ReplayRow>& 
     else if (cmd.source != pampc::CommandSource::kPampc) ++res.fallback_ticks;
     if (ctrl->isInitialised() && !pampc::isUsable(ps)) ++res.failures;
     if (cmd.fallback_reasons & pampc::kFallbackSolverFailed) ++res.failures;
-    const double fb = std::chrono::duration<double, std::micro>(t1 - t0).count();
-    const double pr = std::chrono::duration<double, std::micro>(t2 - t1).count();
-    res.feedback_us.push_back(fb);
-    res.prepare_us.push_back(pr);
-    res.total_us.push_back(fb + pr);
+    res.recordTick(t1 - t0, t2 - t1);
   }
   return res;
 }
