@@ -36,6 +36,7 @@
 #include <array>
 #include <cmath>
 
+#include "firmware/common/flatten.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/model/camera_projection.hpp"
@@ -260,11 +261,9 @@ class PampcOcp {
   // 17 x 14 Jacobian: position, velocity and input rows are unit rows (diagonal terms only),
   // the attitude rows touch only q, and only the perception rows are dense. Equal to J'WJ of
   // stageResidual/stageWeight up to rounding (tests/ocp checks it).
-  // flatten: inline every Eigen helper (GCC 12 otherwise leaves per-packet kernels as calls).
-  __attribute__((flatten)) void stageGaussNewton(int i, const State& x, const Input& u,
-                                                 Mat<S, kNx, kNx>& Q, Mat<S, kNu, kNx>& S_ux,
-                                                 Mat<S, kNu, kNu>& R, Vec<S, kNx>& q,
-                                                 Vec<S, kNu>& r) const {
+  PAMPC_FLATTEN void stageGaussNewton(int i, const State& x, const Input& u,
+                                      Mat<S, kNx, kNx>& Q, Mat<S, kNu, kNx>& S_ux,
+                                      Mat<S, kNu, kNu>& R, Vec<S, kNx>& q, Vec<S, kNu>& r) const {
     i = clampNode(i, N_MAX - 1);
     const Vec<S, kNy>& w = stage_w_[i];
     stateGaussNewton(node_[i], x, w.template head<9>(), Q, q);
@@ -278,26 +277,23 @@ class PampcOcp {
       CameraProjection<S> proj;
       ImageJacobians<S> jac;
       camera_.projectImageWithJacobians(x, u, poi.position_w[k], poi.velocity_w[k], proj, jac);
-      // One rank-1 term per row (contiguous column vectors: the products vectorise well).
-      for (int m = 0; m < 2; ++m) {
-        // image position row m: on (p, q) only
-        const S ws = w[row + m];
-        const Vec<S, 7> a = jac.ds_dpq.row(m).transpose();
-        const Vec<S, 7> wa = ws * a;
-        Q.template topLeftCorner<7, 7>().noalias() += wa * a.transpose();
-        q.template head<7>() += (ws * proj.s[m]) * a;
-        // image velocity row m: on x and the body rates (not on thrust)
-        const S wd = w[row + 2 + m];
-        const Vec<S, kNx> ax = jac.dsdot_dx.row(m).transpose();
-        const Vec<S, 3> aw = jac.dsdot_dw.row(m).transpose();
-        const Vec<S, kNx> wax = wd * ax;
-        const Vec<S, 3> waw = wd * aw;
-        Q.noalias() += wax * ax.transpose();
-        q += (wd * proj.s_dot[m]) * ax;
-        S_ux.template bottomRows<3>().noalias() += waw * ax.transpose();
-        R.template bottomRightCorner<3, 3>().noalias() += waw * aw.transpose();
-        r.template tail<3>() += (wd * proj.s_dot[m]) * aw;
-      }
+      // Each pair of rows as one rank-2 update J' (W J) (one pass over Q), with J held transposed
+      // so that its columns are contiguous and the products vectorise.
+      const Vec2<S> ws(w[row], w[row + 1]);      // image position rows: on (p, q) only
+      const Vec2<S> wd(w[row + 2], w[row + 3]);  // image velocity rows: on x and w, not thrust
+      const Mat<S, 7, 2> a = jac.ds_dpq.transpose();
+      const Mat<S, 7, 2> wa = a * ws.asDiagonal();
+      Q.template topLeftCorner<7, 7>().noalias() += a * wa.transpose();
+      q.template head<7>().noalias() += wa * proj.s;
+      const Mat<S, kNx, 2> ax = jac.dsdot_dx.transpose();
+      const Mat<S, 3, 2> aw = jac.dsdot_dw.transpose();
+      const Mat<S, kNx, 2> wax = ax * wd.asDiagonal();
+      const Mat<S, 3, 2> waw = aw * wd.asDiagonal();
+      Q.noalias() += ax * wax.transpose();
+      q.noalias() += wax * proj.s_dot;
+      S_ux.template bottomRows<3>().noalias() += waw * ax.transpose();
+      R.template bottomRightCorner<3, 3>().noalias() += waw * aw.transpose();
+      r.template tail<3>().noalias() += waw * proj.s_dot;
     }
     // J'(WJ) is symmetric only up to rounding: make it exact, as the generic path is.
     symmetrise(Q);

@@ -41,6 +41,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "firmware/common/flatten.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/solver/ocp_qp.hpp"
@@ -264,7 +265,7 @@ class RiccatiQpSolver {
   }
 
   // Backward pass from node `from` (N: terminal included) down to stage 0.
-  Status factoriseFrom(const Data& qp, int from) {
+  PAMPC_FLATTEN Status factoriseFrom(const Data& qp, int from) {
     ++counters_.factorisations;
     Vec<S, NX> dQ, qmod;
     int start = from;
@@ -299,7 +300,7 @@ class RiccatiQpSolver {
   }
 
   // Forward rollout of the current factorisation; mu on fixed rows.
-  void rollout(const Data& qp, const Vec<S, NX>& dx0) {
+  PAMPC_FLATTEN void rollout(const Data& qp, const Vec<S, NX>& dx0) {
     dx_[0] = dx0;
     for (int i = 0; i < N_; ++i) {
       const Stage& st = stage_[i];
@@ -326,7 +327,7 @@ class RiccatiQpSolver {
   // Returns the number of proposed changes and measures how far the iterate is from optimal.
   // Tolerances are relative: bounds to (1 + |bound|), multipliers to the magnitude of the
   // terms they are summed from, so that round-off cannot flip an entry back and forth.
-  int proposeWorkingSet(const Data& qp, S& violation) {
+  PAMPC_FLATTEN int proposeWorkingSet(const Data& qp, S& violation) {
     const S tol = settings.tolerance;
     int count = 0;
     violation = S(0);
@@ -421,7 +422,7 @@ class RiccatiQpSolver {
   }
 
   // Costates of the current (converged) iterate and the stage-0 soft state.
-  void finishMultipliers(const Data& qp) {
+  PAMPC_FLATTEN void finishMultipliers(const Data& qp) {
     for (int i = 1; i <= N_; ++i) {
       lam_[i].noalias() = P_[i] * dx_[i];
       lam_[i] += p_[i];

@@ -17,6 +17,7 @@
 
 #include <type_traits>
 
+#include "firmware/common/flatten.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/model/state_layout.hpp"
 #include "firmware/solver/dynamics_structure.hpp"
@@ -162,9 +163,7 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
     simulate(ocp, x, u, ocp.dt(), ocp.integratorSubsteps(), x_next);
   }
 
-  // flatten: every Eigen helper is inlined here. Without it GCC 12 keeps some per-packet
-  // assignment kernels as out-of-line calls in this translation unit (seen in callgrind).
-  __attribute__((flatten)) static void simulateWithSensitivities(
+  PAMPC_FLATTEN static void simulateWithSensitivities(
       const Ocp& ocp, const State& x, const Input& u, S dt_s, int substeps, State& x_next,
       MatA& A, MatB& B) {
     const S h = dt_s / S(substeps);
