@@ -17,6 +17,17 @@ option(PAMPC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PAMPC_BUILD_SIM "Build the Bullet software-in-the-loop rig (host only)" ON)
 option(PAMPC_BUILD_BENCH "Build the Google Benchmark suites" ON)
 option(PAMPC_WITH_IPOPT "Build the Ipopt cross-check tests (host only)" ON)
+# Host builds tuned for the dev machine's own CPU (-march=native: AVX2/FMA/AVX-512 where present),
+# for wall-time figures only. Instruction counts (toolchain/timing/instructions.sh) and CI use
+# the portable build: valgrind cannot run AVX-512 code, and counts must compare like for like.
+option(PAMPC_NATIVE "Compile for the build machine's CPU (-march=native; host only)" OFF)
+if(PAMPC_NATIVE AND NOT CMAKE_CROSSCOMPILING)
+  add_compile_options(-march=native
+    # GCC 12 reports 'may be used uninitialized' inside its own avx512fintrin.h when Eigen's
+    # 8-wide reductions are inlined (a known false positive of the header's undefined-vector
+    # idiom): keep it a warning in this build instead of an error.
+    -Wno-error=maybe-uninitialized)
+endif()
 # A cross build (toolchain/armhf-snapdragon.cmake, toolchain/aarch64.cmake) builds the firmware
 # library and its unit suites only: the Bullet SIL, the benchmarks and the Ipopt cross-checks
 # need host libraries that the cross sysroots do not have.
