@@ -35,6 +35,8 @@ struct OcpQpData {
   std::array<Mat<S, NX, NX>, N_MAX> A;          // [N]   dynamics sensitivity d x_{i+1} / d x_i
   std::array<Mat<S, NX, NU>, N_MAX> B;          // [N]   d x_{i+1} / d u_i
   std::array<Vec<S, NX>, N_MAX> b;              // [N]   defect F(x_i, u_i) - x_{i+1}
+  // Q and R must be symmetric: the solver reads their lower triangles; prepare() refuses
+  // matrices that are asymmetric beyond rounding (1000 eps) with kInvalidArgument.
   std::array<Mat<S, NX, NX>, N_MAX + 1> Q;      // [N+1] state Hessian (Q_N terminal)
   std::array<Mat<S, NU, NX>, N_MAX> S_ux;       // [N]   cross term
   std::array<Mat<S, NU, NU>, N_MAX> R;          // [N]   input Hessian

@@ -19,6 +19,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "firmware/common/flatten.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/solver/dynamics_structure_kind.hpp"
 
@@ -349,12 +350,14 @@ struct StageProductsWithA<S, NX, NU, true> {
 };
 
 // One backward Riccati step (see the file comment). dQ / dR are diagonal additions (soft
-// penalties, barrier terms). Q, R and P_next are symmetric (the OCP makes them exactly so):
-// only their lower triangles enter H and P_out. If want_value is false, P_out / p_out are not
+// penalties, barrier terms). Q and R must be exactly symmetric (RiccatiQpSolver::prepare()
+// checks it; the OCP makes them so): only their lower triangles are read. P_next is read in
+// full (the products P B, P b, P Aq), so it must be stored whole; P_out is written whole,
+// exactly symmetric (lower triangle mirrored). If want_value is false, P_out / p_out are not
 // computed (stage 0, whose state is given). Returns false if the masked H is not positive
 // definite.
 template <typename S, int NX, int NU, bool kQuadA = false>
-bool riccatiStep(const Mat<S, NX, NX>& A, const Mat<S, NX, NU>& B, const Vec<S, NX>& b,
+PAMPC_FLATTEN bool riccatiStep(const Mat<S, NX, NX>& A, const Mat<S, NX, NU>& B, const Vec<S, NX>& b,
                  const Mat<S, NX, NX>& Q, const Vec<S, NX>& dQ, const Vec<S, NX>& q,
                  const Mat<S, NU, NX>& Sx, const Mat<S, NU, NU>& R, const Vec<S, NU>& dR,
                  const Vec<S, NU>& r, const StageFixing<S, NU>& fix, const Mat<S, NX, NX>& P_next,

@@ -38,6 +38,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -86,7 +87,12 @@ class RiccatiQpSolver {
     bool last_used_fallback = false;
   };
 
-  RiccatiQpSolver() { resetWorkingSet(); }
+  RiccatiQpSolver() {
+    resetWorkingSet();
+    // The quadrotor Riccati step updates one upper entry of P in place before mirroring over
+    // it: start from defined values (init time only).
+    for (auto& P : P_) P.setZero();
+  }
 
   Status prepare(const Data& qp) { return prepareImpl(qp, true); }
 
@@ -125,10 +131,10 @@ class RiccatiQpSolver {
 
   // Cold start: every bound inactive.
   void resetWorkingSet() {
-    for (auto& st : ws_u_)
-      for (auto& f : st) f = 0;
-    for (auto& st : ws_s_)
-      for (auto& f : st) f = 0;
+    // memset: GCC 12's -Wstringop-overflow misreads nested range-for loops over ws_s_ once
+    // prepare() is inlined into a caller (a false "region of size 0").
+    std::memset(ws_u_, 0, sizeof(ws_u_));
+    std::memset(ws_s_, 0, sizeof(ws_s_));
     factor_valid_ = false;
   }
 
@@ -170,6 +176,19 @@ class RiccatiQpSolver {
   static bool quadrotorA(const Data& qp) {
     return kQuadrotorLayout && qp.dynamics_structure == DynamicsStructure::kQuadrotor;
   }
+  // |m_rc - m_cr| within 1000 eps of the entries' scale (their size, or the geometric mean of
+  // the two diagonal entries: products like J'WJ computed in two orders differ by that much).
+  template <int M>
+  static bool symmetricUpToRounding(const Mat<S, M, M>& m) {
+    const S tol = S(1000) * std::numeric_limits<S>::epsilon();
+    for (int c = 0; c < M; ++c)
+      for (int r = c + 1; r < M; ++r) {
+        const S scale = std::max({std::abs(m(r, c)), std::abs(m(c, r)),
+                                  std::sqrt(std::abs(m(r, r)) * std::abs(m(c, c)))});
+        if (!(std::abs(m(r, c) - m(c, r)) <= tol * scale)) return false;
+      }
+    return true;
+  }
   // Every entry of A outside the kQuadrotor pattern has its exact value (0; 1 on the p-p and
   // v-v diagonals; 0 off the diagonal of the p-v block).
   static bool quadrotorPatternOfA(const Mat<S, NX, NX>& A) {
@@ -205,6 +224,14 @@ class RiccatiQpSolver {
     }
     if (check_matrices && (!qp.Q[N].allFinite() || !qp.q[N].allFinite()))
       return Status::kNonFiniteInput;
+    // The Riccati step reads only the lower triangles of Q and R (ocp_qp.hpp): a matrix that
+    // is asymmetric beyond rounding would silently stand for a different QP, so it is refused.
+    if (check_matrices) {
+      for (int i = 0; i <= N; ++i)
+        if (!symmetricUpToRounding(qp.Q[i])) return Status::kInvalidArgument;
+      for (int i = 0; i < N; ++i)
+        if (!symmetricUpToRounding(qp.R[i])) return Status::kInvalidArgument;
+    }
     if (check_matrices && quadrotorA(qp)) {
       for (int i = 0; i < N; ++i)
         if (!quadrotorPatternOfA(qp.A[i])) return Status::kInvalidArgument;
@@ -265,7 +292,7 @@ class RiccatiQpSolver {
   }
 
   // Backward pass from node `from` (N: terminal included) down to stage 0.
-  PAMPC_FLATTEN Status factoriseFrom(const Data& qp, int from) {
+  Status factoriseFrom(const Data& qp, int from) {
     ++counters_.factorisations;
     Vec<S, NX> dQ, qmod;
     int start = from;

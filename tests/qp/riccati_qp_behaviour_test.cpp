@@ -257,6 +257,23 @@ TEST_F(RiccatiQpBadInput, CrossedInputBoundsAreAnInvalidArgument) {
   EXPECT_TRUE(hasPattern(*sol));
 }
 
+// The Riccati step reads only the lower triangles of Q and R: one asymmetric beyond rounding
+// would stand for a different QP without a word, so prepare() refuses it.
+TEST_F(RiccatiQpBadInput, AsymmetricStateOrInputHessianIsAnInvalidArgument) {
+  ASSERT_EQ(solver->prepare(*qp), Status::kOk);  // the random QP: symmetric up to rounding
+  qp->Q[6](1, 4) += 1e-9;
+  EXPECT_EQ(solver->prepare(*qp), Status::kInvalidArgument);
+  EXPECT_EQ(solver->solve(*qp, dx0, *sol), Status::kNotInitialised);
+  qp->Q[6](4, 1) = qp->Q[6](1, 4);
+  ASSERT_EQ(solver->prepare(*qp), Status::kOk);
+  qp->Q[qp->horizon_nodes](0, 9) += 1.0;  // the terminal Q too
+  EXPECT_EQ(solver->prepare(*qp), Status::kInvalidArgument);
+  qp->Q[qp->horizon_nodes](9, 0) = qp->Q[qp->horizon_nodes](0, 9);
+  qp->R[2](3, 0) -= 0.5;
+  EXPECT_EQ(solver->prepare(*qp), Status::kInvalidArgument);
+  EXPECT_TRUE(hasPattern(*sol));
+}
+
 TEST_F(RiccatiQpBadInput, HorizonBeyondCapacityIsAnInvalidArgument) {
   qp->horizon_nodes = kNmax + 1;
   EXPECT_EQ(solver->prepare(*qp), Status::kInvalidArgument);
