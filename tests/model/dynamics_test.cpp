@@ -58,32 +58,48 @@ TEST(QuadrotorDynamics, ThrustPointsAlongRotatedBodyZ) {
   EXPECT_LT((xdot.segment<3>(sx::kVel) - expected).norm(), 1e-12);
 }
 
+// A random state with a unit quaternion and a thrust near hover.
+template <typename S>
+void randomSample(Vec<S, kNx>& x, Vec<S, kNu>& u) {
+  x = Vec<S, kNx>::Random();
+  Vec4<S> q = x.template segment<4>(sx::kQuat);
+  quat::normalise(q);
+  x.template segment<4>(sx::kQuat) = q;
+  u = Vec<S, kNu>::Random();
+  u[0] += S(10);
+}
+
+// [df/dx df/du] by central differences of evaluate().
+template <typename S>
+Mat<S, kNx, kNx + kNu> centralDifferences(const QuadrotorDynamics<S>& f, const Vec<S, kNx>& x,
+                                          const Vec<S, kNu>& u, double step) {
+  Mat<S, kNx, kNx + kNu> fd;
+  for (int j = 0; j < kNx + kNu; ++j) {
+    Vec<S, kNx> xp = x, xm = x;
+    Vec<S, kNu> up = u, um = u;
+    if (j < kNx) { xp[j] += S(step); xm[j] -= S(step); }
+    else { up[j - kNx] += S(step); um[j - kNx] -= S(step); }
+    Vec<S, kNx> fp, fm;
+    f.evaluate(xp, up, fp);
+    f.evaluate(xm, um, fm);
+    fd.col(j) = (fp - fm) / S(2 * step);
+  }
+  return fd;
+}
+
 template <typename S>
 void checkJacobiansAgainstCentralDifferences(double tol, double step) {
   QuadrotorDynamics<S> f;
   std::srand(7);
   for (int k = 0; k < 1000; ++k) {
-    Vec<S, kNx> x = Vec<S, kNx>::Random();
-    Vec4<S> q = x.template segment<4>(sx::kQuat);
-    quat::normalise(q);
-    x.template segment<4>(sx::kQuat) = q;
-    Vec<S, kNu> u = Vec<S, kNu>::Random();
-    u[0] += S(10);
+    Vec<S, kNx> x;
+    Vec<S, kNu> u;
+    randomSample(x, u);
     Vec<S, kNx> xdot;
     Mat<S, kNx, kNx> A;
     Mat<S, kNx, kNu> B;
     f.evaluateWithJacobians(x, u, xdot, A, B);
-    Mat<S, kNx, kNx + kNu> fd;
-    for (int j = 0; j < kNx + kNu; ++j) {
-      Vec<S, kNx> xp = x, xm = x;
-      Vec<S, kNu> up = u, um = u;
-      if (j < kNx) { xp[j] += S(step); xm[j] -= S(step); }
-      else { up[j - kNx] += S(step); um[j - kNx] -= S(step); }
-      Vec<S, kNx> fp, fm;
-      f.evaluate(xp, up, fp);
-      f.evaluate(xm, um, fm);
-      fd.col(j) = (fp - fm) / S(2 * step);
-    }
+    const Mat<S, kNx, kNx + kNu> fd = centralDifferences(f, x, u, step);
     Mat<S, kNx, kNx + kNu> an;
     an << A, B;
     const double scale = 1.0 + double(fd.norm());
@@ -99,7 +115,6 @@ TEST(QuadrotorDynamics, JacobiansMatchCentralDifferencesInFloat) {
   checkJacobiansAgainstCentralDifferences<float>(1e-3, 1e-2);
 }
 
-}  // namespace
 // The structured entry point the RK4 kernel uses: its blocks against central differences of
 // evaluate(), its xdot equal to evaluate()'s, and the dense Jacobians zero outside those blocks.
 template <typename S>
@@ -107,12 +122,9 @@ void checkAttitudeJacobiansAgainstCentralDifferences(double tol, double step) {
   QuadrotorDynamics<S> f;
   std::srand(11);
   for (int k = 0; k < 1000; ++k) {
-    Vec<S, kNx> x = Vec<S, kNx>::Random();
-    Vec4<S> q = x.template segment<4>(sx::kQuat);
-    quat::normalise(q);
-    x.template segment<4>(sx::kQuat) = q;
-    Vec<S, kNu> u = Vec<S, kNu>::Random();
-    u[0] += S(10);
+    Vec<S, kNx> x;
+    Vec<S, kNu> u;
+    randomSample(x, u);
     Vec<S, kNx> xdot, xdot_plain;
     Mat<S, 7, 4> dqv_dq;
     Mat<S, 4, 3> dq_dw;
@@ -120,26 +132,9 @@ void checkAttitudeJacobiansAgainstCentralDifferences(double tol, double step) {
     f.evaluateWithAttitudeJacobians(x, u, xdot, dqv_dq, dq_dw, dv_dc);
     f.evaluate(x, u, xdot_plain);
     ASSERT_TRUE((xdot.array() == xdot_plain.array()).all()) << "sample " << k;
-    Mat<S, 7, 4> fd_q;
-    for (int j = 0; j < 4; ++j) {
-      Vec<S, kNx> xp = x, xm = x;
-      xp[sx::kQuat + j] += S(step);
-      xm[sx::kQuat + j] -= S(step);
-      Vec<S, kNx> fp, fm;
-      f.evaluate(xp, u, fp);
-      f.evaluate(xm, u, fm);
-      fd_q.col(j) = (fp - fm).template tail<7>() / S(2 * step);
-    }
-    Mat<S, kNx, kNu> fd_u;
-    for (int j = 0; j < kNu; ++j) {
-      Vec<S, kNu> up = u, um = u;
-      up[j] += S(step);
-      um[j] -= S(step);
-      Vec<S, kNx> fp, fm;
-      f.evaluate(x, up, fp);
-      f.evaluate(x, um, fm);
-      fd_u.col(j) = (fp - fm) / S(2 * step);
-    }
+    const Mat<S, kNx, kNx + kNu> fd = centralDifferences(f, x, u, step);
+    const Mat<S, 7, 4> fd_q = fd.template block<7, 4>(sx::kQuat, sx::kQuat);
+    const Mat<S, kNx, kNu> fd_u = fd.template rightCols<kNu>();
     const double scale = 1.0 + double(fd_q.norm()) + double(fd_u.norm());
     ASSERT_LT(double((dqv_dq - fd_q).norm()) / scale, tol) << "sample " << k;
     ASSERT_LT(double((dq_dw - fd_u.template block<4, 3>(sx::kQuat, su::kRate)).norm()) / scale, tol);
@@ -167,4 +162,5 @@ TEST(QuadrotorDynamics, AttitudeJacobianBlocksMatchCentralDifferencesInFloat) {
   checkAttitudeJacobiansAgainstCentralDifferences<float>(1e-3, 1e-2);
 }
 
+}  // namespace
 }  // namespace pampc
