@@ -24,6 +24,13 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/firmware/control/pampc_controller.hpp)
   target_compile_definitions(pampc_sil_runner PUBLIC PAMPC_SCALAR=${PAMPC_SCALAR})
   add_executable(pampc-sil main.cpp)
   target_link_libraries(pampc-sil PRIVATE pampc_sil_runner)
+  # The board flies float: the same SIL with the firmware in float (the Bullet world, camera
+  # and VIO stay double), whatever PAMPC_SCALAR is.
+  add_library(pampc_sil_runner_float STATIC sil_runner.cpp)
+  target_link_libraries(pampc_sil_runner_float PUBLIC pampc_sim_core pampc_hal_sim $<LINK_ONLY:pampc_firmware>)
+  target_compile_definitions(pampc_sil_runner_float PUBLIC PAMPC_SCALAR=float)
+  add_executable(pampc-sil-float main.cpp)
+  target_link_libraries(pampc-sil-float PRIVATE pampc_sil_runner_float)
   set(PAMPC_SIL_CLOSED_LOOP ON CACHE INTERNAL "")
 else()
   message(STATUS "pampc-sil: firmware/control/pampc_controller.hpp not there yet, closed loop not built")

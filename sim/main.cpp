@@ -1,5 +1,5 @@
 // pampc-sil: fly one scenario (or both perception modes with --compare) and write the run.
-//   pampc-sil --scenario FILE.yaml [--set key=value ...] [--perception on|off] [--compare] --out DIR
+//   pampc-sil --scenario FILE.yaml [--set key=value ...] [--perception on|off|two-step] [--compare] --out DIR
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -12,13 +12,16 @@
 namespace {
 
 const char* kUsage =
-    "usage: pampc-sil --scenario FILE.yaml [--set key=value ...] [--perception on|off] [--compare]\n"
+    "usage: pampc-sil --scenario FILE.yaml [--set key=value ...] [--perception on|off|two-step]\n"
+    "                 [--compare]\n"
     "                 [--quiet] --out DIR\n"
     "  --scenario FILE   scenario YAML (sim/scenarios/*.yaml; keys and defaults: sim/scenarios/README.md)\n"
     "  --set key=value   override any scenario key by dotted path, e.g. reference.speed_m_s=3,\n"
     "                    controller.Q_perception=0, landmarks.0.features=80 (repeatable)\n"
-    "  --perception X    on (PAMPC, default) or off (same MPC without perception cost)\n"
-    "  --compare         fly both modes into DIR/on and DIR/off and print a side-by-side table\n"
+    "  --perception X    on (PAMPC, default), off (the same MPC without perception cost), or\n"
+    "                    two-step (off + heading reference aimed at the point of interest each\n"
+    "                    tick: the alternative of paper Sec. VI, the baseline a user would fly)\n"
+    "  --compare         fly all three into DIR/on, DIR/off, DIR/two-step; print one table\n"
     "  --out DIR         where log.csv and summary.json go\n"
     "  --quiet           no progress line\n";
 
@@ -37,7 +40,7 @@ void printSummary(const pampc::sim::Summary& s, const std::string& dir) {
   warnInit(s);
   std::printf("%s (perception %s): %s after %.2f s; poi visible %.1f%%, mean reprojection %.1f px, "
               "position rmse %.3f m, rti mean %.0f us; real-time factor %.1f\n  wrote %s/log.csv, %s/summary.json\n",
-              s.scenario.c_str(), s.perception ? "on" : "off", s.end_reason.c_str(), s.sim_time_s,
+              s.scenario.c_str(), s.mode.c_str(), s.end_reason.c_str(), s.sim_time_s,
               100 * s.poi_visible_fraction, s.mean_reprojection_px, s.position_rmse_m, s.rti_time_us.mean,
               s.real_time_factor, dir.c_str(), dir.c_str());
 }
@@ -67,8 +70,9 @@ int main(int argc, char** argv) {
       sets.push_back(a.substr(6));
     } else if (a == "--perception") {
       const char* v = value("--perception");
-      if (!v || (std::strcmp(v, "on") != 0 && std::strcmp(v, "off") != 0))
-        return usageError("--perception takes on or off");
+      pampc::sim::PerceptionMode m;
+      if (!v || !pampc::sim::parsePerceptionMode(v, m))
+        return usageError("--perception takes on, off or two-step");
       perception = v;
     } else if (a == "--compare") {
       compare = true;
@@ -93,26 +97,26 @@ int main(int argc, char** argv) {
     pampc::sim::RunOptions opt;
     opt.progress = !quiet;
     if (!compare) {
-      opt.perception = (perception == "on");
-      opt.label = sc.name + (opt.perception ? " [on]" : " [off]");
+      (void)pampc::sim::parsePerceptionMode(perception, opt.mode);
+      opt.label = sc.name + " [" + perception + "]";
       const auto r = pampc::sim::runScenario(sc, opt);
       pampc::sim::writeRun(out_dir, r);
       printSummary(r.summary, out_dir);
       return 0;
     }
-    opt.perception = true;
-    opt.label = sc.name + " [on]";
-    const auto on = pampc::sim::runScenario(sc, opt);
-    pampc::sim::writeRun(out_dir + "/on", on);
-    opt.perception = false;
-    opt.label = sc.name + " [off]";
-    const auto off = pampc::sim::runScenario(sc, opt);
-    pampc::sim::writeRun(out_dir + "/off", off);
-    warnInit(on.summary);
-    warnInit(off.summary);
-    std::printf("%s", pampc::sim::compareTable(on.summary, off.summary).c_str());
-    std::printf("wrote %s/on/{log.csv,summary.json} and %s/off/{log.csv,summary.json}\n", out_dir.c_str(),
-                out_dir.c_str());
+    std::vector<pampc::sim::Summary> runs;
+    for (pampc::sim::PerceptionMode m : {pampc::sim::PerceptionMode::kOn, pampc::sim::PerceptionMode::kOff,
+                                         pampc::sim::PerceptionMode::kTwoStep}) {
+      opt.mode = m;
+      const std::string name = pampc::sim::toString(m);
+      opt.label = sc.name + " [" + name + "]";
+      const auto r = pampc::sim::runScenario(sc, opt);
+      pampc::sim::writeRun(out_dir + "/" + name, r);
+      warnInit(r.summary);
+      runs.push_back(r.summary);
+    }
+    std::printf("%s", pampc::sim::compareTable(runs).c_str());
+    std::printf("wrote %s/{on,off,two-step}/{log.csv,summary.json}\n", out_dir.c_str());
     return 0;
   } catch (const pampc::sim::ScenarioError& e) {
     std::fprintf(stderr, "pampc-sil: %s\n", e.what());

@@ -40,14 +40,16 @@ Summary summarise(const std::vector<TickRow>& rows) {
   Summary s;
   s.ticks = static_cast<int>(rows.size());
   if (rows.empty()) return s;
-  int visible = 0, speed_n = 0, min_feat = rows.front().tracked_features;
+  int visible = 0, speed_n = 0, min_feat = rows.front().tracked_features, since_first = 0;
   double reproj = 0, speed = 0, se = 0, feats = 0;
   std::vector<double> rti;
   for (const TickRow& r : rows) {
     if (r.poi_visible) {
       ++visible;
       reproj += r.poi_reprojection_px;
+      if (s.first_visible_s < 0) s.first_visible_s = r.t_s;
     }
+    if (s.first_visible_s >= 0) ++since_first;
     if (r.poi_speed_valid) {
       ++speed_n;
       speed += r.poi_image_speed_px_s;
@@ -69,6 +71,7 @@ Summary summarise(const std::vector<TickRow>& rows) {
     min_feat = std::min(min_feat, r.tracked_features);
   }
   s.poi_visible_fraction = static_cast<double>(visible) / rows.size();
+  s.visible_after_first_fraction = since_first ? static_cast<double>(visible) / since_first : 0.0;
   s.mean_reprojection_px = visible ? reproj / visible : 0.0;
   s.mean_image_speed_px_s = speed_n ? speed / speed_n : 0.0;
   s.position_rmse_m = std::sqrt(se / rows.size());
@@ -141,6 +144,8 @@ std::string summaryJson(const Summary& s) {
   o << "{\n"
     << "  \"scenario\": \"" << s.scenario << "\",\n"
     << "  \"perception\": " << b(s.perception) << ",\n"
+    << "  \"mode\": \"" << s.mode << "\",\n"
+    << "  \"scalar\": \"" << s.scalar << "\",\n"
     << "  \"completed\": " << b(s.completed) << ",\n"
     << "  \"crashed\": " << b(s.crashed) << ",\n"
     << "  \"estimator_lost\": " << b(s.estimator_lost) << ",\n"
@@ -149,6 +154,8 @@ std::string summaryJson(const Summary& s) {
     << "  \"sim_time_s\": " << num(s.sim_time_s) << ",\n"
     << "  \"ticks\": " << s.ticks << ",\n"
     << "  \"poi_visible_fraction\": " << num(s.poi_visible_fraction) << ",\n"
+    << "  \"first_visible_s\": " << (s.first_visible_s < 0 ? std::string("null") : num(s.first_visible_s)) << ",\n"
+    << "  \"visible_after_first_fraction\": " << num(s.visible_after_first_fraction) << ",\n"
     << "  \"mean_reprojection_px\": " << num(s.mean_reprojection_px) << ",\n"
     << "  \"mean_image_speed_px_s\": " << num(s.mean_image_speed_px_s) << ",\n"
     << "  \"position_rmse_m\": " << num(s.position_rmse_m) << ",\n"

@@ -67,12 +67,16 @@ struct Stats {
 
 struct Summary {
   std::string scenario;
-  bool perception = true;
+  bool perception = true;        // perception cost on (mode "on")
+  std::string mode = "on";       // on | off | two-step (sil_runner.hpp PerceptionMode)
+  std::string scalar = "double"; // the firmware's scalar in this SIL build (pampc-sil-float: float)
   bool completed = false, crashed = false, estimator_lost = false;
   std::string end_reason;
   double sim_time_s = 0, duration_s = 0;
   int ticks = 0;
   double poi_visible_fraction = 0, mean_reprojection_px = 0, mean_image_speed_px_s = 0;
+  double first_visible_s = -1;               // time of the first tick with the point visible (-1: never)
+  double visible_after_first_fraction = 0;   // visible fraction of the ticks from that one on
   double position_rmse_m = 0, final_position_error_m = 0, max_position_error_m = 0;
   double max_pitch_deg = 0, max_tilt_deg = 0, max_altitude_gain_m = 0;
   int solver_failures = 0;

@@ -40,10 +40,14 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kBoardBudget_s = 0.008;
 constexpr double kHostBudget_s = 1.0;
 
-ControllerParams<S> controllerParams(const Scenario& sc, bool perception) {
+ControllerParams<S> controllerParams(const Scenario& sc, PerceptionMode mode) {
   ControllerParams<S> p;
   p.camera.fx = static_cast<S>(sc.camera.fx);
   p.camera.fy = static_cast<S>(sc.camera.fy);
+  p.camera.width_px = static_cast<S>(sc.camera.width);
+  p.camera.height_px = static_cast<S>(sc.camera.height);
+  p.camera.cx_px = static_cast<S>(sc.camera.cx);
+  p.camera.cy_px = static_cast<S>(sc.camera.cy);
   p.camera.p_B_C = sc.camera.p_B_C.cast<S>();
   p.camera.q_B_C = sc.camera.q_B_C.cast<S>();
   p.control_period_s = static_cast<S>(1.0 / sc.physics.control_rate_hz);
@@ -51,11 +55,14 @@ ControllerParams<S> controllerParams(const Scenario& sc, bool perception) {
     if (setParameter(p, name.c_str(), value) != Status::kOk)
       throw ScenarioError(sc.source_file + ": controller." + name + " = " + std::to_string(value) + " refused");
   }
-  if (!perception) {  // the same MPC without any perception cost
+  if (mode != PerceptionMode::kOn) {  // the same MPC without any perception cost
     p.perception_enabled = false;
     p.weights.Q_perception = S(0);
     p.weights.Q_perception_velocity = S(0);
+    p.weights.Q_field_of_view = S(0);
+    p.heading_to_poi = false;
   }
+  if (mode == PerceptionMode::kTwoStep) p.heading_to_poi = true;
   const char* why = nullptr;
   if (validate(p, &why) != Status::kOk)
     throw ScenarioError(sc.source_file + ": controller parameters refused: " + why);
@@ -116,9 +123,28 @@ bool commandInBounds(const RateCommand<S>& c, const ControllerParams<S>& p) {
 
 }  // namespace
 
+const char* toString(PerceptionMode m) {
+  switch (m) {
+    case PerceptionMode::kOn: return "on";
+    case PerceptionMode::kOff: return "off";
+    case PerceptionMode::kTwoStep: return "two-step";
+  }
+  return "?";
+}
+
+bool parsePerceptionMode(const std::string& text, PerceptionMode& m) {
+  for (PerceptionMode c : {PerceptionMode::kOn, PerceptionMode::kOff, PerceptionMode::kTwoStep}) {
+    if (text == toString(c)) {
+      m = c;
+      return true;
+    }
+  }
+  return false;
+}
+
 RunResult runScenario(const Scenario& sc, const RunOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
-  const ControllerParams<S> params = controllerParams(sc, opt.perception);
+  const ControllerParams<S> params = controllerParams(sc, opt.mode);
 
   VehicleWorld world(sc);
   CameraModel camera(sc);
@@ -172,7 +198,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& opt) {
   result.rows.reserve(static_cast<std::size_t>(steps / ctrl_div + 2));
   Summary& sum = result.summary;
   sum.scenario = sc.name;
-  sum.perception = opt.perception;
+  sum.perception = (opt.mode == PerceptionMode::kOn);
+  sum.mode = toString(opt.mode);
   sum.duration_s = sc.duration_s;
 
   vio.recordTruth(world.state());
@@ -412,7 +439,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& opt) {
   const std::string name = sum.scenario;
   sum = stats;
   sum.scenario = name;
-  sum.perception = opt.perception;
+  sum.perception = (opt.mode == PerceptionMode::kOn);
+  sum.mode = toString(opt.mode);
+  sum.scalar = sizeof(S) == sizeof(float) ? "float" : "double";
   sum.duration_s = sc.duration_s;
   sum.crashed = crashed;
   sum.estimator_lost = lost;
@@ -439,54 +468,62 @@ void writeRun(const std::string& dir, const RunResult& r) {
   writeSummaryJson(dir + "/summary.json", r.summary);
 }
 
-std::string compareTable(const Summary& on, const Summary& off) {
+std::string compareTable(const std::vector<Summary>& runs) {
   struct Line {
     const char* key;
-    double a, b;
-    const char* fmt;
+    double (*get)(const Summary&);
+    const char* fmt;  // "bool" or a printf format
   };
-  auto bl = [](bool v) { return v ? 1.0 : 0.0; };
   const Line lines[] = {
-      {"completed", bl(on.completed), bl(off.completed), "bool"},
-      {"crashed", bl(on.crashed), bl(off.crashed), "bool"},
-      {"estimator_lost", bl(on.estimator_lost), bl(off.estimator_lost), "bool"},
-      {"sim_time_s", on.sim_time_s, off.sim_time_s, "%.2f"},
-      {"poi_visible_fraction", on.poi_visible_fraction, off.poi_visible_fraction, "%.3f"},
-      {"mean_reprojection_px", on.mean_reprojection_px, off.mean_reprojection_px, "%.1f"},
-      {"mean_image_speed_px_s", on.mean_image_speed_px_s, off.mean_image_speed_px_s, "%.1f"},
-      {"mean_tracked_features", on.mean_tracked_features, off.mean_tracked_features, "%.1f"},
-      {"min_tracked_features", double(on.min_tracked_features), double(off.min_tracked_features), "%.0f"},
-      {"position_rmse_m", on.position_rmse_m, off.position_rmse_m, "%.3f"},
-      {"final_position_error_m", on.final_position_error_m, off.final_position_error_m, "%.3f"},
-      {"max_pitch_deg", on.max_pitch_deg, off.max_pitch_deg, "%.1f"},
-      {"max_tilt_deg", on.max_tilt_deg, off.max_tilt_deg, "%.1f"},
-      {"max_altitude_gain_m", on.max_altitude_gain_m, off.max_altitude_gain_m, "%.3f"},
-      {"final_vio_drift_m", on.final_vio_drift_m, off.final_vio_drift_m, "%.3f"},
-      {"solver_failures", double(on.solver_failures), double(off.solver_failures), "%.0f"},
-      {"fallback_ticks", double(on.fallback_ticks), double(off.fallback_ticks), "%.0f"},
-      {"commands_non_finite", double(on.commands_non_finite), double(off.commands_non_finite), "%.0f"},
-      {"commands_out_of_bounds", double(on.commands_out_of_bounds), double(off.commands_out_of_bounds), "%.0f"},
-      {"rti_time_us.mean", on.rti_time_us.mean, off.rti_time_us.mean, "%.0f"},
-      {"rti_time_us.p50", on.rti_time_us.p50, off.rti_time_us.p50, "%.0f"},
-      {"rti_time_us.p99", on.rti_time_us.p99, off.rti_time_us.p99, "%.0f"},
-      {"rti_time_us.max", on.rti_time_us.max, off.rti_time_us.max, "%.0f"},
-      {"real_time_factor", on.real_time_factor, off.real_time_factor, "%.1f"},
+      {"completed", [](const Summary& s) { return s.completed ? 1.0 : 0.0; }, "bool"},
+      {"crashed", [](const Summary& s) { return s.crashed ? 1.0 : 0.0; }, "bool"},
+      {"estimator_lost", [](const Summary& s) { return s.estimator_lost ? 1.0 : 0.0; }, "bool"},
+      {"sim_time_s", [](const Summary& s) { return s.sim_time_s; }, "%.2f"},
+      {"poi_visible_fraction", [](const Summary& s) { return s.poi_visible_fraction; }, "%.3f"},
+      {"mean_reprojection_px", [](const Summary& s) { return s.mean_reprojection_px; }, "%.1f"},
+      {"mean_image_speed_px_s", [](const Summary& s) { return s.mean_image_speed_px_s; }, "%.1f"},
+      {"mean_tracked_features", [](const Summary& s) { return s.mean_tracked_features; }, "%.1f"},
+      {"min_tracked_features", [](const Summary& s) { return double(s.min_tracked_features); }, "%.0f"},
+      {"position_rmse_m", [](const Summary& s) { return s.position_rmse_m; }, "%.3f"},
+      {"final_position_error_m", [](const Summary& s) { return s.final_position_error_m; }, "%.3f"},
+      {"max_pitch_deg", [](const Summary& s) { return s.max_pitch_deg; }, "%.1f"},
+      {"max_tilt_deg", [](const Summary& s) { return s.max_tilt_deg; }, "%.1f"},
+      {"max_altitude_gain_m", [](const Summary& s) { return s.max_altitude_gain_m; }, "%.3f"},
+      {"final_vio_drift_m", [](const Summary& s) { return s.final_vio_drift_m; }, "%.3f"},
+      {"solver_failures", [](const Summary& s) { return double(s.solver_failures); }, "%.0f"},
+      {"fallback_ticks", [](const Summary& s) { return double(s.fallback_ticks); }, "%.0f"},
+      {"commands_non_finite", [](const Summary& s) { return double(s.commands_non_finite); }, "%.0f"},
+      {"commands_out_of_bounds", [](const Summary& s) { return double(s.commands_out_of_bounds); }, "%.0f"},
+      {"rti_time_us.mean", [](const Summary& s) { return s.rti_time_us.mean; }, "%.0f"},
+      {"rti_time_us.p50", [](const Summary& s) { return s.rti_time_us.p50; }, "%.0f"},
+      {"rti_time_us.p99", [](const Summary& s) { return s.rti_time_us.p99; }, "%.0f"},
+      {"rti_time_us.max", [](const Summary& s) { return s.rti_time_us.max; }, "%.0f"},
+      {"real_time_factor", [](const Summary& s) { return s.real_time_factor; }, "%.1f"},
   };
   std::string out;
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%-26s %14s %14s\n", on.scenario.c_str(), "perception on", "perception off");
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%-26s", runs.empty() ? "" : runs.front().scenario.c_str());
   out += buf;
-  for (const Line& l : lines) {
-    char a[32], b[32];
-    if (std::string(l.fmt) == "bool") {
-      std::snprintf(a, sizeof a, "%s", l.a != 0 ? "true" : "false");
-      std::snprintf(b, sizeof b, "%s", l.b != 0 ? "true" : "false");
-    } else {
-      std::snprintf(a, sizeof a, l.fmt, l.a);
-      std::snprintf(b, sizeof b, l.fmt, l.b);
-    }
-    std::snprintf(buf, sizeof buf, "  %-24s %14s %14s\n", l.key, a, b);
+  for (const Summary& s : runs) {
+    std::snprintf(buf, sizeof buf, " %14s", s.mode.c_str());
     out += buf;
+  }
+  out += "\n";
+  for (const Line& l : lines) {
+    std::snprintf(buf, sizeof buf, "  %-24s", l.key);
+    out += buf;
+    for (const Summary& s : runs) {
+      const double v = l.get(s);
+      char cell[32];
+      if (std::string(l.fmt) == "bool") {
+        std::snprintf(cell, sizeof cell, "%s", v != 0 ? "true" : "false");
+      } else {
+        std::snprintf(cell, sizeof cell, l.fmt, v);
+      }
+      std::snprintf(buf, sizeof buf, " %14s", cell);
+      out += buf;
+    }
+    out += "\n";
   }
   return out;
 }

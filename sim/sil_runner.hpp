@@ -14,8 +14,18 @@
 namespace pampc {
 namespace sim {
 
+// What flies: PAMPC, the same MPC without perception cost, or that MPC with its heading
+// reference aimed at the point of interest each tick (the two-step alternative of paper
+// Sec. VI). The two baselines are what a user without PAMPC would fly.
+enum class PerceptionMode { kOn, kOff, kTwoStep };
+
+// "on", "off", "two-step"
+const char* toString(PerceptionMode m);
+// false for anything else
+bool parsePerceptionMode(const std::string& text, PerceptionMode& m);
+
 struct RunOptions {
-  bool perception = true;
+  PerceptionMode mode = PerceptionMode::kOn;
   bool progress = false;  // a progress line on stderr for runs longer than a couple of seconds
   std::string label;      // shown on the progress line
 };
@@ -31,8 +41,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& options);
 // Writes DIR/log.csv and DIR/summary.json (creating DIR).
 void writeRun(const std::string& dir, const RunResult& r);
 
-// The side-by-side table of --compare.
-std::string compareTable(const Summary& on, const Summary& off);
+// The side-by-side table of --compare: one column per run, headed by its mode.
+std::string compareTable(const std::vector<Summary>& runs);
 
 }  // namespace sim
 }  // namespace pampc

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The README's "fly" command: builds the SIL on the host and flies the default scenario with
-# and without perception awareness, then plots both runs.
+# PAMPC and with both baselines (perception off; two-step: heading aimed at the point of
+# interest), then plots PAMPC beside the two-step baseline.
 #   1. toolchain/setup-host.sh
 #   2. host Release build of the SIL binary                  -> build/
-#   3. pampc-sil --scenario <scenario> --compare --out <out>  -> <out>/on, <out>/off
-#   4. plot script over <out>/on and <out>/off
+#   3. pampc-sil --scenario <scenario> --compare --out <out>  -> <out>/on, <out>/off, <out>/two-step
+#   4. plot script over <out>/on and <out>/two-step
 # Extra arguments are passed to pampc-sil (e.g. --set reference.speed_m_s=2).
 set -euo pipefail
 
@@ -42,18 +43,18 @@ cmake --build "${BUILD_DIR}" -j "${JOBS}" --target "${SIL_TARGET}" > "${log}" 2>
 [[ -x "${SIL_BIN}" ]] || die "${SIL_BIN} was not produced by target ${SIL_TARGET}"
 [[ -f "${SCENARIO}" ]] || die "scenario ${SCENARIO} not found"
 
-echo "==> fly ${SCENARIO} (perception on and off)"
+echo "==> fly ${SCENARIO} (perception on, off, two-step)"
 mkdir -p "${OUT_DIR}"
 "${SIL_BIN}" --scenario "${SCENARIO}" --compare --out "${OUT_DIR}" "$@" ||
   die "${SIL_BIN} --scenario ${SCENARIO} --compare --out ${OUT_DIR}"
 
 echo "==> plot"
 [[ -f "${PLOT_SCRIPT}" ]] || die "plot script ${PLOT_SCRIPT} not found"
-MPLBACKEND=Agg "${PYTHON}" "${PLOT_SCRIPT}" "${OUT_DIR}/on" "${OUT_DIR}/off" --out "${OUT_DIR}" ||
-  die "${PYTHON} ${PLOT_SCRIPT} ${OUT_DIR}/on ${OUT_DIR}/off"
+MPLBACKEND=Agg "${PYTHON}" "${PLOT_SCRIPT}" "${OUT_DIR}/on" "${OUT_DIR}/two-step" --out "${OUT_DIR}" ||
+  die "${PYTHON} ${PLOT_SCRIPT} ${OUT_DIR}/on ${OUT_DIR}/two-step"
 
 echo
-echo "fly: done. Runs: ${OUT_DIR}/on, ${OUT_DIR}/off (log.csv, summary.json)."
+echo "fly: done. Runs: ${OUT_DIR}/on, ${OUT_DIR}/off, ${OUT_DIR}/two-step (log.csv, summary.json)."
 figures=$(find "${OUT_DIR}" -type f \( -name '*.png' -o -name '*.pdf' -o -name '*.svg' \) | sort)
 if [[ -n "${figures}" ]]; then
   echo "fly: figures:"

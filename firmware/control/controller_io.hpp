@@ -80,6 +80,7 @@ struct ControllerCounters {
   std::uint32_t deadline_overruns = 0;      // kFallbackDeadlineOverrun
   std::uint32_t reference_non_finite = 0;   // kFallbackReferenceNonFinite
   std::uint32_t poi_dropped = 0;            // ticks whose point of interest was unusable (no fallback)
+  std::uint32_t poi_held = 0;               // of those, ticks flown on the last usable one (poi_hold_s)
   std::uint32_t prepare_failures = 0;       // prepare() returned a non-usable status
   std::uint32_t reinitialisations = 0;      // solver re-initialised from the estimate
   std::uint32_t output_clamped = 0;         // output edge had to clamp a command into bounds

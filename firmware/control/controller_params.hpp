@@ -37,6 +37,14 @@ struct ControllerParams {
   S control_period_s = S(0.01);  // tick period of the caller (s): the solution is shifted by
                                  // round(control_period_s / dt_s) nodes per tick (0 at 100 Hz, dt 0.1)
   bool perception_enabled = true;  // false: no image-position / image-velocity cost at all
+  // true: each node's heading reference points the camera's optical axis (horizontally) at the
+  // point of interest (the last known one while none is delivered); see poi_heading.hpp. With
+  // perception_enabled = false this is the two-step baseline (plain MPC + yaw at the target).
+  bool heading_to_poi = false;
+  // Perception residual (model/perception_residual.hpp): 1 = bearing (default: its only
+  // minimum is the point on the optical axis in front of the camera), 0 = the paper's image
+  // coordinates (Eq. 5-6; a false minimum with the point straight behind), for comparison.
+  int perception_residual = 1;
   int integrator_substeps = 1;     // RK4 steps per shooting interval, [1, 16]
 
   S gravity_m_s2 = S(9.81);  // the hover thrust (m/s^2) of the mass-normalised model
@@ -44,6 +52,10 @@ struct ControllerParams {
   // Latency compensation: the estimate is predicted forward over this time with the model and
   // the planned inputs before it is embedded (s). 0 = off.
   S latency_compensation_s = S(0.0);
+  // When no usable point of interest arrives, the last usable one (a world point: it stays where
+  // it was when the features left the image) keeps the perception terms for this long after its
+  // stamp, so the controller can bring it back into view (s). 0 = drop the terms at once.
+  S poi_hold_s = S(1.0);
   // An estimate older than this (t_now - stamp) is stale: fallback (s).
   S estimate_stale_timeout_s = S(0.05);
   // The last valid solution is replayed (shifted in time) while younger than this (s); after it
@@ -99,10 +111,11 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
   const S scalars[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity, w.Q_perception,
                        w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
                        w.state_cost_exponential, w.perception_cost_exponential,
-                       w.terminal_state_scale, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
+                       w.terminal_state_scale, w.Q_field_of_view, c.width_px, c.height_px,
+                       c.cx_px, c.cy_px, c.fov_margin_px, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
                        b.max_bodyrate_z, b.max_velocity, b.velocity_slack_weight, c.fx, c.fy,
                        c.min_depth_m, p.horizon_s, p.dt_s, p.control_period_s, p.gravity_m_s2,
-                       p.latency_compensation_s, p.estimate_stale_timeout_s,
+                       p.latency_compensation_s, p.poi_hold_s, p.estimate_stale_timeout_s,
                        p.shifted_solution_max_age_s, p.estimate_quaternion_norm_tolerance,
                        p.init_tolerance, h.attitude_gain_1_s,
                        h.velocity_gain_1_s, h.max_tilt_rad, h.max_bodyrate_rad_s};
@@ -120,7 +133,7 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
   // 2. Weights: a negative weight makes the cost non-convex (Gauss-Newton Hessian indefinite).
   const S weights[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity, w.Q_perception,
                        w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
-                       w.terminal_state_scale};
+                       w.terminal_state_scale, w.Q_field_of_view};
   for (S v : weights) {
     if (v < S(0)) {
       *why = "a cost weight (Q_* / R_* / terminal_state_scale) is negative";
@@ -176,6 +189,18 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
     *why = "camera min_depth_m must be > 0 m";
     return Status::kInvalidArgument;
   }
+  if (!(c.width_px > S(0)) || !(c.height_px > S(0)) || !(c.cx_px > S(0)) || !(c.cx_px < c.width_px) ||
+      !(c.cy_px > S(0)) || !(c.cy_px < c.height_px)) {
+    *why = "image_width_px / image_height_px must be > 0 and the principal point cx, cy inside the image";
+    return Status::kInvalidArgument;
+  }
+  {
+    const S edge_px = std::fmin(std::fmin(c.cx_px, c.width_px - c.cx_px), std::fmin(c.cy_px, c.height_px - c.cy_px));
+    if (c.fov_margin_px < S(0) || !(c.fov_margin_px < edge_px)) {
+      *why = "fov_margin_px must be >= 0 and smaller than the principal point's distance to every image edge";
+      return Status::kInvalidArgument;
+    }
+  }
   if (std::fabs(c.q_B_C.norm() - S(1)) > S(1e-3)) {
     *why = "q_B_C must be a unit quaternion (|q| within 1e-3 of 1)";
     return Status::kInvalidArgument;
@@ -211,6 +236,10 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
     *why = "latency_compensation_s must lie in [0, dt_s]";
     return Status::kInvalidArgument;
   }
+  if (p.poi_hold_s < S(0) || p.poi_hold_s > S(10)) {
+    *why = "poi_hold_s must lie in [0, 10] s";
+    return Status::kInvalidArgument;
+  }
   if (!(p.estimate_stale_timeout_s > S(0))) {
     *why = "estimate_stale_timeout_s must be > 0 s";
     return Status::kInvalidArgument;
@@ -222,6 +251,10 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
   if (!(p.estimate_quaternion_norm_tolerance > S(0)) ||
       p.estimate_quaternion_norm_tolerance > S(0.5)) {
     *why = "estimate_quaternion_norm_tolerance must lie in (0, 0.5]";
+    return Status::kInvalidArgument;
+  }
+  if (p.perception_residual != 0 && p.perception_residual != 1) {
+    *why = "perception_residual must be 0 (image plane) or 1 (bearing)";
     return Status::kInvalidArgument;
   }
   if (p.integrator_substeps < 1 || p.integrator_substeps > 16) {
@@ -259,9 +292,10 @@ Status validate(const ControllerParams<S>& p, const char** reason) {
 
 // ---- Name-based access (SIL `--set controller.X=v`, parameter store) ----------------------
 // Scalar names: every PampcWeights / PampcBounds member by its own name, camera fx, fy,
-// min_depth_m, and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1),
+// min_depth_m, image_width_px, image_height_px, cx, cy, fov_margin_px, and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1),
+// heading_to_poi (0 / 1), perception_residual (0 image plane / 1 bearing),
 // integrator_substeps, gravity_m_s2,
-// latency_compensation_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
+// latency_compensation_s, poi_hold_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
 // estimate_quaternion_norm_tolerance, init_max_iterations, init_tolerance,
 // hover_hold.attitude_gain_1_s, hover_hold.velocity_gain_1_s,
 // hover_hold.max_tilt_rad, hover_hold.max_bodyrate_rad_s; components p_B_C.x|y|z and
@@ -287,6 +321,7 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
       {"Q_velocity", &w.Q_velocity},
       {"Q_perception", &w.Q_perception},
       {"Q_perception_velocity", &w.Q_perception_velocity},
+      {"Q_field_of_view", &w.Q_field_of_view},
       {"R_thrust", &w.R_thrust},
       {"R_pitchroll", &w.R_pitchroll},
       {"R_yaw", &w.R_yaw},
@@ -302,6 +337,11 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
       {"fx", &c.fx},
       {"fy", &c.fy},
       {"min_depth_m", &c.min_depth_m},
+      {"image_width_px", &c.width_px},
+      {"image_height_px", &c.height_px},
+      {"cx", &c.cx_px},
+      {"cy", &c.cy_px},
+      {"fov_margin_px", &c.fov_margin_px},
       {"p_B_C.x", &c.p_B_C[0]},
       {"p_B_C.y", &c.p_B_C[1]},
       {"p_B_C.z", &c.p_B_C[2]},
@@ -322,6 +362,7 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
       {"control_period_s", &p.control_period_s},
       {"gravity_m_s2", &p.gravity_m_s2},
       {"latency_compensation_s", &p.latency_compensation_s},
+      {"poi_hold_s", &p.poi_hold_s},
       {"estimate_stale_timeout_s", &p.estimate_stale_timeout_s},
       {"shifted_solution_max_age_s", &p.shifted_solution_max_age_s},
       {"estimate_quaternion_norm_tolerance", &p.estimate_quaternion_norm_tolerance},
@@ -350,6 +391,16 @@ Status setParameter(ControllerParams<S>& p, const char* name, double value) {
     p.perception_enabled = (value != 0.0);
     return Status::kOk;
   }
+  if (std::strcmp(name, "heading_to_poi") == 0) {
+    if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
+    p.heading_to_poi = (value != 0.0);
+    return Status::kOk;
+  }
+  if (std::strcmp(name, "perception_residual") == 0) {
+    if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
+    p.perception_residual = static_cast<int>(value);
+    return Status::kOk;
+  }
   if (std::strcmp(name, "integrator_substeps") == 0) {
     if (value != std::floor(value) || value < 1.0 || value > 16.0) return Status::kInvalidArgument;
     p.integrator_substeps = static_cast<int>(value);
@@ -372,6 +423,14 @@ bool getParameter(const ControllerParams<S>& p, const char* name, double* value)
   if (name == nullptr || value == nullptr) return false;
   if (std::strcmp(name, "perception_enabled") == 0) {
     *value = p.perception_enabled ? 1.0 : 0.0;
+    return true;
+  }
+  if (std::strcmp(name, "heading_to_poi") == 0) {
+    *value = p.heading_to_poi ? 1.0 : 0.0;
+    return true;
+  }
+  if (std::strcmp(name, "perception_residual") == 0) {
+    *value = static_cast<double>(p.perception_residual);
     return true;
   }
   if (std::strcmp(name, "integrator_substeps") == 0) {

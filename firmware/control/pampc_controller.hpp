@@ -23,7 +23,9 @@
 //   (hover_hold_law.hpp). PAMPC resumes by itself on the first sane tick; when the solver failed
 //   or the replay ran out, it is first re-initialised from the estimate (forward simulation of
 //   hover + one linearisation: no solve to convergence inside a tick).
-//   An unusable point of interest is not a failure: the perception terms are dropped.
+//   An unusable point of interest is not a failure: the last usable one stands in for
+//   poi_hold_s (it is a world point: it stays where it was when it left the image), then the
+//   perception terms are dropped.
 // Output edge: every command is finite and within the configured thrust / body-rate bounds.
 //
 // Memory: the OCP and the solver are members (hundreds of kB): make the controller a static
@@ -38,6 +40,7 @@
 #include "firmware/control/controller_io.hpp"
 #include "firmware/control/controller_params.hpp"
 #include "firmware/control/hover_hold_law.hpp"
+#include "firmware/control/poi_heading.hpp"
 #include "firmware/control/reference_generator.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
@@ -79,6 +82,7 @@ class PampcController {
     }
     params_ = p;
     references_.setGravity(p.gravity_m_s2);
+    camera_can_aim_ = cameraYawOffset(p.camera.q_B_C, camera_yaw_offset_rad_);
     configured_ = true;
     return Status::kOk;
   }
@@ -153,7 +157,7 @@ class PampcController {
     RateCommand<S> cmd;
     cmd.stamp_s = std::isfinite(t_now_s) ? t_now_s : S(0);
     ++counters_.ticks;
-    storePoi(points, points_stamp_s);
+    storePoi(points, points_stamp_s, t_now_s);
 
     if (!initialised_) {
       cmd.thrust_m_s2 = params_.bounds.min_thrust;
@@ -264,6 +268,9 @@ class PampcController {
     if (s != Status::kOk) return s;
     s = ocp_.setIntegratorSubsteps(p.integrator_substeps);
     if (s != Status::kOk) return s;
+    s = ocp_.setPerceptionResidual(p.perception_residual == 0 ? PerceptionResidualForm::kImagePlane
+                                                              : PerceptionResidualForm::kBearing);
+    if (s != Status::kOk) return s;
     return ocp_.setPerceptionEnabled(p.perception_enabled);
   }
 
@@ -292,7 +299,8 @@ class PampcController {
     return kFallbackNone;
   }
 
-  void storePoi(const Poi& points, S stamp_s) {
+  // The tick's points; when unusable, the last usable ones while younger than poi_hold_s.
+  void storePoi(const Poi& points, S stamp_s, S t_now_s) {
     poi_ = points;
     poi_stamp_s_ = stamp_s;
     bool ok = std::isfinite(stamp_s) && points.count >= 1 && points.count <= K_MAX;
@@ -301,7 +309,35 @@ class PampcController {
            std::isfinite(points.weight[k]) && points.weight[k] >= S(0);
     }
     poi_usable_ = ok;
-    if (!ok && params_.perception_enabled) ++counters_.poi_dropped;
+    if (ok) {  // the heading policy keeps aiming at the last known point while none arrives
+      aim_poi_ = points;
+      aim_poi_stamp_s_ = stamp_s;
+      have_aim_poi_ = true;
+      return;
+    }
+    if (params_.perception_enabled) ++counters_.poi_dropped;
+    const S age = t_now_s - aim_poi_stamp_s_;
+    if (have_aim_poi_ && age >= S(0) && age <= params_.poi_hold_s) {
+      poi_ = aim_poi_;
+      poi_stamp_s_ = aim_poi_stamp_s_;
+      poi_usable_ = true;
+      if (params_.perception_enabled) ++counters_.poi_held;
+    }
+  }
+
+  // Weighted centroid of the last usable points, extrapolated to t_s (two-step heading).
+  bool aimPointAt(S t_s, Vec3<S>& p_w) const {
+    if (!have_aim_poi_) return false;
+    Vec3<S> sum = Vec3<S>::Zero();
+    S w_sum = S(0);
+    for (int k = 0; k < aim_poi_.count; ++k) {
+      const S w = aim_poi_.weight[k];
+      sum += w * (aim_poi_.position_w[k] + aim_poi_.velocity_w[k] * (t_s - aim_poi_stamp_s_));
+      w_sum += w;
+    }
+    if (!(w_sum > S(0))) return false;
+    p_w = sum / w_sum;
+    return p_w.allFinite();
   }
 
   // References and points of interest at the node times t0 + latency + i dt.
@@ -313,6 +349,9 @@ class PampcController {
     for (int i = 0; i <= n; ++i) {
       const S t_i = t0 + S(i) * dt;
       NodeReference<S> ref = references_.sample(t_i);
+      Vec3<S> aim_w;
+      if (params_.heading_to_poi && camera_can_aim_ && aimPointAt(t_i, aim_w))
+        (void)aimHeadingAt(ref, aim_w, params_.camera.q_B_C, camera_yaw_offset_rad_);
       if (have_solution) {  // keep the reference quaternion in the hemisphere of the prediction
         ref.x_ref.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
             ref.x_ref.template segment<4>(sx::kQuat), solver_.state(i).template segment<4>(sx::kQuat));
@@ -466,6 +505,11 @@ class PampcController {
   Poi poi_{};
   S poi_stamp_s_ = S(0);
   bool poi_usable_ = false;
+  Poi aim_poi_{};                  // last usable points (heading_to_poi)
+  S aim_poi_stamp_s_ = S(0);
+  bool have_aim_poi_ = false;
+  S camera_yaw_offset_rad_ = S(0);  // optical axis vs body x (poi_heading.hpp)
+  bool camera_can_aim_ = false;
 
   std::array<Input, N_MAX> solution_u_{};  // [N] inputs of the last valid solution
   int solution_nodes_ = 0;

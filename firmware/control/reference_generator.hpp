@@ -134,22 +134,8 @@ class ReferenceGenerator {
       if (!quat::normalise(q)) q = quat::identity<S>();
       return q;
     }
-    Vec3<S> z_b = s.acceleration_m_s2 + Vec3<S>(S(0), S(0), gravity_m_s2_);
-    if (!(z_b.norm() > S(1e-3)) || z_b[2] <= S(0)) return quat::fromYaw(s.yaw_rad);  // free fall / inverted: level
-    z_b.normalize();
-    const Vec3<S> x_c(std::cos(s.yaw_rad), std::sin(s.yaw_rad), S(0));
-    Vec3<S> y_b = z_b.cross(x_c);
-    if (!(y_b.norm() > S(1e-6))) return quat::fromYaw(s.yaw_rad);
-    y_b.normalize();
-    const Vec3<S> x_b = y_b.cross(z_b);
-    Mat3<S> r;
-    r.col(0) = x_b;
-    r.col(1) = y_b;
-    r.col(2) = z_b;
-    const Eigen::Quaternion<S> eq(r);
-    Vec4<S> q(eq.w(), eq.x(), eq.y(), eq.z());
-    if (!quat::normalise(q)) q = quat::fromYaw(s.yaw_rad);
-    return quat::alignHemisphere(q, quat::fromYaw(s.yaw_rad));
+    return quat::fromThrustAxisAndYaw<S>(s.acceleration_m_s2 + Vec3<S>(S(0), S(0), gravity_m_s2_),
+                                         s.yaw_rad);
   }
 
   Vec<S, kNu> feedforwardOf(const TrajectorySample<S>& s) const {

@@ -109,16 +109,16 @@ struct ImageJacobians {
   Mat<S, 2, 3> dsdot_dw;    // d s_dot / d (wx, wy, wz); s_dot does not depend on thrust
 };
 
-// g^T d (R(q)^T y) / d q for each row g of A (2x3), without forming the 3x4 Jacobian.
-template <typename S>
-Mat<S, 2, 4> rowsTimesRotateTransposeJacobian(const Vec4<S>& q, const Vec3<S>& y,
-                                              const Mat<S, 2, 3>& a) {
+// g^T d (R(q)^T y) / d q for each row g of A (M x 3), without forming the 3x4 Jacobian.
+template <typename S, int M>
+Mat<S, M, 4> rowsTimesRotateTransposeJacobian(const Vec4<S>& q, const Vec3<S>& y,
+                                              const Mat<S, M, 3>& a) {
   const S w = q[0];
   const Vec3<S> v = q.template tail<3>();
   const Vec3<S> vxy = v.cross(y);
   const S vy = v.dot(y);
-  Mat<S, 2, 4> out;
-  for (int r = 0; r < 2; ++r) {
+  Mat<S, M, 4> out;
+  for (int r = 0; r < M; ++r) {
     const Vec3<S> g = a.row(r).transpose();
     out(r, 0) = S(-2) * g.dot(vxy);
     out.row(r).template tail<3>() =
@@ -126,6 +126,16 @@ Mat<S, 2, 4> rowsTimesRotateTransposeJacobian(const Vec4<S>& q, const Vec3<S>& y
   }
   return out;
 }
+
+// The frames and relative motion behind one projection (CameraModel::kinematics).
+template <typename S>
+struct CameraKinematics {
+  Mat3<S> R_BW;       // world -> body, R(q)^T
+  Mat3<S> R_CW;       // world -> camera
+  Vec3<S> d_w;        // p_f - p (world)
+  Vec3<S> e_b;        // R^T d: point relative to the body origin, body frame
+  Vec3<S> rel_vel_w;  // v_f - v (world)
+};
 
 template <typename S>
 class CameraModel {
@@ -168,7 +178,7 @@ class CameraModel {
 
   void project(const State& x, const Input& u, const Vec3<S>& p_f_w, const Vec3<S>& v_f_w,
                CameraProjection<S>& out) const {
-    Terms t;
+    CameraKinematics<S> t;
     kinematics(x, u, p_f_w, v_f_w, t, out);
     imagePlane(out, nullptr, nullptr);
   }
@@ -176,7 +186,7 @@ class CameraModel {
   void projectWithJacobians(const State& x, const Input& u, const Vec3<S>& p_f_w,
                             const Vec3<S>& v_f_w, CameraProjection<S>& out,
                             CameraProjectionJacobians<S>& jac) const {
-    Terms t;
+    CameraKinematics<S> t;
     kinematics(x, u, p_f_w, v_f_w, t, out);
     Mat<S, 2, 3> ds_dpc;      // = d s_dot / d p_c_dot
     Mat<S, 2, 3> dsdot_dpc;
@@ -222,44 +232,16 @@ class CameraModel {
   void projectImageWithJacobians(const State& x, const Input& u, const Vec3<S>& p_f_w,
                                  const Vec3<S>& v_f_w, CameraProjection<S>& out,
                                  ImageJacobians<S>& jac) const {
-    Terms t;
+    CameraKinematics<S> t;
     kinematics(x, u, p_f_w, v_f_w, t, out);
     Mat<S, 2, 3> ds_dpc, dsdot_dpc;
     imagePlane(out, &ds_dpc, &dsdot_dpc);
-    const Vec4<S> q = x.template segment<4>(sx::kQuat);
-    const Vec3<S> w = u.template segment<3>(su::kRate);
-    const Mat<S, 2, 3> gb = ds_dpc * R_CB_;
-    Mat<S, 2, 3> m = dsdot_dpc * R_CB_;
-    for (int r = 0; r < 2; ++r) {
-      const Vec3<S> g = gb.row(r).transpose();
-      m.row(r) -= g.cross(w).transpose();
-      jac.dsdot_dw.row(r) = g.cross(t.e_b).transpose();
-    }
-    jac.ds_dpq.template leftCols<3>() = -gb * t.R_BW;
-    jac.ds_dpq.template rightCols<4>() = rowsTimesRotateTransposeJacobian(q, t.d_w, gb);
-    jac.dsdot_dx.template leftCols<3>() = -m * t.R_BW;
-    jac.dsdot_dx.template block<2, 4>(0, sx::kQuat) =
-        rowsTimesRotateTransposeJacobian(q, t.d_w, m) +
-        rowsTimesRotateTransposeJacobian(q, t.rel_vel_w, gb);
-    jac.dsdot_dx.template rightCols<3>() = jac.ds_dpq.template leftCols<3>();
+    pullBack<2, 2>(t, x, u, ds_dpc, ds_dpc, dsdot_dpc, jac.ds_dpq, jac.dsdot_dx, jac.dsdot_dw);
   }
 
- private:
-  struct Terms {
-    Mat3<S> R_BW;       // world -> body, R(q)^T
-    Mat3<S> R_CW;       // world -> camera
-    Vec3<S> d_w;        // p_f - p (world)
-    Vec3<S> e_b;        // R^T d: point relative to the body origin, body frame
-    Vec3<S> rel_vel_w;  // v_f - v (world)
-  };
-
-  void setRotation(const Vec4<S>& q_B_C) {
-    q_B_C_ = q_B_C;
-    R_CB_ = quat::toRotationMatrix(q_B_C).transpose();
-  }
-
+  // p_c, p_c_dot (and in_front) of the point, and the terms pullBack needs.
   void kinematics(const State& x, const Input& u, const Vec3<S>& p_f_w, const Vec3<S>& v_f_w,
-                  Terms& t, CameraProjection<S>& out) const {
+                  CameraKinematics<S>& t, CameraProjection<S>& out) const {
     const Vec4<S> q = x.template segment<4>(sx::kQuat);
     t.R_BW = quat::toRotationMatrix(q).transpose();
     const Mat3<S>& R_BW = t.R_BW;
@@ -271,6 +253,37 @@ class CameraModel {
     out.p_c = R_CB_ * (t.e_b - p_B_C_m_);
     out.p_c_dot = R_CB_ * (t.e_b.cross(w) + R_BW * t.rel_vel_w);
     out.in_front = out.p_c[2] > S(0);
+  }
+
+  // Jacobians of residual rows defined on the camera point, chained from the left (row blocks
+  // pulled back into the body frame) instead of through 3x10 matrices:
+  //   position rows r(p_c), G = d r / d p_c (P x 3):            Gb = G R_CB
+  //     d r / d p = -Gb R^T,  d r / d q = Gb dR^T d / dq        (r depends on neither v nor u)
+  //   velocity rows r'(p_c, p_c_dot), Gv = d r' / d p_c_dot, Hv = d r' / d p_c (V x 3):
+  //     Gvb = Gv R_CB,  M = Hv R_CB - Gvb [w]x
+  //     d r' / d p = -M R^T,  d r' / d q = M dR^T d / dq + Gvb dR^T (v_f - v) / dq,
+  //     d r' / d v = -Gvb R^T,  d r' / d w = Gvb [e]x           (r' does not depend on thrust)
+  template <int P, int V>
+  void pullBack(const CameraKinematics<S>& t, const State& x, const Input& u,
+                const Mat<S, P, 3>& G, const Mat<S, V, 3>& Gv, const Mat<S, V, 3>& Hv,
+                Mat<S, P, 7>& dpos_dpq, Mat<S, V, kNx>& dvel_dx, Mat<S, V, 3>& dvel_dw) const {
+    const Vec4<S> q = x.template segment<4>(sx::kQuat);
+    const Vec3<S> w = u.template segment<3>(su::kRate);
+    const Mat<S, P, 3> gb = G * R_CB_;
+    const Mat<S, V, 3> gvb = Gv * R_CB_;
+    Mat<S, V, 3> m = Hv * R_CB_;
+    for (int r = 0; r < V; ++r) {
+      const Vec3<S> g = gvb.row(r).transpose();
+      m.row(r) -= g.cross(w).transpose();
+      dvel_dw.row(r) = g.cross(t.e_b).transpose();
+    }
+    dpos_dpq.template leftCols<3>() = -gb * t.R_BW;
+    dpos_dpq.template rightCols<4>() = rowsTimesRotateTransposeJacobian<S, P>(q, t.d_w, gb);
+    dvel_dx.template leftCols<3>() = -m * t.R_BW;
+    dvel_dx.template block<V, 4>(0, sx::kQuat) =
+        rowsTimesRotateTransposeJacobian<S, V>(q, t.d_w, m) +
+        rowsTimesRotateTransposeJacobian<S, V>(q, t.rel_vel_w, gvb);
+    dvel_dx.template rightCols<3>() = -gvb * t.R_BW;
   }
 
   // s, s_dot from p_c, p_c_dot; optionally d s / d p_c (= d s_dot / d p_c_dot) and d s_dot / d p_c.
@@ -297,6 +310,12 @@ class CameraModel {
                   fx_ * (-out.p_c_dot[0] * h.d1 * inv_h2 - px * k_pz),
                   S(0), -fy_ * hz_dot * inv_h2,
                   fy_ * (-out.p_c_dot[1] * h.d1 * inv_h2 - py * k_pz);
+  }
+
+ private:
+  void setRotation(const Vec4<S>& q_B_C) {
+    q_B_C_ = q_B_C;
+    R_CB_ = quat::toRotationMatrix(q_B_C).transpose();
   }
 
   Vec3<S> p_B_C_m_ = Vec3<S>::Zero();

@@ -75,5 +75,31 @@ Vec4<S> fromRotationVector(const Vec3<S>& rv) {
   return Vec4<S>(std::cos(angle / S(2)), rv[0] * s, rv[1] * s, rv[2] * s);
 }
 
+// Attitude whose body z axis is thrust_axis_w (world, any length > 0) and whose body x axis
+// points along yaw_rad as far as the tilt allows (differential flatness: x_b is the yaw
+// direction projected onto the plane normal to z_b). A thrust axis that is zero, non-finite,
+// horizontal or pointing down, or parallel to the yaw direction, gives the level attitude
+// fromYaw(yaw_rad). The result is in the hemisphere of fromYaw(yaw_rad).
+template <typename S>
+Vec4<S> fromThrustAxisAndYaw(const Vec3<S>& thrust_axis_w, S yaw_rad) {
+  const Vec4<S> level = fromYaw(yaw_rad);
+  if (!thrust_axis_w.allFinite() || !(thrust_axis_w.norm() > S(1e-3)) || thrust_axis_w[2] <= S(0))
+    return level;
+  const Vec3<S> z_b = thrust_axis_w.normalized();
+  const Vec3<S> x_c(std::cos(yaw_rad), std::sin(yaw_rad), S(0));
+  Vec3<S> y_b = z_b.cross(x_c);
+  if (!(y_b.norm() > S(1e-6))) return level;
+  y_b.normalize();
+  const Vec3<S> x_b = y_b.cross(z_b);
+  Mat3<S> r;
+  r.col(0) = x_b;
+  r.col(1) = y_b;
+  r.col(2) = z_b;
+  const Eigen::Quaternion<S> eq(r);
+  Vec4<S> q(eq.w(), eq.x(), eq.y(), eq.z());
+  if (!normalise(q)) return level;
+  return alignHemisphere(q, level);
+}
+
 }  // namespace quat
 }  // namespace pampc

@@ -2,20 +2,26 @@
 // asks for: dynamics, Gauss-Newton residuals with diagonal weights, input bounds, soft velocity
 // bounds. Nothing here allocates; every setter validates and keeps the old value on refusal.
 //
-// Stage residual r_i(x, u) (kNy = 13 + 4 K_MAX rows), referenced to NodeReference i:
+// Stage residual r_i(x, u) (kNy = 13 + 7 K_MAX rows), referenced to NodeReference i:
 //   rows 0-2    position p - p_ref                               weight Q_pos_xy, Q_pos_xy, Q_pos_z
 //   rows 3-5    attitude (see below)                             weight Q_attitude (x3)
 //   rows 6-8    velocity v - v_ref                               weight Q_velocity (x3)
-//   rows 9+4k   point k: normalised image position (u/fx, v/fy)  weight Q_perception * w_k (x2)
-//   rows 11+4k  point k: normalised image velocity (1/s)         weight Q_perception_velocity * w_k (x2)
-//   rows 9+4K   input u - u_ref: thrust, wx, wy, wz              weight R_thrust, R_pitchroll x2, R_yaw
+//   rows 9+7k   point k: image position rows (3, normalised)     weight Q_perception * w_k (x3)
+//   rows 12+7k  point k: field of view (2, sine of the angle outside the image less its margin)
+//                                                                weight Q_field_of_view (x2)
+//   rows 14+7k  point k: image velocity rows (2, 1/s)            weight Q_perception_velocity * w_k (x2)
+//   rows 9+7K   input u - u_ref: thrust, wx, wy, wz              weight R_thrust, R_pitchroll x2, R_yaw
+// The perception rows are model/perception_residual.hpp in the selected form (setPerceptionResidual):
+// the bearing (default; its only minimum is the point on the optical axis in front) or the
+// paper's image coordinates (third row 0). The field-of-view rows are zero inside the image
+// (less PampcCamera::fov_margin_px) and grow outside: a soft constraint, not a preference.
 // Terminal residual r_N(x) (kNyN = 9): rows 0-8 as above (position, attitude, velocity), weight
 // = stage state weight * terminal_state_scale.
 // Perception rows of point k are computed only when active: perception enabled, k < count of the
 // node's PoiSet and weight_k > 0; otherwise the rows, their Jacobians and their weights are 0.
 // Perception references are 0 (image centre, at rest). Projection: model/camera_projection.hpp in
-// normalised coordinates (fx = fy = 1) with its C1 depth floor, so a point behind the camera
-// gives finite, bounded residuals.
+// normalised coordinates (fx = fy = 1); both residual forms are finite and bounded for any
+// point, behind the camera included.
 // Exponential scaling: state rows (and terminal) * exp(-state_cost_exponential * t_i), perception
 // rows * exp(-perception_cost_exponential * t_i), t_i = i * dt; input rows are not scaled.
 //
@@ -40,6 +46,7 @@
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/model/camera_projection.hpp"
+#include "firmware/model/perception_residual.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
 #include "firmware/model/state_layout.hpp"
@@ -71,12 +78,17 @@ class PampcOcp {
   static constexpr int kRowAtt = 3;
   static constexpr int kRowVel = 6;
   static constexpr int kRowPoi = 9;
-  static constexpr int kRowsPerPoi = 4;
+  static constexpr int kPoiPositionRows = 3;
+  static constexpr int kPoiFovRows = 2;
+  static constexpr int kPoiPqRows = kPoiPositionRows + kPoiFovRows;  // rows on (p, q) only
+  static constexpr int kPoiVelocityRows = 2;
+  static constexpr int kRowsPerPoi = kPoiPqRows + kPoiVelocityRows;
   static constexpr int kRowInput = kRowPoi + kRowsPerPoi * K_MAX;
   static constexpr int kNy = kRowInput + kNu;
   static constexpr int kNyN = 9;
   static constexpr int rowPoiPosition(int k) { return kRowPoi + kRowsPerPoi * k; }
-  static constexpr int rowPoiVelocity(int k) { return kRowPoi + kRowsPerPoi * k + 2; }
+  static constexpr int rowPoiFov(int k) { return kRowPoi + kRowsPerPoi * k + kPoiPositionRows; }
+  static constexpr int rowPoiVelocity(int k) { return kRowPoi + kRowsPerPoi * k + kPoiPqRows; }
 
   using State = Vec<S, kNx>;
   using Input = Vec<S, kNu>;
@@ -121,12 +133,12 @@ class PampcOcp {
     const S all[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity, w.Q_perception,
                      w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
                      w.state_cost_exponential, w.perception_cost_exponential,
-                     w.terminal_state_scale};
+                     w.terminal_state_scale, w.Q_field_of_view};
     for (S v : all)
       if (!std::isfinite(v)) return {Status::kNonFiniteInput};
     const S non_negative[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity,
                               w.Q_perception, w.Q_perception_velocity, w.R_thrust,
-                              w.R_pitchroll, w.R_yaw, w.terminal_state_scale};
+                              w.R_pitchroll, w.R_yaw, w.terminal_state_scale, w.Q_field_of_view};
     for (S v : non_negative)
       if (v < S(0)) return {Status::kInvalidArgument};
     const PampcWeights<S> old = weights_;
@@ -152,8 +164,13 @@ class PampcOcp {
     return {Status::kOk};
   }
 
-  // q_B_C must be unit within 1e-3 (renormalised), fx, fy, min_depth_m > 0.
+  // q_B_C must be unit within 1e-3 (renormalised), fx, fy, min_depth_m > 0; the principal point
+  // inside the image and the field-of-view margin smaller than its distance to every edge.
   OcpSetResult setCamera(const PampcCamera<S>& c) {
+    const S image[] = {c.width_px, c.height_px, c.cx_px, c.cy_px, c.fov_margin_px};
+    for (S v : image)
+      if (!std::isfinite(v)) return {Status::kNonFiniteInput};
+    if (!(c.fov_margin_px >= S(0))) return {Status::kInvalidArgument};
     if (!std::isfinite(c.fx) || !std::isfinite(c.fy)) return {Status::kNonFiniteInput};
     if (!(c.fx > S(0)) || !(c.fy > S(0))) return {Status::kInvalidArgument};
     return {applyCamera(c)};
@@ -191,6 +208,13 @@ class PampcOcp {
     return {Status::kOk};
   }
 
+  OcpSetResult setPerceptionResidual(PerceptionResidualForm form) {
+    if (form != PerceptionResidualForm::kBearing && form != PerceptionResidualForm::kImagePlane)
+      return {Status::kInvalidArgument};
+    residual_form_ = form;
+    return {Status::kOk};
+  }
+
   OcpSetResult setPerceptionEnabled(bool enabled) {
     perception_enabled_ = enabled;
     refreshAllWeights();
@@ -204,6 +228,7 @@ class PampcOcp {
   // the projection the residual uses (normalised coordinates, fx = fy = 1)
   const CameraModel<S>& cameraModel() const { return camera_; }
   bool perceptionEnabled() const { return perception_enabled_; }
+  PerceptionResidualForm perceptionResidual() const { return residual_form_; }
   const NodeReference<S>& reference(int node) const { return refs_[clampNode(node, N_MAX)]; }
   const Poi& poi(int node) const { return pois_[clampNode(node, N_MAX - 1)]; }
   const QuadrotorDynamics<S>& model() const { return dynamics_; }
@@ -236,18 +261,18 @@ class PampcOcp {
     const Vec<S, kNy>& w = stage_w_[i];
     for (int k = 0; k < K_MAX; ++k) {
       const int row = rowPoiPosition(k);
-      if (!(w[row] > S(0)) && !(w[row + 2] > S(0))) {
+      const int row_v = rowPoiVelocity(k);
+      if (!poiActive(w, k)) {
         r.template segment<kRowsPerPoi>(row).setZero();
         continue;
       }
-      CameraProjection<S> proj;
-      ImageJacobians<S> jac;
-      camera_.projectImageWithJacobians(x, u, poi.position_w[k], poi.velocity_w[k], proj, jac);
-      r.template segment<2>(row) = proj.s;
-      r.template segment<2>(row + 2) = proj.s_dot;
-      dr_dx.template block<2, 7>(row, 0) = jac.ds_dpq;  // s depends on neither v nor u
-      dr_dx.template block<2, kNx>(row + 2, 0) = jac.dsdot_dx;
-      dr_du.template block<2, 3>(row + 2, su::kRate) = jac.dsdot_dw;  // not on thrust
+      PerceptionRows<S> pr;
+      perceptionRows(camera_, residual_form_, image_, x, u, poi.position_w[k], poi.velocity_w[k], pr);
+      r.template segment<kPoiPqRows>(row) = pr.r_pq;
+      r.template segment<2>(row_v) = pr.r_vel;
+      dr_dx.template block<kPoiPqRows, 7>(row, 0) = pr.dpq;  // on neither v nor u
+      dr_dx.template block<2, kNx>(row_v, 0) = pr.dvel_dx;
+      dr_du.template block<2, 3>(row_v, su::kRate) = pr.dvel_dw;  // not on thrust
     }
     r.template segment<kNu>(kRowInput) = u - refs_[i].u_ref;
     dr_du.template block<kNu, kNu>(kRowInput, 0).setIdentity();
@@ -273,27 +298,27 @@ class PampcOcp {
     const Poi& poi = pois_[i];
     for (int k = 0; k < K_MAX; ++k) {
       const int row = rowPoiPosition(k);
-      if (!(w[row] > S(0)) && !(w[row + 2] > S(0))) continue;
-      CameraProjection<S> proj;
-      ImageJacobians<S> jac;
-      camera_.projectImageWithJacobians(x, u, poi.position_w[k], poi.velocity_w[k], proj, jac);
-      // Each pair of rows as one rank-2 update J' (W J) (one pass over Q), with J held transposed
-      // so that its columns are contiguous and the products vectorise.
-      const Vec2<S> ws(w[row], w[row + 1]);      // image position rows: on (p, q) only
-      const Vec2<S> wd(w[row + 2], w[row + 3]);  // image velocity rows: on x and w, not thrust
-      const Mat<S, 7, 2> a = jac.ds_dpq.transpose();
-      const Mat<S, 7, 2> wa = a * ws.asDiagonal();
+      const int row_v = rowPoiVelocity(k);
+      if (!poiActive(w, k)) continue;
+      PerceptionRows<S> pr;
+      perceptionRows(camera_, residual_form_, image_, x, u, poi.position_w[k], poi.velocity_w[k], pr);
+      // Each block of rows as one low-rank update J' (W J) (one pass over Q), with J held
+      // transposed so that its columns are contiguous and the products vectorise.
+      const Vec<S, kPoiPqRows> ws = w.template segment<kPoiPqRows>(row);  // rows on (p, q) only
+      const Vec2<S> wd = w.template segment<2>(row_v);  // image velocity rows: on x and w, not thrust
+      const Mat<S, 7, kPoiPqRows> a = pr.dpq.transpose();  // [7 x 5]
+      const Mat<S, 7, kPoiPqRows> wa = a * ws.asDiagonal();
       Q.template topLeftCorner<7, 7>().noalias() += a * wa.transpose();
-      q.template head<7>().noalias() += wa * proj.s;
-      const Mat<S, kNx, 2> ax = jac.dsdot_dx.transpose();
-      const Mat<S, 3, 2> aw = jac.dsdot_dw.transpose();
+      q.template head<7>().noalias() += wa * pr.r_pq;
+      const Mat<S, kNx, 2> ax = pr.dvel_dx.transpose();  // [kNx x 2]
+      const Mat<S, 3, 2> aw = pr.dvel_dw.transpose();    // [3 x 2]
       const Mat<S, kNx, 2> wax = ax * wd.asDiagonal();
       const Mat<S, 3, 2> waw = aw * wd.asDiagonal();
       Q.noalias() += ax * wax.transpose();
-      q.noalias() += wax * proj.s_dot;
+      q.noalias() += wax * pr.r_vel;
       S_ux.template bottomRows<3>().noalias() += waw * ax.transpose();
       R.template bottomRightCorner<3, 3>().noalias() += waw * aw.transpose();
-      r.template tail<3>().noalias() += waw * proj.s_dot;
+      r.template tail<3>().noalias() += waw * pr.r_vel;
     }
     // J'(WJ) is symmetric only up to rounding: make it exact, as the generic path is.
     symmetrise(Q);
@@ -363,6 +388,11 @@ class PampcOcp {
   };
 
   static int clampNode(int i, int hi) { return i < 0 ? 0 : (i > hi ? hi : i); }
+
+  // any row of point k weighted at this node (else its rows are skipped: zero)
+  static bool poiActive(const Vec<S, kNy>& w, int k) {
+    return w.template segment<kRowsPerPoi>(rowPoiPosition(k)).maxCoeff() > S(0);
+  }
 
   static void clearPoi(Poi& p) {
     for (int k = 0; k < K_MAX; ++k) {
@@ -453,6 +483,15 @@ class PampcOcp {
     if (st != Status::kOk) return st;
     st = cam.setMinDepth(c.min_depth_m);
     if (st != Status::kOk) return st;
+    ImageBounds<S> im;
+    im.tan_right = (c.width_px - c.cx_px - c.fov_margin_px) / c.fx;
+    im.tan_left = (c.cx_px - c.fov_margin_px) / c.fx;
+    im.tan_down = (c.height_px - c.cy_px - c.fov_margin_px) / c.fy;
+    im.tan_up = (c.cy_px - c.fov_margin_px) / c.fy;
+    if (!(im.tan_right > S(0)) || !(im.tan_left > S(0)) || !(im.tan_down > S(0)) ||
+        !(im.tan_up > S(0)))
+      return Status::kInvalidArgument;  // the margin leaves no image, or cx / cy outside it
+    image_ = im;
     camera_ = cam;
     camera_params_ = c;
     camera_params_.q_B_C = cam.q_B_C();
@@ -472,8 +511,11 @@ class PampcOcp {
     for (int k = 0; k < K_MAX; ++k) {
       const bool active = perception_enabled_ && k < p.count;
       const S wk = active ? p.weight[k] * kp : S(0);
-      w.template segment<2>(rowPoiPosition(k)).setConstant(q.Q_perception * wk);
-      w.template segment<2>(rowPoiVelocity(k)).setConstant(q.Q_perception_velocity * wk);
+      w.template segment<kPoiPositionRows>(rowPoiPosition(k)).setConstant(q.Q_perception * wk);
+      // a constraint, not a preference: neither the point's weight nor the decay scales it
+      w.template segment<kPoiFovRows>(rowPoiFov(k))
+          .setConstant(active && p.weight[k] > S(0) ? q.Q_field_of_view : S(0));
+      w.template segment<kPoiVelocityRows>(rowPoiVelocity(k)).setConstant(q.Q_perception_velocity * wk);
     }
     w.template segment<kNu>(kRowInput) << q.R_thrust, q.R_pitchroll, q.R_pitchroll, q.R_yaw;
     return w.allFinite();
@@ -501,10 +543,12 @@ class PampcOcp {
   PampcBounds<S> bounds_;
   PampcCamera<S> camera_params_;
   CameraModel<S> camera_;
+  ImageBounds<S> image_;  // the image less its margin, normalised (from camera_params_)
   int nodes_ = (N_MAX < 20 ? N_MAX : 20);
   S dt_s_ = S(0.1);
   int substeps_ = 1;
   bool perception_enabled_ = true;
+  PerceptionResidualForm residual_form_ = PerceptionResidualForm::kBearing;
   std::array<NodeReference<S>, N_MAX + 1> refs_;  // [N_MAX + 1] as set (attitude renormalised)
   std::array<NodeData, N_MAX + 1> node_;          // [N_MAX + 1] derived from refs_
   std::array<Poi, N_MAX> pois_;                   // [N_MAX] stage nodes only

@@ -20,6 +20,9 @@ struct PampcWeights {
   S Q_velocity = S(10);            // s^2/m^2
   S Q_perception = S(20);          // on the normalised image position (u/fx, v/fy), see pampc_ocp.hpp
   S Q_perception_velocity = S(1);  // on the normalised image velocity (1/s)
+  // soft field-of-view constraint: on the sine of the angle by which the point lies outside the
+  // image less PampcCamera::fov_margin_px (0 inside; pampc_ocp.hpp). 0 = off.
+  S Q_field_of_view = S(0);
   S R_thrust = S(1);               // s^4/m^2
   S R_pitchroll = S(1);            // s^2/rad^2
   S R_yaw = S(1);                  // s^2/rad^2
@@ -47,6 +50,13 @@ struct PampcCamera {
   S fx = S(260);  // px
   S fy = S(260);  // px
   S min_depth_m = S(0.1);  // projection denominator floor, see model/camera_projection.hpp
+  // the image (for the field-of-view rows): size and principal point (px), and how far inside
+  // its border the field-of-view constraint starts (px)
+  S width_px = S(640);
+  S height_px = S(480);
+  S cx_px = S(320);
+  S cy_px = S(240);
+  S fov_margin_px = S(40);
 };
 
 // The point of interest at one node: world position and velocity (moving point), and the

@@ -3,7 +3,7 @@
 
   /usr/bin/python3 sim/plot/plot_run.py RUN_DIR [RUN_DIR2] [--out DIR]
 
-Two run dirs are drawn side by side (e.g. out/on out/off of `pampc-sil --compare`). Writes:
+Two run dirs are drawn side by side (e.g. out/on out/two-step of `pampc-sil --compare`). Writes:
   path3d.png        3D path, camera viewing direction (arrows) and the point of interest
   reprojection.png  the point of interest in the image plane, coloured by depth
   attitude.png      roll / pitch / yaw and commanded thrust over time
@@ -36,7 +36,7 @@ def load(run_dir):
 
 
 def title_of(run_dir, summary):
-    mode = "on" if summary.get("perception", True) else "off"
+    mode = summary.get("mode", "on" if summary.get("perception", True) else "off")
     return "%s, perception %s" % (summary.get("scenario", os.path.basename(run_dir)), mode)
 
 

@@ -46,5 +46,28 @@ TEST(Quaternion, YawOfNinetyDegreesTurnsForwardIntoLeft) {
   EXPECT_NEAR(left[1], 1.0, 1e-12);
 }
 
+TEST(Quaternion, ThrustAxisAndYawGiveThatAxisAndThatHeading) {
+  for (double yaw : {-2.5, -0.3, 0.0, 1.0, 3.0}) {
+    for (const Vec3<double>& axis : {Vec3<double>(0, 0, 1), Vec3<double>(0.3, -0.2, 1.0), Vec3<double>(-1.0, 0.5, 0.8)}) {
+      const Vec4<double> q = quat::fromThrustAxisAndYaw(axis, yaw);
+      EXPECT_NEAR(q.norm(), 1.0, 1e-12);
+      const Mat3<double> r = quat::toRotationMatrix(q);
+      EXPECT_LT((r.col(2) - axis.normalized()).norm(), 1e-12) << yaw;
+      // body x lies in the plane of the thrust axis and the heading (body y is normal to the
+      // heading), pointing along the heading
+      const Vec3<double> heading(std::cos(yaw), std::sin(yaw), 0.0);
+      EXPECT_NEAR(r.col(1).dot(heading), 0.0, 1e-12) << yaw;
+      EXPECT_GT(r.col(0).dot(heading), 0.0) << yaw;
+    }
+  }
+}
+
+TEST(Quaternion, ThrustAxisThatCannotCarryTheVehicleGivesTheLevelAttitude) {
+  const Vec4<double> level = quat::fromYaw(0.7);
+  for (const Vec3<double>& axis : {Vec3<double>(0, 0, 0), Vec3<double>(1, 0, 0), Vec3<double>(0, 0, -1),
+                                   Vec3<double>(NAN, 0, 1)})
+    EXPECT_EQ(quat::fromThrustAxisAndYaw(axis, 0.7), level);
+}
+
 }  // namespace
 }  // namespace pampc

@@ -327,7 +327,7 @@ TEST(PampcOcp, PerceptionWeightsFollowEnableCountAndPointWeight) {
   State x = hoverState();
   x.segment<4>(sx::kQuat) = quat::fromYaw(1.0);
   ocp.stageResidual(0, x, Input(9.81, 0.1, 0.2, 0.3), r, jx, ju);
-  EXPECT_EQ(r.segment<8>(Ocp::kRowPoi).norm(), 0.0);
+  EXPECT_EQ(r.segment<2 * Ocp::kRowsPerPoi>(Ocp::kRowPoi).norm(), 0.0);
   // re-enabled: the weights come back
   ASSERT_EQ(Status(ocp.setPerceptionEnabled(true)), Status::kOk);
   ocp.stageWeight(0, wt);
@@ -340,6 +340,7 @@ TEST(PampcOcp, PerceptionWeightsFollowEnableCountAndPointWeight) {
 // centre of a level vehicle at rest; one to the left has u < 0 (normalised: -p_left / depth).
 TEST(PampcOcp, PerceptionRowsAreNormalisedImageCoordinates) {
   Ocp ocp;
+  ASSERT_EQ(Status(ocp.setPerceptionResidual(PerceptionResidualForm::kImagePlane)), Status::kOk);
   PoiSet<double, 2> poi;
   poi.count = 2;
   poi.position_w[0] = Vec3<double>(1.5, 0.0, 0.5);   // vehicle at (0, 0, 2)
@@ -361,6 +362,62 @@ TEST(PampcOcp, PerceptionRowsAreNormalisedImageCoordinates) {
   moving[sx::kVel] = 1.0;
   ocp.stageResidual(0, moving, Input(9.81, 0, 0, 0), r, jx, ju);
   EXPECT_GT(r[Ocp::rowPoiVelocity(0) + 1], 0.1);
+}
+
+// The default bearing form: (b_x, b_y, 1 - b_z) with b = p_c / sqrt(|p_c|^2 + min_depth^2).
+TEST(PampcOcp, PerceptionRowsAreTheBearingByDefault) {
+  Ocp ocp;
+  EXPECT_EQ(ocp.perceptionResidual(), PerceptionResidualForm::kBearing);
+  PoiSet<double, 2> poi;
+  poi.count = 2;
+  poi.position_w[0] = Vec3<double>(1.5, 0.0, 0.5);   // vehicle at (0, 0, 2): on the axis
+  poi.position_w[1] = Vec3<double>(1.5, 0.3, 0.5);   // 0.3 m to the left of it
+  poi.velocity_w[0].setZero();
+  poi.velocity_w[1].setZero();
+  poi.weight = {1.0, 1.0};
+  ASSERT_EQ(Status(ocp.setPoi(0, poi)), Status::kOk);
+  Vec<double, Ocp::kNy> r;
+  Mat<double, Ocp::kNy, kNx> jx;
+  Mat<double, Ocp::kNy, kNu> ju;
+  ocp.stageResidual(0, hoverState(Vec3<double>(0, 0, 2)), Input(9.81, 0, 0, 0), r, jx, ju);
+  const double depth = 1.5 * std::sqrt(2.0), a = 0.1;
+  EXPECT_NEAR(r[Ocp::rowPoiPosition(0)], 0.0, 1e-6);
+  EXPECT_NEAR(r[Ocp::rowPoiPosition(0) + 2], 1.0 - depth / std::sqrt(depth * depth + a * a), 1e-6);
+  const double rho = std::sqrt(depth * depth + 0.09 + a * a);
+  EXPECT_NEAR(r[Ocp::rowPoiPosition(1)], -0.3 / rho, 1e-6);
+  EXPECT_NEAR(r[Ocp::rowPoiPosition(1) + 1], 0.0, 1e-6);
+  EXPECT_NEAR(r[Ocp::rowPoiPosition(1) + 2], 1.0 - depth / rho, 1e-6);
+  EXPECT_EQ(r.segment<2>(Ocp::rowPoiFov(0)).norm(), 0.0);  // inside the image
+}
+
+// The field-of-view rows carry Q_field_of_view (not scaled by the point's weight or the decay).
+TEST(PampcOcp, FieldOfViewRowsCarryTheirOwnWeightAndRefuseAMarginThatLeavesNoImage) {
+  Ocp ocp;
+  PampcWeights<double> w;
+  w.Q_field_of_view = 300;
+  w.perception_cost_exponential = 1.0;
+  ASSERT_EQ(Status(ocp.setWeights(w)), Status::kOk);
+  PoiSet<double, 2> poi;
+  poi.count = 1;
+  poi.position_w[0] = Vec3<double>(1.5, 0.0, 0.5);
+  poi.position_w[1].setZero();
+  poi.velocity_w[0].setZero();
+  poi.velocity_w[1].setZero();
+  poi.weight = {0.5, 0.0};
+  ASSERT_EQ(Status(ocp.setPoi(3, poi)), Status::kOk);
+  Vec<double, Ocp::kNy> wt;
+  ocp.stageWeight(3, wt);
+  EXPECT_DOUBLE_EQ(wt[Ocp::rowPoiFov(0)], 300.0);
+  EXPECT_DOUBLE_EQ(wt[Ocp::rowPoiFov(0) + 1], 300.0);
+  EXPECT_EQ(wt[Ocp::rowPoiFov(1)], 0.0);  // no second point
+  EXPECT_LT(wt[Ocp::rowPoiPosition(0)], 0.5 * w.Q_perception);  // the preference is decayed
+  PampcCamera<double> c;
+  c.fov_margin_px = 240;  // = cy: nothing left above the principal point
+  EXPECT_EQ(Status(ocp.setCamera(c)), Status::kInvalidArgument);
+  c.fov_margin_px = -1;
+  EXPECT_EQ(Status(ocp.setCamera(c)), Status::kInvalidArgument);
+  c.fov_margin_px = NAN;
+  EXPECT_EQ(Status(ocp.setCamera(c)), Status::kNonFiniteInput);
 }
 
 TEST(PampcOcp, WeightsFollowNamesAndExponentialScaling) {

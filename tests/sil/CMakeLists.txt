@@ -21,4 +21,17 @@ if(PAMPC_SIL_CLOSED_LOOP AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/flight_test.cpp)
   # process per test and fly the shared scenarios again in each.
   add_test(NAME SilFlight.AllScenarios COMMAND sil_flight_test)
   set_tests_properties(SilFlight.AllScenarios PROPERTIES TIMEOUT 900)
+
+  # Seeded perception evidence (PAMPC against the two-step baseline, a point far off the axis):
+  # each test flies its own seeds, so the tests are discovered one by one.
+  add_executable(sil_perception_test perception_test.cpp)
+  target_link_libraries(sil_perception_test PRIVATE pampc_sil_runner GTest::gtest_main)
+  target_compile_definitions(sil_perception_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(sil_perception_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
+  # the same claims with the firmware in float, the board's scalar
+  add_executable(sil_perception_float_test perception_test.cpp)
+  target_link_libraries(sil_perception_float_test PRIVATE pampc_sil_runner_float GTest::gtest_main)
+  target_compile_definitions(sil_perception_float_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(sil_perception_float_test DISCOVERY_MODE PRE_TEST TEST_PREFIX "Float."
+                       PROPERTIES TIMEOUT 600)
 endif()

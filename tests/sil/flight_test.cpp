@@ -55,7 +55,7 @@ class Flights : public ::testing::Environment {
           job = all[next++];
         }
         RunOptions opt;
-        opt.perception = job.perception;
+        opt.mode = job.perception ? PerceptionMode::kOn : PerceptionMode::kOff;
         Summary s;
         std::string error;
         try {

@@ -1,0 +1,137 @@
+// The perception residual of one point of interest: what the OCP drives to zero to keep the
+// point near the image centre (3 position rows) and slow in the image (2 velocity rows), with
+// the Jacobians the Gauss-Newton blocks need. Two forms, selected per controller:
+//
+// kBearing (default): the unit bearing of the point, with a smooth norm that is never zero,
+//   rho = sqrt(|p_c|^2 + a^2),  b = p_c / rho,          a = min_depth_m (camera_projection.hpp)
+//   position rows  (b_x, b_y, 1 - b_z)
+//   velocity rows  (b_dot_x, b_dot_y),  b_dot = (I - p_c p_c^T / rho^2) p_c_dot / rho
+//   |r_pos|^2 = k^2 + 1 - 2 k cos(theta), k = |p_c| / rho < 1, theta = angle from the optical
+//   axis: its ONLY minimum is the point on the axis in front of the camera, its only maximum
+//   the point straight behind, and d/dtheta = 2 k sin(theta) pulls towards the front from
+//   everywhere else (179 deg included). Near the axis (b_x, b_y) = normalised image
+//   coordinates to first order, so Q_perception means the same as in the paper's form.
+// kImagePlane (paper Eq. 5-6, kept for comparison): position rows (u/fx, v/fy, 0) of the
+//   projection with the C1 depth floor, velocity rows their time derivative. Behind the camera
+//   s -> 0 as well: a false minimum with the point straight behind (the reason for kBearing).
+//
+// Field of view (both forms, 2 rows, position-type): how far the bearing lies outside the image
+// shrunk by a margin, as the sine of the angle to the nearest edge plane through the camera
+// centre (0 inside). Edge planes, with tan_* = (edge distance from the principal point - margin) / f:
+//   right  (b_x - tan_right b_z) / sqrt(1 + tan_right^2) <= 0,  left  (-b_x - tan_left b_z) / ... <= 0
+//   down   (b_y - tan_down b_z) / sqrt(1 + tan_down^2) <= 0,    up    (-b_y - tan_up b_z) / ... <= 0
+//   fov_x = max(0, right, left), fov_y = max(0, down, up)
+// A one-sided (hinge) residual: zero cost and zero gradient inside, so with a large weight it
+// acts as a soft constraint that leaves the flight alone until the point nears the border.
+//
+// Rows are in normalised units (fx = fy = 1 in the camera model the OCP holds).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "firmware/common/types.hpp"
+#include "firmware/model/camera_projection.hpp"
+#include "firmware/model/state_layout.hpp"
+
+namespace pampc {
+
+enum class PerceptionResidualForm : std::uint8_t { kImagePlane = 0, kBearing = 1 };
+
+// The image less its margin, as tangents of the angles from the optical axis to its edges.
+template <typename S>
+struct ImageBounds {
+  S tan_right = S(1.1);  // (width - cx - margin) / fx
+  S tan_left = S(1.1);   // (cx - margin) / fx
+  S tan_down = S(0.8);   // (height - cy - margin) / fy
+  S tan_up = S(0.8);     // (cy - margin) / fy
+};
+
+template <typename S>
+struct PerceptionRows {
+  // position-type rows (on p and q only): [b_x, b_y, 1 - b_z | fov_x, fov_y] (bearing form) or
+  // [u/fx, v/fy, 0 | fov_x, fov_y] (image-plane form)
+  Vec<S, 5> r_pq = Vec<S, 5>::Zero();
+  Vec2<S> r_vel = Vec2<S>::Zero();   // velocity rows (1/s)
+  Mat<S, 5, 7> dpq;                  // d r_pq / d (p, q); r_pq depends on neither v nor u
+  Mat<S, 2, kNx> dvel_dx;            // d r_vel / d x
+  Mat<S, 2, 3> dvel_dw;              // d r_vel / d (wx, wy, wz); not on thrust
+  bool in_front = false;             // p_cz > 0
+};
+
+namespace detail {
+// One field-of-view row: the larger of the two opposite edge planes (normals n1, n2 in the
+// camera frame, unit length), 0 when the bearing is inside both. Writes its d/d b.
+template <typename S>
+S fovRow(const Vec3<S>& b, const Vec3<S>& n1, const Vec3<S>& n2, Vec3<S>& d_db) {
+  const S g1 = n1.dot(b), g2 = n2.dot(b);
+  d_db.setZero();
+  if (!(g1 > S(0)) && !(g2 > S(0))) return S(0);
+  if (g1 >= g2) {
+    d_db = n1;
+    return g1;
+  }
+  d_db = n2;
+  return g2;
+}
+}  // namespace detail
+
+template <typename S>
+void perceptionRows(const CameraModel<S>& camera, PerceptionResidualForm form,
+                    const ImageBounds<S>& image, const Vec<S, kNx>& x, const Vec<S, kNu>& u,
+                    const Vec3<S>& p_f_w, const Vec3<S>& v_f_w, PerceptionRows<S>& out) {
+  CameraKinematics<S> t;
+  CameraProjection<S> proj;
+  camera.kinematics(x, u, p_f_w, v_f_w, t, proj);
+  out.in_front = proj.in_front;
+  Mat<S, 5, 3> g;   // d r_pq / d p_c
+  Mat<S, 2, 3> gv;  // d r_vel / d p_c_dot
+  Mat<S, 2, 3> hv;  // d r_vel / d p_c
+
+  // the smoothed bearing (both forms need it for the field of view)
+  const Vec3<S>& p = proj.p_c;
+  const S a = camera.minDepth();
+  const S inv_rho = S(1) / std::sqrt(p.squaredNorm() + a * a);
+  const S inv_rho2 = inv_rho * inv_rho;
+  const Vec3<S> b = p * inv_rho;
+  // d b / d p_c = (I - p p^T / rho^2) / rho
+  const Mat3<S> db_dp = (Mat3<S>::Identity() - p * p.transpose() * inv_rho2) * inv_rho;
+
+  auto edge = [](S sx, S sy, S tan_edge) -> Vec3<S> {  // unit normal of sx b_x + sy b_y - tan b_z = 0
+    return Vec3<S>(sx, sy, -tan_edge) / std::sqrt(S(1) + tan_edge * tan_edge);
+  };
+  Vec3<S> d_db;
+  out.r_pq[3] = detail::fovRow(b, edge(S(1), S(0), image.tan_right), edge(S(-1), S(0), image.tan_left), d_db);
+  g.row(3) = d_db.transpose() * db_dp;
+  out.r_pq[4] = detail::fovRow(b, edge(S(0), S(1), image.tan_down), edge(S(0), S(-1), image.tan_up), d_db);
+  g.row(4) = d_db.transpose() * db_dp;
+
+  if (form == PerceptionResidualForm::kImagePlane) {
+    Mat<S, 2, 3> ds_dpc, dsdot_dpc;
+    camera.imagePlane(proj, &ds_dpc, &dsdot_dpc);
+    out.r_pq.template head<3>() << proj.s[0], proj.s[1], S(0);
+    out.r_vel = proj.s_dot;
+    g.template topRows<2>() = ds_dpc;
+    g.row(2).setZero();
+    gv = ds_dpc;
+    hv = dsdot_dpc;
+  } else {
+    const Vec3<S>& pd = proj.p_c_dot;
+    const S p_pd = p.dot(pd);
+    const Vec3<S> bd = (pd - p * (p_pd * inv_rho2)) * inv_rho;
+    out.r_pq.template head<3>() << b[0], b[1], S(1) - b[2];
+    out.r_vel = bd.template head<2>();
+    g.template topRows<2>() = db_dp.template topRows<2>();
+    g.row(2) = -db_dp.row(2);
+    gv = db_dp.template topRows<2>();
+    // d b_dot / d p_c = -(pd p^T + (p.pd) I + p pd^T) / rho^3 + 3 (p.pd) p p^T / rho^5
+    const S inv_rho3 = inv_rho2 * inv_rho;
+    const Mat3<S> dbd_dp = -(pd * p.transpose() + p_pd * Mat3<S>::Identity() + p * pd.transpose()) *
+                               inv_rho3 +
+                           (S(3) * p_pd * inv_rho3 * inv_rho2) * (p * p.transpose());
+    hv = dbd_dp.template topRows<2>();
+  }
+  camera.template pullBack<5, 2>(t, x, u, g, gv, hv, out.dpq, out.dvel_dx, out.dvel_dw);
+}
+
+}  // namespace pampc
