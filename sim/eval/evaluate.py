@@ -165,6 +165,22 @@ def paired_with_baseline(rows, agg, baseline="two-step"):
                                                "within" if no_worse else "trades")
 
 
+def read_runs(path):
+    """runs.csv back into rows (numbers and booleans as written by write_csv)."""
+    if not os.path.exists(path):
+        sys.exit("evaluate.py: --replot needs %s" % path)
+    out = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            for k in METRICS:
+                v = r[k]
+                r[k] = (v == "True") if v in ("True", "False") else float(v)
+            r["seed"] = int(r["seed"])
+            r["weight"] = float(r["weight"]) if r["weight"] != "" else ""
+            out.append(r)
+    return out
+
+
 def write_csv(path, rows, keys):
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
@@ -173,7 +189,7 @@ def write_csv(path, rows, keys):
             w.writerow(r)
 
 
-def provenance():
+def provenance(script="sim/eval/evaluate.py"):
     """The command line, the commit and the date, for the top of a generated page."""
     try:
         commit = subprocess.run(["git", "-C", ROOT, "describe", "--always", "--dirty"], stdout=subprocess.PIPE,
@@ -182,12 +198,12 @@ def provenance():
         commit = "?"
     import datetime
     args = " ".join(a if " " not in a else "'%s'" % a for a in sys.argv[1:])
-    return ("Made by `/usr/bin/python3 sim/eval/evaluate.py %s` at commit %s, %s (UTC)."
-            % (args, commit or "?", datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M")))
+    return ("Made by `/usr/bin/python3 %s %s` at commit %s, %s (UTC)."
+            % (script, args, commit or "?", datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M")))
 
 
-def write_markdown(path, agg, seeds):
-    lines = [provenance(), "","| scenario | configuration | completed | visible >= 99 % | POI visible | reprojection px | "
+def write_markdown(path, agg, seeds, made_by):
+    lines = [made_by, "","| scenario | configuration | completed | visible >= 99 % | POI visible | reprojection px | "
              "image speed px/s | position RMSE m | max tilt deg | reprojection - two-step px | "
              "RMSE - two-step m | vs two-step |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -230,14 +246,21 @@ def plot(out_dir, agg):
                 names.append(n)
         for i, name in enumerate(names):
             colour = ["C0", "C1", "C4", "C5", "C6"][i % 5]
-            curve = sorted([a for a in rs if a["mode"] == "on" and a["config"].split(" Q=")[0] == name],
-                           key=lambda a: a["weight"])
+            points = sorted([a for a in rs if a["mode"] == "on" and a["config"].split(" Q=")[0] == name],
+                            key=lambda a: a["weight"])
+            # the curve joins the weights that complete every seed; the others (their metrics
+            # cover only the seconds before the loss) are drawn hollow, with their completion
+            curve = [a for a in points if a["completed_rate"] >= 1.0]
             ax.errorbar([a["mean_reprojection_px"] for a in curve], [a["position_rmse_m"] for a in curve],
                         xerr=[a["mean_reprojection_px_ci95"] for a in curve],
                         yerr=[a["position_rmse_m_ci95"] for a in curve], fmt="o-", color=colour, capsize=3,
                         label="%s over Q_perception" % name)
-            for a in curve:
-                ax.annotate("%g" % a["weight"], (a["mean_reprojection_px"], a["position_rmse_m"]),
+            for a in points:
+                label = "%g" % a["weight"]
+                if a["completed_rate"] < 1.0:
+                    ax.plot([a["mean_reprojection_px"]], [a["position_rmse_m"]], "o", mfc="none", color=colour)
+                    label += " (%d/%d)" % (round(a["completed_rate"] * a["seeds"]), a["seeds"])
+                ax.annotate(label, (a["mean_reprojection_px"], a["position_rmse_m"]),
                             textcoords="offset points", xytext=(5, 4), fontsize=7, color=colour)
         for a, colour in zip([a for a in rs if a["mode"] != "on"], ["C3", "C2"]):
             ax.errorbar([a["mean_reprojection_px"]], [a["position_rmse_m"]], xerr=[a["mean_reprojection_px_ci95"]],
@@ -246,7 +269,8 @@ def plot(out_dir, agg):
                                                         a["seeds"]))
         ax.set_xlabel("mean reprojection of the point of interest [px] (over visible ticks)")
         ax.set_ylabel("position RMSE [m]")
-        ax.set_title("%s: %d seeds, means with 95 %% intervals" % (scenario, rs[0]["seeds"]), fontsize=10)
+        ax.set_title("%s: %d seeds, means with 95 %% intervals\n(hollow: weights that did not complete every seed)"
+                     % (scenario, rs[0]["seeds"]), fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         fig.tight_layout()
@@ -276,6 +300,7 @@ def main():
     ap.add_argument("--no-baselines", action="store_true")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--replot", action="store_true", help="no flights: tables and figures from DIR/runs.csv")
     args = ap.parse_args()
 
     if args.sil is None:
@@ -326,10 +351,16 @@ def main():
             row[k] = summary.get(k)
         return row
 
-    with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        rows = [r for r in pool.map(run, jobs) if r is not None]
-    sys.stderr.write("\n")
-    write_csv(os.path.join(args.out, "runs.csv"), rows, ["scenario", "config", "mode", "weight", "seed"] + METRICS)
+    if args.replot:
+        rows = read_runs(os.path.join(args.out, "runs.csv"))
+        scenarios = [s for s in scenarios if any(r["scenario"] == s for r in rows)]
+        known = {c[0] for c in configs}
+        configs += [(c, None, None, []) for c in dict.fromkeys(r["config"] for r in rows) if c not in known]
+    else:
+        with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+            rows = [r for r in pool.map(run, jobs) if r is not None]
+        sys.stderr.write("\n")
+        write_csv(os.path.join(args.out, "runs.csv"), rows, ["scenario", "config", "mode", "weight", "seed"] + METRICS)
     agg = aggregate(rows)
     if any(r["config"] == "two-step" for r in rows):
         paired_with_baseline(rows, agg)
@@ -337,7 +368,15 @@ def main():
     agg.sort(key=lambda a: (scenarios.index(a["scenario"]), order.get(a["config"], 99)))
     keys = list(agg[0].keys()) if agg else []
     write_csv(os.path.join(args.out, "summary.csv"), agg, keys)
-    write_markdown(os.path.join(args.out, "summary.md"), agg, args.seeds)
+    made_by_path = os.path.join(args.out, "made_by.txt")
+    if args.replot and os.path.exists(made_by_path):
+        with open(made_by_path) as f:
+            made_by = f.read().strip() + " Tables and figures re-drawn from its runs.csv with --replot."
+    else:
+        made_by = provenance()
+        with open(made_by_path, "w") as f:
+            f.write(made_by + "\n")
+    write_markdown(os.path.join(args.out, "summary.md"), agg, args.seeds, made_by)
     figures = plot(args.out, agg)
     with open(os.path.join(args.out, "summary.md")) as f:
         print(f.read())

@@ -261,6 +261,10 @@ TYPED_TEST(PampcControllerTest, NonFiniteReferenceIsRefusedLatchesFallbackAndCle
 
 TYPED_TEST(PampcControllerTest, UnusablePointOfInterestDropsPerceptionWithoutFallback) {
   using S = TypeParam;
+  ControllerParams<S> p;
+  p.poi_hold_s = S(0);  // no stand-in: the terms go at once (the hold has its own test)
+  const char* why = nullptr;
+  ASSERT_EQ(this->ctrl->configure(p, &why), Status::kOk) << why;
   for (int k = 0; k < 5; ++k) this->tick();
   this->poi.position_w[0] = std::numeric_limits<S>::quiet_NaN();
   for (int k = 0; k < 5; ++k) {
@@ -277,6 +281,39 @@ TYPED_TEST(PampcControllerTest, UnusablePointOfInterestDropsPerceptionWithoutFal
   this->tick();
   EXPECT_EQ(this->ctrl->ocp().poi(0).count, 1);
   EXPECT_TRUE(this->ctrl->ocp().isFinite());
+}
+
+// Features lost: the last usable point (a world point) keeps the perception terms for
+// poi_hold_s after its stamp, then they are dropped; a new point replaces it at once.
+TYPED_TEST(PampcControllerTest, LostPointOfInterestIsHeldForPoiHoldThenDropped) {
+  using S = TypeParam;
+  ControllerParams<S> p;
+  p.poi_hold_s = S(0.1);
+  const char* why = nullptr;
+  ASSERT_EQ(this->ctrl->configure(p, &why), Status::kOk) << why;
+  this->poi.position_w = Vec3<S>(S(3), S(0.5), S(0));
+  for (int k = 0; k < 3; ++k) this->tick();
+  this->poi.valid = false;
+  int held = 0, dropped = 0;
+  for (int k = 0; k < 20; ++k) {  // 0.2 s at 100 Hz
+    const RateCommand<S> c = this->tick();
+    EXPECT_EQ(c.source, CommandSource::kPampc);
+    if (this->ctrl->ocp().poi(0).count == 1) {
+      ++held;
+      EXPECT_EQ(dropped, 0) << "held again after it was dropped";
+      EXPECT_NEAR(this->ctrl->ocp().poi(0).position_w[0][1], S(0.5), S(1e-6));
+    } else {
+      ++dropped;
+    }
+  }
+  EXPECT_GE(held, 9);
+  EXPECT_LE(held, 11);
+  EXPECT_EQ(this->ctrl->counters().poi_held, static_cast<std::uint32_t>(held));
+  this->poi.valid = true;
+  this->poi.position_w = Vec3<S>(S(3), S(-0.5), S(0));
+  this->tick();
+  EXPECT_EQ(this->ctrl->ocp().poi(0).count, 1);
+  EXPECT_NEAR(this->ctrl->ocp().poi(0).position_w[0][1], S(-0.5), S(1e-6));
 }
 
 TYPED_TEST(PampcControllerTest, MovingPointIsPredictedAlongTheHorizon) {

@@ -157,6 +157,12 @@ Vec<double, kNu> hoverInput() {
   return u;
 }
 
+Vec<double, kNu> turningInput() {
+  Vec<double, kNu> u;
+  u << 9.81, 0.2, -0.1, 0.3;
+  return u;
+}
+
 double positionCost(const CameraModel<double>& cam, PerceptionResidualForm form, const Vec<double, kNx>& x,
                     const Vec3<double>& p_f) {
   return evaluate(cam, form, x, hoverInput(), p_f, kAtRest).r_pq.head<3>().squaredNorm();
@@ -202,8 +208,7 @@ TEST(PerceptionResidual, ImagePlaneFormHasAFalseMinimumStraightBehindTheBearingF
 TEST(PerceptionResidual, BearingAgreesWithNormalisedImageCoordinatesNearTheAxis) {
   const CameraModel<double> cam = camera();
   const Vec<double, kNx> x = hoverState();
-  Vec<double, kNu> u;
-  u << 9.81, 0.2, -0.1, 0.3;
+  const Vec<double, kNu> u = turningInput();
   const Vec3<double> p_f = pointAtAngle(cam, x, 3.0, 4.0);
   const PerceptionRows<double> b = evaluate(cam, PerceptionResidualForm::kBearing, x, u, p_f, kAtRest);
   const PerceptionRows<double> s = evaluate(cam, PerceptionResidualForm::kImagePlane, x, u, p_f, kAtRest);
@@ -215,8 +220,7 @@ TEST(PerceptionResidual, BearingAgreesWithNormalisedImageCoordinatesNearTheAxis)
 TEST(PerceptionResidual, FiniteForAPointAtTheCameraCentre) {
   const CameraModel<double> cam = camera();
   const Vec<double, kNx> x = hoverState();
-  Vec<double, kNu> u;
-  u << 9.81, 0.2, -0.1, 0.3;
+  const Vec<double, kNu> u = turningInput();
   const Vec3<double> at_camera = pointAtAngle(cam, x, 0.0, 0.0);
   for (auto form : {PerceptionResidualForm::kBearing, PerceptionResidualForm::kImagePlane}) {
     const PerceptionRows<double> r = evaluate(cam, form, x, u, at_camera, Vec3<double>(1, 2, 3));
@@ -230,8 +234,7 @@ TEST(PerceptionResidual, FloatRowsAndJacobiansMatchDouble) {
   CameraModel<float> camf;
   ASSERT_EQ(camf.setExtrinsics(cam.p_B_C().cast<float>(), cam.q_B_C().cast<float>()), Status::kOk);
   const Vec<double, kNx> x = hoverState();
-  Vec<double, kNu> u;
-  u << 9.81, 0.2, -0.1, 0.3;
+  const Vec<double, kNu> u = turningInput();
   for (double angle : {0.0, 40.0, 120.0, 179.0}) {
     const Vec3<double> p_f = pointAtAngle(cam, x, angle, 2.0);
     const PerceptionRows<double> d = evaluate(cam, PerceptionResidualForm::kBearing, x, u, p_f, kAtRest);

@@ -336,23 +336,32 @@ TEST(PampcOcp, PerceptionWeightsFollowEnableCountAndPointWeight) {
   EXPECT_GT(r.segment<4>(Ocp::kRowPoi).norm(), 0.1);
 }
 
+// Two points at node 0 for a level vehicle at rest at (0, 0, 2): one on the default camera's
+// optical axis (45 deg down, ahead), one 0.3 m to the left of it. Returns the stage residual.
+Vec<double, Ocp::kNy> residualOfTwoPointsAhead(Ocp& ocp) {
+  PoiSet<double, 2> poi;
+  poi.count = 2;
+  poi.position_w[0] = Vec3<double>(1.5, 0.0, 0.5);
+  poi.position_w[1] = Vec3<double>(1.5, 0.3, 0.5);
+  poi.velocity_w[0].setZero();
+  poi.velocity_w[1].setZero();
+  poi.weight = {1.0, 1.0};
+  EXPECT_EQ(Status(ocp.setPoi(0, poi)), Status::kOk);
+  Vec<double, Ocp::kNy> r;
+  Mat<double, Ocp::kNy, kNx> jx;
+  Mat<double, Ocp::kNy, kNu> ju;
+  ocp.stageResidual(0, hoverState(Vec3<double>(0, 0, 2)), Input(9.81, 0, 0, 0), r, jx, ju);
+  return r;
+}
+
 // Default camera: 45 deg down, no offset. A point ahead and below at 45 deg sits at the image
 // centre of a level vehicle at rest; one to the left has u < 0 (normalised: -p_left / depth).
 TEST(PampcOcp, PerceptionRowsAreNormalisedImageCoordinates) {
   Ocp ocp;
   ASSERT_EQ(Status(ocp.setPerceptionResidual(PerceptionResidualForm::kImagePlane)), Status::kOk);
-  PoiSet<double, 2> poi;
-  poi.count = 2;
-  poi.position_w[0] = Vec3<double>(1.5, 0.0, 0.5);   // vehicle at (0, 0, 2)
-  poi.position_w[1] = Vec3<double>(1.5, 0.3, 0.5);
-  poi.velocity_w[0].setZero();
-  poi.velocity_w[1].setZero();
-  poi.weight = {1.0, 1.0};
-  ASSERT_EQ(Status(ocp.setPoi(0, poi)), Status::kOk);
-  Vec<double, Ocp::kNy> r;
+  Vec<double, Ocp::kNy> r = residualOfTwoPointsAhead(ocp);
   Mat<double, Ocp::kNy, kNx> jx;
   Mat<double, Ocp::kNy, kNu> ju;
-  ocp.stageResidual(0, hoverState(Vec3<double>(0, 0, 2)), Input(9.81, 0, 0, 0), r, jx, ju);
   EXPECT_LT(r.segment<4>(Ocp::rowPoiPosition(0)).norm(), 1e-6);  // centre and at rest
   const double depth = 1.5 * std::sqrt(2.0);
   EXPECT_NEAR(r[Ocp::rowPoiPosition(1)], -0.3 / depth, 1e-6);
@@ -368,18 +377,7 @@ TEST(PampcOcp, PerceptionRowsAreNormalisedImageCoordinates) {
 TEST(PampcOcp, PerceptionRowsAreTheBearingByDefault) {
   Ocp ocp;
   EXPECT_EQ(ocp.perceptionResidual(), PerceptionResidualForm::kBearing);
-  PoiSet<double, 2> poi;
-  poi.count = 2;
-  poi.position_w[0] = Vec3<double>(1.5, 0.0, 0.5);   // vehicle at (0, 0, 2): on the axis
-  poi.position_w[1] = Vec3<double>(1.5, 0.3, 0.5);   // 0.3 m to the left of it
-  poi.velocity_w[0].setZero();
-  poi.velocity_w[1].setZero();
-  poi.weight = {1.0, 1.0};
-  ASSERT_EQ(Status(ocp.setPoi(0, poi)), Status::kOk);
-  Vec<double, Ocp::kNy> r;
-  Mat<double, Ocp::kNy, kNx> jx;
-  Mat<double, Ocp::kNy, kNu> ju;
-  ocp.stageResidual(0, hoverState(Vec3<double>(0, 0, 2)), Input(9.81, 0, 0, 0), r, jx, ju);
+  const Vec<double, Ocp::kNy> r = residualOfTwoPointsAhead(ocp);
   const double depth = 1.5 * std::sqrt(2.0), a = 0.1;
   EXPECT_NEAR(r[Ocp::rowPoiPosition(0)], 0.0, 1e-6);
   EXPECT_NEAR(r[Ocp::rowPoiPosition(0) + 2], 1.0 - depth / std::sqrt(depth * depth + a * a), 1e-6);

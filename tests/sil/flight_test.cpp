@@ -125,12 +125,16 @@ TEST(SilFlight, NoModeEverSendsANonFiniteOrOutOfBoundsCommand) {
   }
 }
 
+// Against perception off (no heading rule), which loses the boxes: only visibility and
+// completion compare (the off run's other figures cover its first seconds). The comparison
+// with the baseline a user would fly, over seeds, is tests/sil/perception_test.cpp.
 TEST(SilFlight, Circle3msKeepsThePointOfInterestInViewBetterWithPerception) {
   const Summary& on = run("circle-3ms/on");
   const Summary& off = run("circle-3ms/off");
   EXPECT_GE(on.poi_visible_fraction, 0.95);
   EXPECT_GT(on.poi_visible_fraction, off.poi_visible_fraction);
-  EXPECT_LT(on.mean_reprojection_px, off.mean_reprojection_px);
+  EXPECT_TRUE(on.completed);
+  EXPECT_FALSE(off.completed);
 }
 
 TEST(SilFlight, HoverToHoverKeepsTheBoxesNearerTheImageCentreWithPerception) {
