@@ -168,6 +168,7 @@ std::string summaryJson(const Summary& s) {
     << "  \"rti_time_us\": " << stats(s.rti_time_us) << ",\n"
     << "  \"commands_non_finite\": " << s.commands_non_finite << ",\n"
     << "  \"commands_out_of_bounds\": " << s.commands_out_of_bounds << ",\n"
+    << "  \"output_clamped_ticks\": " << s.output_clamped_ticks << ",\n"
     << "  \"fallback_ticks\": " << s.fallback_ticks << ",\n"
     << "  \"mean_tracked_features\": " << num(s.mean_tracked_features) << ",\n"
     << "  \"min_tracked_features\": " << s.min_tracked_features << ",\n"

@@ -37,6 +37,7 @@ struct TickRow {
   bool solver_usable = true;
   bool cmd_finite = true;
   bool cmd_in_bounds = true;
+  bool cmd_clamped = false;  // the output edge clamped or replaced it
   bool fallback = false;
   // point of interest (the one the controller is told to look at) seen by the TRUE camera
   Eigen::Vector3d poi_w_m = Eigen::Vector3d::Zero();
@@ -81,7 +82,9 @@ struct Summary {
   double max_pitch_deg = 0, max_tilt_deg = 0, max_altitude_gain_m = 0;
   int solver_failures = 0;
   Stats rti_time_us;
+  // before the output clamp (a figure that can fail); the ticks the clamp acted on
   int commands_non_finite = 0, commands_out_of_bounds = 0, fallback_ticks = 0;
+  int output_clamped_ticks = 0;
   double real_time_factor = 0;
   double mean_tracked_features = 0;
   int min_tracked_features = 0;

@@ -250,8 +250,12 @@ RunResult runScenario(const Scenario& sc, const RunOptions& opt) {
     row.fallback_reasons = cmd.fallback_reasons;
     row.solver_status = static_cast<int>(cmd.solver_status);
     row.solver_usable = (cmd.fallback_reasons & kFallbackSolverFailed) == 0;
-    row.cmd_finite = std::isfinite(cmd.thrust_m_s2) && cmd.bodyrate_rad_s.allFinite();
-    row.cmd_in_bounds = row.cmd_finite && commandInBounds(cmd, params);
+    // counted on what the controller produced, before its output clamp (DESIGN.md contract)
+    row.cmd_finite = (cmd.edge_flags & kEdgeNonFinite) == 0 && std::isfinite(cmd.thrust_m_s2) &&
+                     cmd.bodyrate_rad_s.allFinite();
+    row.cmd_in_bounds = row.cmd_finite && (cmd.edge_flags & kEdgeOutOfBounds) == 0 &&
+                        commandInBounds(cmd, params);
+    row.cmd_clamped = cmd.edge_flags != kEdgeNone;
     row.fallback = cmd.source != CommandSource::kPampc;
     // the point of interest the controller is asked to keep in view, seen by the TRUE camera
     row.poi_exists = metric_poi_exists;
@@ -459,6 +463,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& opt) {
   sum.controller_init_failures = static_cast<int>(c.init_failures);
   sum.controller_init_status = sum.controller_initialised ? "ok" : init_status;
   if (c.commands_replaced > 0) sum.commands_non_finite += static_cast<int>(c.commands_replaced);
+  sum.output_clamped_ticks = static_cast<int>(flight->controller().counters().output_clamped);
   return result;
 }
 

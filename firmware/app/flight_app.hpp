@@ -105,7 +105,11 @@ class FlightAppT {
   template <class Params>
   Status configure(const Params& params, const char** reason) {
     const Status s = controller_.configure(params, reason);
-    if (s == Status::kOk) config_.camera = params.camera;
+    if (s == Status::kOk) {
+      config_.camera = params.camera;
+      replacement_bounds_ = params.bounds;
+      replacement_hover_thrust_ = params.gravity_m_s2;
+    }
     return s;
   }
 
@@ -240,8 +244,13 @@ class FlightAppT {
   RateCommand<S> safeReplacement(S t_now_s) const {
     RateCommand<S> c;
     c.stamp_s = t_now_s;
-    c.thrust_m_s2 = std::isfinite(last_command_.thrust_m_s2) ? last_command_.thrust_m_s2 : S(0);
+    // the last command left the output edge finite and bounded; the clamp keeps the replacement
+    // inside the bounds of the last configure() (the defaults before one)
+    const PampcBounds<S>& b = replacement_bounds_;
+    const S thrust = std::isfinite(last_command_.thrust_m_s2) ? last_command_.thrust_m_s2 : replacement_hover_thrust_;
+    c.thrust_m_s2 = std::fmin(std::fmax(thrust, b.min_thrust), b.max_thrust);
     c.bodyrate_rad_s.setZero();
+    c.edge_flags = kEdgeNonFinite;
     c.source = CommandSource::kHoverHold;
     c.fallback_reasons = kFallbackSolverFailed;
     c.solver_status = Status::kNonFiniteResult;
@@ -250,6 +259,8 @@ class FlightAppT {
 
   FlightAppHal<S> hal_;
   FlightAppConfig<S> config_;
+  PampcBounds<S> replacement_bounds_{};  // thrust / rate bounds of the safe replacement command
+  S replacement_hover_thrust_ = S(9.81);
   Controller controller_{};
   RateLoop rate_loop_{};
   StateEstimate<S> last_estimate_{};

@@ -50,6 +50,14 @@ enum FallbackReason : std::uint16_t {
   kFallbackReferenceNonFinite = 1u << 5,
 };
 
+// What the output edge found in the command before its clamp (bit set): the figure that can
+// fail, unlike the command that leaves (always finite and within bounds).
+enum OutputEdgeFlag : std::uint8_t {
+  kEdgeNone = 0,
+  kEdgeNonFinite = 1u << 0,   // a thrust or rate was NaN / inf (replaced)
+  kEdgeOutOfBounds = 1u << 1, // a finite thrust or rate lay outside its bound (clamped)
+};
+
 // Collective thrust + body rates: the form of rpg_quadrotor_control's ControlCommand and of
 // PX4's offboard body-rate setpoint. Always finite and within the configured bounds.
 template <typename S>
@@ -63,6 +71,7 @@ struct RateCommand {
   CommandSource source = CommandSource::kIdle;
   std::uint16_t fallback_reasons = kFallbackNone;
   Status solver_status = Status::kNotInitialised;
+  std::uint8_t edge_flags = kEdgeNone;  // OutputEdgeFlag bits: what was clamped or replaced
 };
 
 // What the controller did, counted since configure(). One tick = one feedback() call; a
@@ -83,7 +92,10 @@ struct ControllerCounters {
   std::uint32_t poi_held = 0;               // of those, ticks flown on the last usable one (poi_hold_s)
   std::uint32_t prepare_failures = 0;       // prepare() returned a non-usable status
   std::uint32_t reinitialisations = 0;      // solver re-initialised from the estimate
-  std::uint32_t output_clamped = 0;         // output edge had to clamp a command into bounds
+  std::uint32_t output_clamped = 0;         // output edge had to clamp or replace a command
+  // Before the clamp, by the command's source (kPampc and kShiftedSolution: the solver's own):
+  std::uint32_t pre_clamp_non_finite = 0;    // commands with a non-finite thrust or rate
+  std::uint32_t pre_clamp_out_of_bounds = 0; // finite commands outside the bounds (> 1e-4 relative)
 };
 
 // Four rotor thrusts (N) for the motors, X configuration, after the mixer.

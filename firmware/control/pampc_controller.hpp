@@ -451,19 +451,30 @@ class PampcController {
   }
 
   // Clamp and check at the output edge (PX4 style): nothing non-finite or out of bounds leaves.
+  // What it had to do is recorded in cmd.edge_flags and counted before the clamp hides it.
   void outputEdge(RateCommand<S>& cmd) {
     const PampcBounds<S>& b = params_.bounds;
+    // beyond rounding: a bound respected by the QP may come out a few ulps outside
+    auto outside = [](S value, S lo, S hi) {
+      const S tol = S(1e-4) * (S(1) + std::fmax(std::fabs(lo), std::fabs(hi)));
+      return value < lo - tol || value > hi + tol;
+    };
+    std::uint8_t flags = kEdgeNone;
     bool clamped = false;
     if (!std::isfinite(cmd.thrust_m_s2)) {
       cmd.thrust_m_s2 = params_.gravity_m_s2;
-      clamped = true;
+      flags |= kEdgeNonFinite;
+    } else if (outside(cmd.thrust_m_s2, b.min_thrust, b.max_thrust)) {
+      flags |= kEdgeOutOfBounds;
     }
     const Vec3<S> lim(b.max_bodyrate_xy, b.max_bodyrate_xy, b.max_bodyrate_z);
     for (int i = 0; i < 3; ++i) {
       S w = cmd.bodyrate_rad_s[i];
       if (!std::isfinite(w)) {
         w = S(0);
-        clamped = true;
+        flags |= kEdgeNonFinite;
+      } else if (outside(w, -lim[i], lim[i])) {
+        flags |= kEdgeOutOfBounds;
       }
       const S wc = std::fmin(std::fmax(w, -lim[i]), lim[i]);
       clamped = clamped || (wc != w);
@@ -475,9 +486,12 @@ class PampcController {
       cmd.angular_accel_rad_s2[i] = std::fmin(std::fmax(a, -a_lim), a_lim);
     }
     const S tc = std::fmin(std::fmax(cmd.thrust_m_s2, b.min_thrust), b.max_thrust);
-    clamped = clamped || (tc != cmd.thrust_m_s2);
+    clamped = clamped || (tc != cmd.thrust_m_s2) || (flags & kEdgeNonFinite) != 0;
     cmd.thrust_m_s2 = tc;
+    cmd.edge_flags = flags;
     if (clamped) ++counters_.output_clamped;
+    if (flags & kEdgeNonFinite) ++counters_.pre_clamp_non_finite;
+    if (flags & kEdgeOutOfBounds) ++counters_.pre_clamp_out_of_bounds;
   }
 
   void count(const RateCommand<S>& cmd) {

@@ -38,13 +38,33 @@ namespace pampc {
 
 enum class PerceptionResidualForm : std::uint8_t { kImagePlane = 0, kBearing = 1 };
 
-// The image less its margin, as tangents of the angles from the optical axis to its edges.
+namespace detail {
+// Unit normal of the edge plane sx b_x + sy b_y - tan_edge b_z = 0 (outward: positive outside).
+template <typename S>
+Vec3<S> edgeNormal(S sx, S sy, S tan_edge) {
+  return Vec3<S>(sx, sy, -tan_edge) / std::sqrt(S(1) + tan_edge * tan_edge);
+}
+}  // namespace detail
+
+// The image less its margin: the four edge planes through the camera centre as unit normals in
+// the camera frame, computed once when the camera is set (not per residual evaluation).
 template <typename S>
 struct ImageBounds {
-  S tan_right = S(1.1);  // (width - cx - margin) / fx
-  S tan_left = S(1.1);   // (cx - margin) / fx
-  S tan_down = S(0.8);   // (height - cy - margin) / fy
-  S tan_up = S(0.8);     // (cy - margin) / fy
+  // default: a 640 x 480 image, f = 260 px, principal point in the middle, 40 px margin
+  Vec3<S> n_right = detail::edgeNormal(S(1), S(0), S(280) / S(260));
+  Vec3<S> n_left = detail::edgeNormal(S(-1), S(0), S(280) / S(260));
+  Vec3<S> n_down = detail::edgeNormal(S(0), S(1), S(200) / S(260));
+  Vec3<S> n_up = detail::edgeNormal(S(0), S(-1), S(200) / S(260));
+
+  // tan_* = (edge distance from the principal point - margin) / focal length, all > 0.
+  static ImageBounds fromTangents(S tan_right, S tan_left, S tan_down, S tan_up) {
+    ImageBounds b;
+    b.n_right = detail::edgeNormal(S(1), S(0), tan_right);
+    b.n_left = detail::edgeNormal(S(-1), S(0), tan_left);
+    b.n_down = detail::edgeNormal(S(0), S(1), tan_down);
+    b.n_up = detail::edgeNormal(S(0), S(-1), tan_up);
+    return b;
+  }
 };
 
 template <typename S>
@@ -79,7 +99,8 @@ S fovRow(const Vec3<S>& b, const Vec3<S>& n1, const Vec3<S>& n2, Vec3<S>& d_db) 
 template <typename S>
 void perceptionRows(const CameraModel<S>& camera, PerceptionResidualForm form,
                     const ImageBounds<S>& image, const Vec<S, kNx>& x, const Vec<S, kNu>& u,
-                    const Vec3<S>& p_f_w, const Vec3<S>& v_f_w, PerceptionRows<S>& out) {
+                    const Vec3<S>& p_f_w, const Vec3<S>& v_f_w, PerceptionRows<S>& out,
+                    bool field_of_view = true) {
   CameraKinematics<S> t;
   CameraProjection<S> proj;
   camera.kinematics(x, u, p_f_w, v_f_w, t, proj);
@@ -97,14 +118,16 @@ void perceptionRows(const CameraModel<S>& camera, PerceptionResidualForm form,
   // d b / d p_c = (I - p p^T / rho^2) / rho
   const Mat3<S> db_dp = (Mat3<S>::Identity() - p * p.transpose() * inv_rho2) * inv_rho;
 
-  auto edge = [](S sx, S sy, S tan_edge) -> Vec3<S> {  // unit normal of sx b_x + sy b_y - tan b_z = 0
-    return Vec3<S>(sx, sy, -tan_edge) / std::sqrt(S(1) + tan_edge * tan_edge);
-  };
-  Vec3<S> d_db;
-  out.r_pq[3] = detail::fovRow(b, edge(S(1), S(0), image.tan_right), edge(S(-1), S(0), image.tan_left), d_db);
-  g.row(3) = d_db.transpose() * db_dp;
-  out.r_pq[4] = detail::fovRow(b, edge(S(0), S(1), image.tan_down), edge(S(0), S(-1), image.tan_up), d_db);
-  g.row(4) = d_db.transpose() * db_dp;
+  // field of view: skipped (rows and Jacobian 0) when the OCP does not weight it
+  out.r_pq.template tail<2>().setZero();
+  g.template bottomRows<2>().setZero();
+  if (field_of_view) {
+    Vec3<S> d_db;
+    out.r_pq[3] = detail::fovRow(b, image.n_right, image.n_left, d_db);
+    g.row(3) = d_db.transpose() * db_dp;
+    out.r_pq[4] = detail::fovRow(b, image.n_down, image.n_up, d_db);
+    g.row(4) = d_db.transpose() * db_dp;
+  }
 
   if (form == PerceptionResidualForm::kImagePlane) {
     Mat<S, 2, 3> ds_dpc, dsdot_dpc;

@@ -267,7 +267,8 @@ class PampcOcp {
         continue;
       }
       PerceptionRows<S> pr;
-      perceptionRows(camera_, residual_form_, image_, x, u, poi.position_w[k], poi.velocity_w[k], pr);
+      perceptionRows(camera_, residual_form_, image_, x, u, poi.position_w[k], poi.velocity_w[k], pr,
+                     fieldOfViewWeighted());
       r.template segment<kPoiPqRows>(row) = pr.r_pq;
       r.template segment<2>(row_v) = pr.r_vel;
       dr_dx.template block<kPoiPqRows, 7>(row, 0) = pr.dpq;  // on neither v nor u
@@ -301,15 +302,18 @@ class PampcOcp {
       const int row_v = rowPoiVelocity(k);
       if (!poiActive(w, k)) continue;
       PerceptionRows<S> pr;
-      perceptionRows(camera_, residual_form_, image_, x, u, poi.position_w[k], poi.velocity_w[k], pr);
+      const bool fov = fieldOfViewWeighted();
+      perceptionRows(camera_, residual_form_, image_, x, u, poi.position_w[k], poi.velocity_w[k], pr, fov);
       // Each block of rows as one low-rank update J' (W J) (one pass over Q), with J held
       // transposed so that its columns are contiguous and the products vectorise.
-      const Vec<S, kPoiPqRows> ws = w.template segment<kPoiPqRows>(row);  // rows on (p, q) only
       const Vec2<S> wd = w.template segment<2>(row_v);  // image velocity rows: on x and w, not thrust
-      const Mat<S, 7, kPoiPqRows> a = pr.dpq.transpose();  // [7 x 5]
-      const Mat<S, 7, kPoiPqRows> wa = a * ws.asDiagonal();
-      Q.template topLeftCorner<7, 7>().noalias() += a * wa.transpose();
-      q.template head<7>().noalias() += wa * pr.r_pq;
+      if (fov) {  // bearing + field of view: rank 5 on (p, q)
+        addPositionRows<kPoiPqRows>(pr.dpq, w.template segment<kPoiPqRows>(row), pr.r_pq, Q, q);
+      } else {    // bearing only: rank 3 (the field-of-view rows are zero)
+        addPositionRows<kPoiPositionRows>(pr.dpq.template topRows<kPoiPositionRows>(),
+                                          w.template segment<kPoiPositionRows>(row),
+                                          pr.r_pq.template head<kPoiPositionRows>(), Q, q);
+      }
       const Mat<S, kNx, 2> ax = pr.dvel_dx.transpose();  // [kNx x 2]
       const Mat<S, 3, 2> aw = pr.dvel_dw.transpose();    // [3 x 2]
       const Mat<S, kNx, 2> wax = ax * wd.asDiagonal();
@@ -477,21 +481,32 @@ class PampcOcp {
     q.template segment<4>(sx::kQuat).noalias() = wja.transpose() * r9.template segment<3>(kRowAtt);
   }
 
+  // The field-of-view rows cost nothing when unweighted: skip them (and their rank update).
+  bool fieldOfViewWeighted() const { return weights_.Q_field_of_view > S(0); }
+
+  // Q(p, q) += A' W A, q(p, q) += A' W r for R rows A [R x 7] on (p, q) with weights w [R].
+  template <int R, typename JacobianRows, typename Weights, typename Residual>
+  static void addPositionRows(const JacobianRows& A, const Weights& w, const Residual& res,
+                              Mat<S, kNx, kNx>& Q, Vec<S, kNx>& q) {
+    const Mat<S, 7, R> a = A.transpose();  // [7 x R]: columns contiguous, products vectorise
+    const Mat<S, 7, R> wa = a * w.asDiagonal();
+    Q.template topLeftCorner<7, 7>().noalias() += a * wa.transpose();
+    q.template head<7>().noalias() += wa * res;
+  }
+
   Status applyCamera(const PampcCamera<S>& c) {
     CameraModel<S> cam;  // normalised image coordinates: fx = fy = 1
     Status st = cam.setExtrinsics(c.p_B_C, c.q_B_C);
     if (st != Status::kOk) return st;
     st = cam.setMinDepth(c.min_depth_m);
     if (st != Status::kOk) return st;
-    ImageBounds<S> im;
-    im.tan_right = (c.width_px - c.cx_px - c.fov_margin_px) / c.fx;
-    im.tan_left = (c.cx_px - c.fov_margin_px) / c.fx;
-    im.tan_down = (c.height_px - c.cy_px - c.fov_margin_px) / c.fy;
-    im.tan_up = (c.cy_px - c.fov_margin_px) / c.fy;
-    if (!(im.tan_right > S(0)) || !(im.tan_left > S(0)) || !(im.tan_down > S(0)) ||
-        !(im.tan_up > S(0)))
+    const S tan_right = (c.width_px - c.cx_px - c.fov_margin_px) / c.fx;
+    const S tan_left = (c.cx_px - c.fov_margin_px) / c.fx;
+    const S tan_down = (c.height_px - c.cy_px - c.fov_margin_px) / c.fy;
+    const S tan_up = (c.cy_px - c.fov_margin_px) / c.fy;
+    if (!(tan_right > S(0)) || !(tan_left > S(0)) || !(tan_down > S(0)) || !(tan_up > S(0)))
       return Status::kInvalidArgument;  // the margin leaves no image, or cx / cy outside it
-    image_ = im;
+    image_ = ImageBounds<S>::fromTangents(tan_right, tan_left, tan_down, tan_up);
     camera_ = cam;
     camera_params_ = c;
     camera_params_.q_B_C = cam.q_B_C();

@@ -380,6 +380,13 @@ int main(int argc, char** argv) {
                static_cast<double>(stats.max_wake_latency_ns) * 1e-3,
                static_cast<double>(stats.max_tick_ns) * 1e-3, c.overruns,
                static_cast<unsigned long long>(commands_sent), g_log.droppedRecords());
+  const ControllerCounters& cc = g_app->controller().counters();
+  std::fprintf(stderr,
+               "pampc-board: output edge: %u commands non-finite and %u out of bounds before the "
+               "clamp, %u clamped or replaced, %u replaced by the app; %u PAMPC, %u replayed, %u "
+               "hover-hold ticks\n",
+               cc.pre_clamp_non_finite, cc.pre_clamp_out_of_bounds, cc.output_clamped,
+               c.commands_replaced, cc.pampc_ticks, cc.shifted_solution_ticks, cc.hover_hold_ticks);
 #if PAMPC_BOARD_HAS_MAVLINK
   if (opt.io == IoKind::kMavlink) {
     const mavlink::UdpLinkCounters& u = g_udp.counters();

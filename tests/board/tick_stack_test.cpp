@@ -7,8 +7,8 @@
 //
 // Runs natively and cross-built under qemu-arm / qemu-aarch64: the armhf figure is the board's.
 // Every measurement prints one line "board-stack: ..." that toolchain/board-report.sh collects.
-// The budget (kTickStackBudgetBytes) is the documented limit of the README's "Board build"
-// section: the loop thread's stack is the process main stack (8 MiB default, locked by
+// The budget (kTickStackBudgetBytes) is the documented limit of docs/board.md
+// ("tick stack"): the loop thread's stack is the process main stack (8 MiB default, locked by
 // mlockall), so 64 KiB leaves two orders of magnitude of margin while still catching a large
 // array put on the stack by mistake.
 #include <gtest/gtest.h>

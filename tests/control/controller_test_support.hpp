@@ -16,6 +16,11 @@ template <typename S>
 struct ModelPlant {
   Vec<S, kNx> x = Vec<S, kNx>::Zero();
   QuadrotorDynamics<S> f;
+  // A vehicle that is not the model: the thrust it really makes per commanded m/s^2 (1 / (1 +
+  // mass error)), linear drag against the air, and steady wind. Defaults: the model itself.
+  S thrust_scale = S(1);
+  S drag_1_s = S(0);
+  Vec3<S> wind_m_s = Vec3<S>::Zero();
 
   explicit ModelPlant(const Vec3<S>& p, S yaw_rad = S(0)) {
     x.template segment<3>(sx::kPos) = p;
@@ -28,12 +33,18 @@ struct ModelPlant {
     u << c.thrust_m_s2, c.bodyrate_rad_s;
     const int n = 4;
     const S h = dt / S(n);
+    auto rhs = [&](const Vec<S, kNx>& y, Vec<S, kNx>& ydot) {
+      f.evaluate(y, u, ydot);
+      const Vec3<S> z_b = quat::toRotationMatrix<S>(y.template segment<4>(sx::kQuat)).col(2);
+      ydot.template segment<3>(sx::kVel) += (thrust_scale - S(1)) * u[su::kThrust] * z_b -
+                                            drag_1_s * (y.template segment<3>(sx::kVel) - wind_m_s);
+    };
     for (int i = 0; i < n; ++i) {
       Vec<S, kNx> k1, k2, k3, k4;
-      f.evaluate(x, u, k1);
-      f.evaluate(Vec<S, kNx>(x + S(0.5) * h * k1), u, k2);
-      f.evaluate(Vec<S, kNx>(x + S(0.5) * h * k2), u, k3);
-      f.evaluate(Vec<S, kNx>(x + h * k3), u, k4);
+      rhs(x, k1);
+      rhs(Vec<S, kNx>(x + S(0.5) * h * k1), k2);
+      rhs(Vec<S, kNx>(x + S(0.5) * h * k2), k3);
+      rhs(Vec<S, kNx>(x + h * k3), k4);
       x += (h / S(6)) * (k1 + S(2) * k2 + S(2) * k3 + k4);
       Vec4<S> q = x.template segment<4>(sx::kQuat);
       quat::normalise(q);

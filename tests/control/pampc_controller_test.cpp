@@ -75,6 +75,10 @@ TYPED_TEST(PampcControllerTest, NominalTicksComeFromPampcAndAreBounded) {
   }
   EXPECT_EQ(this->ctrl->counters().pampc_ticks, 50u);
   EXPECT_EQ(this->ctrl->counters().ticks, 50u);
+  // the solver itself respected the bounds: nothing for the output edge to clamp
+  EXPECT_EQ(this->ctrl->counters().pre_clamp_out_of_bounds, 0u);
+  EXPECT_EQ(this->ctrl->counters().pre_clamp_non_finite, 0u);
+  EXPECT_EQ(this->ctrl->counters().output_clamped, 0u);
   // flying toward the setpoint 0.5 m ahead: it moved forward
   EXPECT_GT(this->plant.x[sx::kPos], TypeParam(0.05));
 }
@@ -152,6 +156,26 @@ TYPED_TEST(PampcControllerTest, NanEstimateFallsBackToShiftedSolutionAndRecovers
   const RateCommand<S> c = this->tick();
   EXPECT_EQ(c.source, CommandSource::kPampc);
   EXPECT_EQ(c.fallback_reasons, kFallbackNone);
+}
+
+// The pre-clamp figure can fail: a solution planned under wide rate bounds, replayed after the
+// bounds were narrowed, reaches the output edge outside them; it is counted, then clamped.
+TYPED_TEST(PampcControllerTest, OutputEdgeCountsOutOfBoundsCommandsBeforeItClampsThem) {
+  using S = TypeParam;
+  for (int k = 0; k < 20; ++k) this->tick();  // accelerating toward the setpoint: rates != 0
+  ControllerParams<S> narrow = this->ctrl->params();
+  narrow.bounds.max_bodyrate_xy = S(1e-3);
+  const char* why = nullptr;
+  ASSERT_EQ(this->ctrl->configure(narrow, &why), Status::kOk) << why;
+  StateEstimate<S> bad = this->plant.estimate(this->t);
+  bad.x[sx::kVel] = std::numeric_limits<S>::quiet_NaN();  // forces the replay of the stored plan
+  const RateCommand<S> c = this->tick(&bad);
+  ASSERT_EQ(c.source, CommandSource::kShiftedSolution);
+  EXPECT_EQ(c.edge_flags, kEdgeOutOfBounds);
+  EXPECT_EQ(this->ctrl->counters().pre_clamp_out_of_bounds, 1u);
+  EXPECT_EQ(this->ctrl->counters().pre_clamp_non_finite, 0u);
+  EXPECT_EQ(this->ctrl->counters().output_clamped, 1u);
+  expectSafe(c, this->ctrl->params());
 }
 
 TYPED_TEST(PampcControllerTest, StaleEstimateFallsBackThenHoverHoldsThenRecoversWithReinit) {

@@ -17,11 +17,10 @@ namespace {
 const Vec4<double> kDown45(0.2705981, -0.6532815, 0.6532815, -0.2705981);
 
 // 640 x 480, f = 260 px, principal point at the centre, 40 px margin
-ImageBounds<double> image() {
-  ImageBounds<double> b;
-  b.tan_right = b.tan_left = (320.0 - 40.0) / 260.0;
-  b.tan_down = b.tan_up = (240.0 - 40.0) / 260.0;
-  return b;
+template <typename T = double>
+ImageBounds<T> image() {
+  const T tan_x = T(320.0 - 40.0) / T(260.0), tan_y = T(240.0 - 40.0) / T(260.0);
+  return ImageBounds<T>::fromTangents(tan_x, tan_x, tan_y, tan_y);
 }
 
 CameraModel<double> camera() {
@@ -238,9 +237,7 @@ TEST(PerceptionResidual, FloatRowsAndJacobiansMatchDouble) {
   for (double angle : {0.0, 40.0, 120.0, 179.0}) {
     const Vec3<double> p_f = pointAtAngle(cam, x, angle, 2.0);
     const PerceptionRows<double> d = evaluate(cam, PerceptionResidualForm::kBearing, x, u, p_f, kAtRest);
-    ImageBounds<float> imf;
-    imf.tan_right = imf.tan_left = static_cast<float>(image().tan_right);
-    imf.tan_down = imf.tan_up = static_cast<float>(image().tan_down);
+    const ImageBounds<float> imf = image<float>();
     PerceptionRows<float> f;
     perceptionRows(camf, PerceptionResidualForm::kBearing, imf, Vec<float, kNx>(x.cast<float>()),
                    Vec<float, kNu>(u.cast<float>()), Vec3<float>(p_f.cast<float>()), Vec3<float>(Vec3<float>::Zero()), f);
@@ -261,7 +258,7 @@ Vec3<double> pointAtPixel(const CameraModel<double>& cam, const Vec<double, kNx>
 TEST(PerceptionResidual, FieldOfViewRowsAreZeroInsideTheMarginAndGrowTowardsAndBeyondTheBorder) {
   const CameraModel<double> cam = camera();
   const Vec<double, kNx> x = hoverState();
-  auto fov = [&](double u_px, double v_px) {
+  auto fov = [&](double u_px, double v_px) -> Vec2<double> {  // a copy: the rows are a temporary
     return evaluate(cam, PerceptionResidualForm::kBearing, x, hoverInput(), pointAtPixel(cam, x, u_px, v_px, 3.0),
                     kAtRest).r_pq.tail<2>();
   };
@@ -278,6 +275,21 @@ TEST(PerceptionResidual, FieldOfViewRowsAreZeroInsideTheMarginAndGrowTowardsAndB
   EXPECT_GT(fov(-100.0, 240.0)[0], 0.0);  // left of it
   // about the angle outside the margin: 100 px right of 600 px at f = 260 px
   EXPECT_NEAR(fov(700.0, 240.0)[0], std::atan(380.0 / 260.0) - std::atan(280.0 / 260.0), 0.01);
+}
+
+TEST(PerceptionResidual, FieldOfViewOffLeavesTheOtherRowsAsTheyAreAndZeroesItsOwn) {
+  const CameraModel<double> cam = camera();
+  const Vec<double, kNx> x = hoverState();
+  const Vec3<double> p_f = pointAtPixel(cam, x, 800.0, -50.0, 2.0);  // outside: the rows are active
+  PerceptionRows<double> on, off;
+  perceptionRows(cam, PerceptionResidualForm::kBearing, image(), x, turningInput(), p_f, kAtRest, on, true);
+  perceptionRows(cam, PerceptionResidualForm::kBearing, image(), x, turningInput(), p_f, kAtRest, off, false);
+  EXPECT_GT(on.r_pq.tail<2>().minCoeff(), 0.0);
+  EXPECT_EQ(off.r_pq.tail<2>(), Vec2<double>::Zero());
+  EXPECT_EQ(off.dpq.bottomRows<2>().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(off.r_pq.head<3>(), on.r_pq.head<3>());
+  EXPECT_EQ(off.dpq.topRows<3>(), on.dpq.topRows<3>());
+  EXPECT_EQ(off.dvel_dx, on.dvel_dx);
 }
 
 TEST(PerceptionResidual, FieldOfViewJacobiansMatchCentralDifferencesOutsideTheImage) {

@@ -1,0 +1,97 @@
+// Offset-free tracking on a plant that is not the MPC's model: a hover that suddenly carries
+// 30 % more mass settles back onto its setpoint with the disturbance observer and sags without
+// it; a steady wind with drag is held; with a perfect model the observer changes little.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "firmware/control/pampc_controller.hpp"
+#include "tests/control/controller_test_support.hpp"
+
+namespace pampc {
+namespace {
+
+using Controller = PampcController<double, 40>;
+
+struct Flight {
+  std::unique_ptr<Controller> ctrl = std::make_unique<Controller>();
+  test::ModelPlant<double> plant{Vec3<double>(0.0, 0.0, 1.0)};
+  PoiMeasurement<double> poi;
+  double t = 50.0;
+  const Vec3<double> setpoint{0.0, 0.0, 1.0};
+
+  explicit Flight(bool observer) {
+    ControllerParams<double> p;
+    p.disturbance_observer = observer;
+    p.perception_enabled = false;  // the tracking question alone
+    const char* why = nullptr;
+    EXPECT_EQ(ctrl->configure(p, &why), Status::kOk) << why;
+    ctrl->setHoverReference(setpoint, 0.0, false);
+    EXPECT_EQ(ctrl->initialise(plant.estimate(t)), Status::kOk);
+  }
+
+  // Flies for duration_s; returns the largest position error over its last second.
+  double fly(double duration_s) {
+    const int ticks = static_cast<int>(std::lround(duration_s / 0.01));
+    double worst_last_second = 0.0;
+    for (int k = 0; k < ticks; ++k) {
+      poi.stamp_s = t;
+      const RateCommand<double> c = ctrl->feedback(plant.estimate(t), poi, t);
+      EXPECT_EQ(c.source, CommandSource::kPampc) << "tick " << k;
+      (void)ctrl->prepare(t);
+      plant.step(c, 0.01);
+      t += 0.01;
+      if (k >= ticks - 100) worst_last_second = std::fmax(worst_last_second, error());
+    }
+    return worst_last_second;
+  }
+
+  double error() const { return (plant.x.segment<3>(sx::kPos) - setpoint).norm(); }
+};
+
+TEST(OffsetFreeTracking, ThirtyPercentMoreMassInHoverSettlesWithinFiveCentimetresInThreeSeconds) {
+  Flight with(true), without(false);
+  for (Flight* f : {&with, &without}) {
+    f->fly(1.0);
+    f->plant.thrust_scale = 1.0 / 1.3;  // a payload: 30 % more mass than the model believes
+  }
+  const double settled = with.fly(3.0);
+  const double sagged = without.fly(3.0);
+  EXPECT_LT(settled, 0.05);
+  // the same flight without the observer: the steady sag the observer removes
+  EXPECT_GT(sagged, 0.10);
+  EXPECT_NEAR(with.ctrl->disturbanceAccelerationW()[2], -9.81 * 0.3 / 1.3, 0.3);
+}
+
+TEST(OffsetFreeTracking, SteadyWindAgainstLinearDragIsHeldWithoutOffset) {
+  Flight with(true), without(false);
+  for (Flight* f : {&with, &without}) {
+    f->plant.drag_1_s = 0.4;  // 0.4 1/s: 3 m/s of wind pushes with 1.2 m/s^2
+    f->plant.wind_m_s = Vec3<double>(3.0, -1.0, 0.0);
+  }
+  EXPECT_LT(with.fly(5.0), 0.05);
+  EXPECT_GT(without.fly(5.0), 0.10);
+}
+
+TEST(OffsetFreeTracking, WithAPerfectModelTheObserverStaysNearZeroAndTheHoverIsExact) {
+  Flight with(true);
+  EXPECT_LT(with.fly(3.0), 1e-3);
+  EXPECT_LT(with.ctrl->disturbanceAccelerationW().norm(), 0.05);
+}
+
+TEST(OffsetFreeTracking, AnEstimatorJumpResetsTheObserver) {
+  Flight with(true);
+  with.plant.thrust_scale = 1.0 / 1.2;
+  with.fly(2.0);
+  ASSERT_GT(with.ctrl->disturbanceAccelerationW().norm(), 0.5);
+  // a VIO reset: the estimate jumps 1 m while the vehicle does not move
+  StateEstimate<double> e = with.plant.estimate(with.t);
+  e.x[sx::kPos] += 1.0;
+  (void)with.ctrl->feedback(e, with.poi, with.t);
+  EXPECT_EQ(with.ctrl->counters().disturbance_resets, 1u);
+  EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
+}
+
+}  // namespace
+}  // namespace pampc
