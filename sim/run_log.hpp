@@ -53,6 +53,8 @@ struct TickRow {
   Eigen::Vector3d poi_meas_w_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d poi_meas_v_m_s = Eigen::Vector3d::Zero();
   bool poi_meas_valid = false;
+  int cmd_edge_flags = 0;                                         // OutputEdgeFlag bits
+  Eigen::Vector3d disturbance_w_m_s2 = Eigen::Vector3d::Zero();  // the controller's observer
   Eigen::Vector3d cam_axis_w = Eigen::Vector3d::UnitX();  // optical axis in world (true camera)
   int tracked_features = 0;
   double vio_drift_m = 0;

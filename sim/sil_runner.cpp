@@ -263,6 +263,8 @@ RunResult runScenario(const Scenario& sc, const RunOptions& opt) {
     row.poi_meas_w_m = pois.latest.position_w.template cast<double>();
     row.poi_meas_v_m_s = pois.latest.velocity_w.template cast<double>();
     row.poi_meas_valid = pois.latest.valid;
+    row.cmd_edge_flags = cmd.edge_flags;
+    row.disturbance_w_m_s2 = flight->controller().disturbanceAccelerationW().template cast<double>();
     row.poi_w_m = metric_poi;
     const CameraPose pose = camera.pose(x);
     row.cam_axis_w = pose.r_w_c.col(2);

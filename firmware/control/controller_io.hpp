@@ -92,6 +92,7 @@ struct ControllerCounters {
   std::uint32_t poi_held = 0;               // of those, ticks flown on the last usable one (poi_hold_s)
   std::uint32_t prepare_failures = 0;       // prepare() returned a non-usable status
   std::uint32_t reinitialisations = 0;      // solver re-initialised from the estimate
+  std::uint32_t disturbance_resets = 0;     // estimator resets seen by the disturbance observer
   std::uint32_t output_clamped = 0;         // output edge had to clamp or replace a command
   // Before the clamp, by the command's source (kPampc and kShiftedSolution: the solver's own):
   std::uint32_t pre_clamp_non_finite = 0;    // commands with a non-finite thrust or rate

@@ -13,6 +13,7 @@
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
+#include "firmware/control/disturbance_observer.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
 
 namespace pampc {
@@ -64,6 +65,11 @@ struct ControllerParams {
   // |q| of the estimate may differ from 1 by this much before the estimate is refused.
   S estimate_quaternion_norm_tolerance = S(0.1);
 
+  // Offset-free tracking (disturbance_observer.hpp): estimate the acceleration the model misses
+  // (mass, thrust map, drag, wind) and give it to the model and the references. 0 = off.
+  bool disturbance_observer = false;  // 1: docs/offset-free.md
+  DisturbanceObserverParams<S> disturbance;
+
   // initialise(): SQP iterations and tolerance of the solve to convergence.
   int init_max_iterations = 20;
   S init_tolerance = S(1e-4);
@@ -112,12 +118,13 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
                        w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
                        w.state_cost_exponential, w.perception_cost_exponential,
                        w.terminal_state_scale, w.Q_field_of_view, c.width_px, c.height_px,
-                       c.cx_px, c.cy_px, c.fov_margin_px, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
+                       c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
                        b.max_bodyrate_z, b.max_velocity, b.velocity_slack_weight, c.fx, c.fy,
                        c.min_depth_m, p.horizon_s, p.dt_s, p.control_period_s, p.gravity_m_s2,
                        p.latency_compensation_s, p.poi_hold_s, p.estimate_stale_timeout_s,
                        p.shifted_solution_max_age_s, p.estimate_quaternion_norm_tolerance,
-                       p.init_tolerance, h.attitude_gain_1_s,
+                       p.init_tolerance, p.disturbance.time_constant_s, p.disturbance.max_accel_m_s2,
+                       p.disturbance.max_rate_m_s3, h.attitude_gain_1_s,
                        h.velocity_gain_1_s, h.max_tilt_rad, h.max_bodyrate_rad_s};
   for (S v : scalars) {
     if (!finite(v)) {
@@ -200,6 +207,10 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
       *why = "fov_margin_px must be >= 0 and smaller than the principal point's distance to every image edge";
       return Status::kInvalidArgument;
     }
+    if (c.fov_band_px < S(0) || !(c.fov_margin_px + c.fov_band_px < edge_px)) {
+      *why = "fov_band_px must be >= 0 and fov_margin_px + fov_band_px smaller than the principal point's distance to every image edge";
+      return Status::kInvalidArgument;
+    }
   }
   if (std::fabs(c.q_B_C.norm() - S(1)) > S(1e-3)) {
     *why = "q_B_C must be a unit quaternion (|q| within 1e-3 of 1)";
@@ -266,6 +277,11 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
     return Status::kInvalidArgument;
   }
 
+  {
+    const Status d = validate(p.disturbance, why);
+    if (d != Status::kOk) return d;
+  }
+
   // 6. Fallback law.
   if (h.attitude_gain_1_s < S(0) || h.velocity_gain_1_s < S(0)) {
     *why = "hover_hold gains must be >= 0";
@@ -292,9 +308,10 @@ Status validate(const ControllerParams<S>& p, const char** reason) {
 
 // ---- Name-based access (SIL `--set controller.X=v`, parameter store) ----------------------
 // Scalar names: every PampcWeights / PampcBounds member by its own name, camera fx, fy,
-// min_depth_m, image_width_px, image_height_px, cx, cy, fov_margin_px, and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1),
+// min_depth_m, image_width_px, image_height_px, cx, cy, fov_margin_px, fov_band_px, and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1),
 // heading_to_poi (0 / 1), perception_residual (0 image plane / 1 bearing),
-// integrator_substeps, gravity_m_s2,
+// integrator_substeps, gravity_m_s2, disturbance_observer (0 / 1), disturbance_time_constant_s,
+// disturbance_max_m_s2, disturbance_max_rate_m_s3,
 // latency_compensation_s, poi_hold_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
 // estimate_quaternion_norm_tolerance, init_max_iterations, init_tolerance,
 // hover_hold.attitude_gain_1_s, hover_hold.velocity_gain_1_s,
@@ -342,6 +359,7 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
       {"cx", &c.cx_px},
       {"cy", &c.cy_px},
       {"fov_margin_px", &c.fov_margin_px},
+      {"fov_band_px", &c.fov_band_px},
       {"p_B_C.x", &c.p_B_C[0]},
       {"p_B_C.y", &c.p_B_C[1]},
       {"p_B_C.z", &c.p_B_C[2]},
@@ -367,6 +385,9 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
       {"shifted_solution_max_age_s", &p.shifted_solution_max_age_s},
       {"estimate_quaternion_norm_tolerance", &p.estimate_quaternion_norm_tolerance},
       {"init_tolerance", &p.init_tolerance},
+      {"disturbance_time_constant_s", &p.disturbance.time_constant_s},
+      {"disturbance_max_m_s2", &p.disturbance.max_accel_m_s2},
+      {"disturbance_max_rate_m_s3", &p.disturbance.max_rate_m_s3},
       {"hover_hold.attitude_gain_1_s", &h.attitude_gain_1_s},
       {"hover_hold.velocity_gain_1_s", &h.velocity_gain_1_s},
       {"hover_hold.max_tilt_rad", &h.max_tilt_rad},
@@ -394,6 +415,11 @@ Status setParameter(ControllerParams<S>& p, const char* name, double value) {
   if (std::strcmp(name, "heading_to_poi") == 0) {
     if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
     p.heading_to_poi = (value != 0.0);
+    return Status::kOk;
+  }
+  if (std::strcmp(name, "disturbance_observer") == 0) {
+    if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
+    p.disturbance_observer = (value != 0.0);
     return Status::kOk;
   }
   if (std::strcmp(name, "perception_residual") == 0) {
@@ -427,6 +453,10 @@ bool getParameter(const ControllerParams<S>& p, const char* name, double* value)
   }
   if (std::strcmp(name, "heading_to_poi") == 0) {
     *value = p.heading_to_poi ? 1.0 : 0.0;
+    return true;
+  }
+  if (std::strcmp(name, "disturbance_observer") == 0) {
+    *value = p.disturbance_observer ? 1.0 : 0.0;
     return true;
   }
   if (std::strcmp(name, "perception_residual") == 0) {

@@ -13,7 +13,10 @@
 //
 // Noise: the prediction starts from the previous estimate, so white velocity noise n enters the
 // innovation as (n_k - n_{k-1}) / dt and the integrator's sum telescopes: d carries n_k /
-// time_constant_s, a std of sigma_v / time_constant_s (0.01 m/s and 0.5 s: 0.02 m/s^2).
+// time_constant_s, a std of sigma_v / time_constant_s (0.01 m/s and 0.2 s: 0.05 m/s^2). The
+// default rate limit lies within that noise (its steps have a std of sqrt(2) sigma_v /
+// time_constant_s = 7 m/s^3): clipped steps do not cancel, and the spread becomes 0.059 m/s^2
+// (tests/control/disturbance_observer_test.cpp).
 #pragma once
 
 #include <cmath>
@@ -25,7 +28,7 @@ namespace pampc {
 
 template <typename S>
 struct DisturbanceObserverParams {
-  S time_constant_s = S(0.5);  // how fast d follows the missing acceleration
+  S time_constant_s = S(0.2);  // how fast d follows the missing acceleration (docs/offset-free.md)
   S max_accel_m_s2 = S(4);     // |d| limit (about 40 % of g)
   S max_rate_m_s3 = S(10);     // |d change| per second limit
 };

@@ -23,6 +23,11 @@
 //   (hover_hold_law.hpp). PAMPC resumes by itself on the first sane tick; when the solver failed
 //   or the replay ran out, it is first re-initialised from the estimate (forward simulation of
 //   hover + one linearisation: no solve to convergence inside a tick).
+// Offset-free tracking (disturbance_observer = 1): on every tick that flies PAMPC, the estimate is
+//   compared with the model's prediction of it from the previous estimate (stamps = times of
+//   validity) and the observer's acceleration goes to the model and the references for the
+//   next preparation. It is held during fallback and reset by (re)initialisation and by an
+//   estimator reset (a jump beyond kEstimatorResetJumpM against the prediction).
 //   An unusable point of interest is not a failure: the last usable one stands in for
 //   poi_hold_s (it is a world point: it stays where it was when it left the image), then the
 //   perception terms are dropped.
@@ -39,6 +44,7 @@
 #include "firmware/common/types.hpp"
 #include "firmware/control/controller_io.hpp"
 #include "firmware/control/controller_params.hpp"
+#include "firmware/control/disturbance_observer.hpp"
 #include "firmware/control/hover_hold_law.hpp"
 #include "firmware/control/poi_heading.hpp"
 #include "firmware/control/reference_generator.hpp"
@@ -98,6 +104,7 @@ class PampcController {
     const Status es = sanitiseEstimate(est, x);
     if (es != Status::kOk) return es;
     initialised_ = false;
+    resetDisturbance();
     const S t0 = est.stamp_s;
     updateNodes(t0);
     Status s = solver_.initialise(ocp_, x, hoverInput());
@@ -184,6 +191,7 @@ class PampcController {
       if (needs_reinit_) reinitialise(x_hat, t_now_s);
       x_hat.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
           x_hat.template segment<4>(sx::kQuat), solver_.state(0).template segment<4>(sx::kQuat));
+      observeDisturbance(x_hat, est.stamp_s);
       if (params_.latency_compensation_s > S(0)) predictForward(x_hat, params_.latency_compensation_s);
       solver_status = inject_failure_ ? Status::kNonFiniteResult : solver_.feedback(ocp_, x_hat);
       if (isUsable(solver_status) && solutionUsable()) {
@@ -203,7 +211,10 @@ class PampcController {
         needs_reinit_ = true;
       }
     }
-    if (!have_command) fallbackCommand(est, est_reasons == kFallbackNone, t_now_s, cmd);
+    if (!have_command) {
+      fallbackCommand(est, est_reasons == kFallbackNone, t_now_s, cmd);
+      have_previous_estimate_ = false;  // the next innovation would span commands not our own
+    }
     cmd.fallback_reasons = reasons;
     cmd.solver_status = solver_status;
     outputEdge(cmd);
@@ -247,6 +258,9 @@ class PampcController {
   int horizonNodes() const { return solver_.horizonNodes(); }
   const State& predictedState(int i) const { return solver_.state(i); }
   const Input& predictedInput(int i) const { return solver_.input(i); }
+  // The disturbance observer's acceleration (world, m/s^2; 0 when off or reset).
+  const Vec3<S>& disturbanceAccelerationW() const { return disturbance_.accelerationW(); }
+
   // Time of node 0 of the last valid solution (controller time).
   S lastSolutionTime() const { return solution_t_s_; }
 
@@ -421,10 +435,49 @@ class PampcController {
   // Forward simulation of hover from x (after a failure or a long fallback), then linearise.
   void reinitialise(const State& x, S t_now_s) {
     ++counters_.reinitialisations;
+    resetDisturbance();
     updateNodes(t_now_s);
     if (solver_.initialise(ocp_, x, hoverInput()) != Status::kOk) return;
     if (!isUsable(solver_.prepare(ocp_))) return;
     needs_reinit_ = false;
+  }
+
+  // An estimator reset shows as a position jump this large against the model's prediction (m).
+  static constexpr S kEstimatorResetJumpM = S(0.3);
+
+  void resetDisturbance() {
+    disturbance_.reset();
+    have_previous_estimate_ = false;
+    applyDisturbance();
+  }
+
+  void applyDisturbance() {
+    const Vec3<S>& a = disturbance_.accelerationW();
+    (void)ocp_.setExternalAcceleration(a);          // finite: the observer keeps it so
+    (void)references_.setExternalAcceleration(a);
+  }
+
+  // One observer innovation: this estimate against the model's prediction of it from the
+  // previous one with the last command held. x is the sanitised estimate, stamp its validity time.
+  void observeDisturbance(const State& x, S stamp_s) {
+    if (!params_.disturbance_observer) return;
+    const S dt = stamp_s - previous_estimate_stamp_s_;
+    if (have_previous_estimate_ && !(dt > S(0))) return;  // the same estimate again: nothing new
+    if (have_previous_estimate_ && dt <= S(0.1)) {
+      State predicted = previous_estimate_;
+      predictForward(predicted, dt);
+      const S jump = (x.template segment<3>(sx::kPos) - predicted.template segment<3>(sx::kPos)).norm();
+      if (jump > kEstimatorResetJumpM) {
+        ++counters_.disturbance_resets;
+        resetDisturbance();
+      } else if (disturbance_.update(x.template segment<3>(sx::kVel), predicted.template segment<3>(sx::kVel),
+                                     dt, params_.disturbance)) {
+        applyDisturbance();
+      }
+    }
+    previous_estimate_ = x;
+    previous_estimate_stamp_s_ = stamp_s;
+    have_previous_estimate_ = true;
   }
 
   // RK4 of the model over dt_s with the last command held (compute + actuation delay).
@@ -533,6 +586,10 @@ class PampcController {
 
   S last_thrust_ = S(9.81);                 // the last command (latency prediction)
   Vec3<S> last_rates_ = Vec3<S>::Zero();
+  DisturbanceObserver<S> disturbance_;       // offset-free tracking
+  State previous_estimate_ = State::Zero();  // the observer's last estimate and its stamp
+  S previous_estimate_stamp_s_ = S(0);
+  bool have_previous_estimate_ = false;
 
   bool configured_ = false;
   bool initialised_ = false;

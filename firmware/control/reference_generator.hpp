@@ -43,6 +43,15 @@ class ReferenceGenerator {
   enum class Mode : unsigned char { kHover, kTrajectory };
 
   void setGravity(S g_m_s2) { gravity_m_s2_ = g_m_s2; }
+  // The model's external acceleration (world, m/s^2; the disturbance observer's estimate): the
+  // flat-output attitude and thrust of every sample then point the thrust along
+  // a_ref + g e_z - a_ext, so the reference is one the disturbed model can hold (offset-free).
+  // Non-finite input is refused (kNonFiniteInput, the previous value stays).
+  Status setExternalAcceleration(const Vec3<S>& a_ext_w_m_s2) {
+    if (!a_ext_w_m_s2.allFinite()) return Status::kNonFiniteInput;
+    external_accel_w_m_s2_ = a_ext_w_m_s2;
+    return Status::kOk;
+  }
 
   // Returns kNonFiniteInput (and keeps the previous reference) for non-finite input.
   Status setHover(const Vec3<S>& position_m, S yaw_rad, bool free_heading) {
@@ -85,9 +94,15 @@ class ReferenceGenerator {
     NodeReference<S> ref;
     if (mode_ == Mode::kHover || count_ == 0) {
       ref.x_ref.template segment<3>(sx::kPos) = hover_position_m_;
-      ref.x_ref.template segment<4>(sx::kQuat) = quat::fromYaw(hover_yaw_rad_);
       ref.x_ref.template segment<3>(sx::kVel).setZero();
-      ref.u_ref << gravity_m_s2_, S(0), S(0), S(0);
+      if ((external_accel_w_m_s2_.array() == S(0)).all()) {  // bit for bit the level hover
+        ref.x_ref.template segment<4>(sx::kQuat) = quat::fromYaw(hover_yaw_rad_);
+        ref.u_ref << gravity_m_s2_, S(0), S(0), S(0);
+      } else {
+        const Vec3<S> thrust_w = thrustVector(Vec3<S>::Zero());
+        ref.x_ref.template segment<4>(sx::kQuat) = quat::fromThrustAxisAndYaw<S>(thrust_w, hover_yaw_rad_);
+        ref.u_ref << thrust_w.norm(), S(0), S(0), S(0);
+      }
       ref.free_heading = hover_free_heading_;
       return ref;
     }
@@ -134,8 +149,12 @@ class ReferenceGenerator {
       if (!quat::normalise(q)) q = quat::identity<S>();
       return q;
     }
-    return quat::fromThrustAxisAndYaw<S>(s.acceleration_m_s2 + Vec3<S>(S(0), S(0), gravity_m_s2_),
-                                         s.yaw_rad);
+    return quat::fromThrustAxisAndYaw<S>(thrustVector(s.acceleration_m_s2), s.yaw_rad);
+  }
+
+  // The mass-normalised thrust vector (world) that gives acceleration acc: acc + g e_z - a_ext.
+  Vec3<S> thrustVector(const Vec3<S>& acc) const {
+    return acc + Vec3<S>(S(0), S(0), gravity_m_s2_) - external_accel_w_m_s2_;
   }
 
   Vec<S, kNu> feedforwardOf(const TrajectorySample<S>& s) const {
@@ -144,13 +163,14 @@ class ReferenceGenerator {
     if (s.has_feedforward) {
       u << s.thrust_m_s2, s.bodyrate_rad_s[0], s.bodyrate_rad_s[1], s.bodyrate_rad_s[2];
     } else {
-      u << (acc + Vec3<S>(S(0), S(0), gravity_m_s2_)).norm(), S(0), S(0), S(0);
+      u << thrustVector(acc).norm(), S(0), S(0), S(0);
     }
     return u;
   }
 
   Mode mode_ = Mode::kHover;
   S gravity_m_s2_ = S(9.81);
+  Vec3<S> external_accel_w_m_s2_ = Vec3<S>::Zero();
   Vec3<S> hover_position_m_ = Vec3<S>::Zero();
   S hover_yaw_rad_ = S(0);
   bool hover_free_heading_ = false;

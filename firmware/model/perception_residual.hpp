@@ -23,6 +23,13 @@
 //   fov_x = max(0, right, left), fov_y = max(0, down, up)
 // A one-sided (hinge) residual: zero cost and zero gradient inside, so with a large weight it
 // acts as a soft constraint that leaves the flight alone until the point nears the border.
+// Optional band (ImageBounds::has_band): within it, inside the margin, the row stays 0 but keeps
+// the Jacobian of the nearest edge plane. In Gauss-Newton that adds w (d g)^2, a damping of the
+// point's motion across the band and nothing to the gradient: the converged solution is that of
+// the plain hinge, but a real-time iteration, which linearises once per tick, sees the border
+// before the point crosses it instead of one tick after (then off again, then on: the hinge
+// alone makes it flip between an aggressive and a gentle plan). Its rows are a damping term,
+// not a derivative of the residual: the finite-difference tests exclude the band.
 //
 // Rows are in normalised units (fx = fy = 1 in the camera model the OCP holds).
 #pragma once
@@ -55,6 +62,9 @@ struct ImageBounds {
   Vec3<S> n_left = detail::edgeNormal(S(-1), S(0), S(280) / S(260));
   Vec3<S> n_down = detail::edgeNormal(S(0), S(1), S(200) / S(260));
   Vec3<S> n_up = detail::edgeNormal(S(0), S(-1), S(200) / S(260));
+  // the band's inner edge planes (margin + band), used only when has_band
+  bool has_band = false;
+  Vec3<S> band_right = n_right, band_left = n_left, band_down = n_down, band_up = n_up;
 
   // tan_* = (edge distance from the principal point - margin) / focal length, all > 0.
   static ImageBounds fromTangents(S tan_right, S tan_left, S tan_down, S tan_up) {
@@ -63,7 +73,20 @@ struct ImageBounds {
     b.n_left = detail::edgeNormal(S(-1), S(0), tan_left);
     b.n_down = detail::edgeNormal(S(0), S(1), tan_down);
     b.n_up = detail::edgeNormal(S(0), S(-1), tan_up);
+    b.band_right = b.n_right;
+    b.band_left = b.n_left;
+    b.band_down = b.n_down;
+    b.band_up = b.n_up;
     return b;
+  }
+
+  // Adds the band: tangents of its inner edges (smaller than those of the margin, all > 0).
+  void setBand(S tan_right, S tan_left, S tan_down, S tan_up) {
+    band_right = detail::edgeNormal(S(1), S(0), tan_right);
+    band_left = detail::edgeNormal(S(-1), S(0), tan_left);
+    band_down = detail::edgeNormal(S(0), S(1), tan_down);
+    band_up = detail::edgeNormal(S(0), S(-1), tan_up);
+    has_band = true;
   }
 };
 
@@ -77,16 +100,25 @@ struct PerceptionRows {
   Mat<S, 2, kNx> dvel_dx;            // d r_vel / d x
   Mat<S, 2, 3> dvel_dw;              // d r_vel / d (wx, wy, wz); not on thrust
   bool in_front = false;             // p_cz > 0
+  bool fov_active = false;           // a field-of-view row or its Jacobian is non-zero
 };
 
 namespace detail {
 // One field-of-view row: the larger of the two opposite edge planes (normals n1, n2 in the
-// camera frame, unit length), 0 when the bearing is inside both. Writes its d/d b.
+// camera frame, unit length), 0 when the bearing is inside both. Writes its d/d b; inside the
+// band (inner planes m1, m2, when has_band), the row is 0 and d_db the nearer edge's normal.
 template <typename S>
-S fovRow(const Vec3<S>& b, const Vec3<S>& n1, const Vec3<S>& n2, Vec3<S>& d_db) {
+S fovRow(const Vec3<S>& b, const Vec3<S>& n1, const Vec3<S>& n2, bool has_band, const Vec3<S>& m1,
+         const Vec3<S>& m2, Vec3<S>& d_db) {
   const S g1 = n1.dot(b), g2 = n2.dot(b);
   d_db.setZero();
-  if (!(g1 > S(0)) && !(g2 > S(0))) return S(0);
+  if (!(g1 > S(0)) && !(g2 > S(0))) {
+    if (has_band) {
+      const S h1 = m1.dot(b), h2 = m2.dot(b);
+      if (h1 > S(0) || h2 > S(0)) d_db = (h1 >= h2) ? n1 : n2;
+    }
+    return S(0);
+  }
   if (g1 >= g2) {
     d_db = n1;
     return g1;
@@ -123,10 +155,13 @@ void perceptionRows(const CameraModel<S>& camera, PerceptionResidualForm form,
   g.template bottomRows<2>().setZero();
   if (field_of_view) {
     Vec3<S> d_db;
-    out.r_pq[3] = detail::fovRow(b, image.n_right, image.n_left, d_db);
+    out.r_pq[3] = detail::fovRow(b, image.n_right, image.n_left, image.has_band, image.band_right,
+                                 image.band_left, d_db);
     g.row(3) = d_db.transpose() * db_dp;
-    out.r_pq[4] = detail::fovRow(b, image.n_down, image.n_up, d_db);
+    out.r_pq[4] = detail::fovRow(b, image.n_down, image.n_up, image.has_band, image.band_down,
+                                 image.band_up, d_db);
     g.row(4) = d_db.transpose() * db_dp;
+    out.fov_active = g.template bottomRows<2>().cwiseAbs().maxCoeff() > S(0);
   }
 
   if (form == PerceptionResidualForm::kImagePlane) {

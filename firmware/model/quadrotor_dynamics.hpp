@@ -1,5 +1,7 @@
 // Quadrotor dynamics of paper Eq. 3 with mass-normalised thrust:
-//   p' = v,  v' = g + R(q) [0, 0, c],  q' = 1/2 Lambda(w) q  (Lambda as printed in the paper)
+//   p' = v,  v' = g + R(q) [0, 0, c] + a_ext,  q' = 1/2 Lambda(w) q  (Lambda as printed in the paper)
+// a_ext (world, m/s^2) is the disturbance observer's estimate of what the model misses (0 by
+// default); it is constant over the horizon, so it appears in no Jacobian.
 // which is q' = 1/2 q (x) [0, w] for body rates w. The quaternion is not renormalised here;
 // the integrator's caller decides when to renormalise.
 #pragma once
@@ -17,6 +19,7 @@ struct QuadrotorDynamics {
   using InputJac = Mat<S, kNx, kNu>;
 
   S gravity_m_s2 = S(9.81);
+  Vec3<S> external_accel_w_m_s2 = Vec3<S>::Zero();  // a_ext above
 
   // xdot = f(x, u)
   void evaluate(const State& x, const Input& u, State& xdot) const {
@@ -29,9 +32,9 @@ struct QuadrotorDynamics {
     xdot[sx::kQuat + 2] = S(0.5) * (qw * wy - qx * wz + qz * wx);
     xdot[sx::kQuat + 3] = S(0.5) * (qw * wz + qx * wy - qy * wx);
     // R(q) e_z * c  (third column of R)
-    xdot[sx::kVel + 0] = S(2) * (qw * qy + qx * qz) * c;
-    xdot[sx::kVel + 1] = S(2) * (qy * qz - qw * qx) * c;
-    xdot[sx::kVel + 2] = (S(1) - S(2) * (qx * qx + qy * qy)) * c - gravity_m_s2;
+    xdot[sx::kVel + 0] = S(2) * (qw * qy + qx * qz) * c + external_accel_w_m_s2[0];
+    xdot[sx::kVel + 1] = S(2) * (qy * qz - qw * qx) * c + external_accel_w_m_s2[1];
+    xdot[sx::kVel + 2] = (S(1) - S(2) * (qx * qx + qy * qy)) * c - gravity_m_s2 + external_accel_w_m_s2[2];
   }
 
   // xdot and only the non-trivial Jacobian blocks (the rest of df/dx, df/du is 0, except
@@ -53,9 +56,9 @@ struct QuadrotorDynamics {
     dv_dc[0] = S(2) * (qw * qy + qx * qz);
     dv_dc[1] = S(2) * (qy * qz - qw * qx);
     dv_dc[2] = S(1) - S(2) * (qx * qx + qy * qy);
-    xdot[sx::kVel + 0] = dv_dc[0] * c;
-    xdot[sx::kVel + 1] = dv_dc[1] * c;
-    xdot[sx::kVel + 2] = dv_dc[2] * c - gravity_m_s2;
+    xdot[sx::kVel + 0] = dv_dc[0] * c + external_accel_w_m_s2[0];
+    xdot[sx::kVel + 1] = dv_dc[1] * c + external_accel_w_m_s2[1];
+    xdot[sx::kVel + 2] = dv_dc[2] * c - gravity_m_s2 + external_accel_w_m_s2[2];
     // rows q' (0-3): 1/2 Lambda(w); rows v' (4-6): d(R e_z c)/dq
     const S c2 = S(2) * c;
     dqv_dq << S(0), -hwx, -hwy, -hwz,

@@ -167,10 +167,10 @@ class PampcOcp {
   // q_B_C must be unit within 1e-3 (renormalised), fx, fy, min_depth_m > 0; the principal point
   // inside the image and the field-of-view margin smaller than its distance to every edge.
   OcpSetResult setCamera(const PampcCamera<S>& c) {
-    const S image[] = {c.width_px, c.height_px, c.cx_px, c.cy_px, c.fov_margin_px};
+    const S image[] = {c.width_px, c.height_px, c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px};
     for (S v : image)
       if (!std::isfinite(v)) return {Status::kNonFiniteInput};
-    if (!(c.fov_margin_px >= S(0))) return {Status::kInvalidArgument};
+    if (!(c.fov_margin_px >= S(0)) || !(c.fov_band_px >= S(0))) return {Status::kInvalidArgument};
     if (!std::isfinite(c.fx) || !std::isfinite(c.fy)) return {Status::kNonFiniteInput};
     if (!(c.fx > S(0)) || !(c.fy > S(0))) return {Status::kInvalidArgument};
     return {applyCamera(c)};
@@ -232,6 +232,14 @@ class PampcOcp {
   const NodeReference<S>& reference(int node) const { return refs_[clampNode(node, N_MAX)]; }
   const Poi& poi(int node) const { return pois_[clampNode(node, N_MAX - 1)]; }
   const QuadrotorDynamics<S>& model() const { return dynamics_; }
+
+  // External acceleration of the model (world, m/s^2), constant over the horizon: the
+  // disturbance observer's estimate. Takes effect at the next prepare(). kNonFiniteInput: kept.
+  Status setExternalAcceleration(const Vec3<S>& a_ext_w_m_s2) {
+    if (!a_ext_w_m_s2.allFinite()) return Status::kNonFiniteInput;
+    dynamics_.external_accel_w_m_s2 = a_ext_w_m_s2;
+    return Status::kOk;
+  }
 
   // ---- ocp_concept.hpp ----
   int horizonNodes() const { return nodes_; }
@@ -307,9 +315,9 @@ class PampcOcp {
       // Each block of rows as one low-rank update J' (W J) (one pass over Q), with J held
       // transposed so that its columns are contiguous and the products vectorise.
       const Vec2<S> wd = w.template segment<2>(row_v);  // image velocity rows: on x and w, not thrust
-      if (fov) {  // bearing + field of view: rank 5 on (p, q)
+      if (pr.fov_active) {  // bearing + field of view near the border: rank 5 on (p, q)
         addPositionRows<kPoiPqRows>(pr.dpq, w.template segment<kPoiPqRows>(row), pr.r_pq, Q, q);
-      } else {    // bearing only: rank 3 (the field-of-view rows are zero)
+      } else {  // bearing only: rank 3 (the field-of-view rows and their Jacobian are zero)
         addPositionRows<kPoiPositionRows>(pr.dpq.template topRows<kPoiPositionRows>(),
                                           w.template segment<kPoiPositionRows>(row),
                                           pr.r_pq.template head<kPoiPositionRows>(), Q, q);
@@ -506,7 +514,15 @@ class PampcOcp {
     const S tan_up = (c.cy_px - c.fov_margin_px) / c.fy;
     if (!(tan_right > S(0)) || !(tan_left > S(0)) || !(tan_down > S(0)) || !(tan_up > S(0)))
       return Status::kInvalidArgument;  // the margin leaves no image, or cx / cy outside it
-    image_ = ImageBounds<S>::fromTangents(tan_right, tan_left, tan_down, tan_up);
+    ImageBounds<S> im = ImageBounds<S>::fromTangents(tan_right, tan_left, tan_down, tan_up);
+    if (c.fov_band_px > S(0)) {
+      const S band_right = tan_right - c.fov_band_px / c.fx, band_left = tan_left - c.fov_band_px / c.fx;
+      const S band_down = tan_down - c.fov_band_px / c.fy, band_up = tan_up - c.fov_band_px / c.fy;
+      if (!(band_right > S(0)) || !(band_left > S(0)) || !(band_down > S(0)) || !(band_up > S(0)))
+        return Status::kInvalidArgument;  // margin + band leave no image
+      im.setBand(band_right, band_left, band_down, band_up);
+    }
+    image_ = im;
     camera_ = cam;
     camera_params_ = c;
     camera_params_.q_B_C = cam.q_B_C();

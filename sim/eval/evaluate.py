@@ -296,7 +296,7 @@ def main():
                     help="another PAMPC curve: NAME:key=value,... (e.g. aim:controller.heading_to_poi=1); "
                          "the plain one is 'pampc' unless --no-default-variant")
     ap.add_argument("--no-default-variant", action="store_true")
-    ap.add_argument("--set", action="append", default=[], help="extra --set for every run")
+    ap.add_argument("--set", action="append", default=[], help="extra --set for every run (before a variant's own, which win)")
     ap.add_argument("--no-baselines", action="store_true")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", required=True)
@@ -328,7 +328,7 @@ def main():
         ratio = scenario_velocity_ratio(sc)
         for (label, mode, weight, sets) in configs:
             for seed in range(args.first_seed, args.first_seed + args.seeds):
-                jobs.append((sc, label, mode, weight, sets + args.set, seed, ratio))
+                jobs.append((sc, label, mode, weight, list(args.set) + sets, seed, ratio))
     done = [0]
     lock = threading.Lock()
     errors = []

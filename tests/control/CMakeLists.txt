@@ -9,7 +9,8 @@ add_executable(control_tests
   body_rate_controller_test.cpp
   reference_generator_test.cpp
   poi_heading_test.cpp
-  hover_hold_law_test.cpp)
+  hover_hold_law_test.cpp
+  disturbance_observer_test.cpp)
 target_link_libraries(control_tests PRIVATE pampc_firmware GTest::gtest_main)
 gtest_discover_tests(control_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_TYPES)
 
@@ -17,7 +18,8 @@ gtest_discover_tests(control_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_TYPES)
 # without perception, heap use of the tick.
 add_executable(controller_tests
   pampc_controller_test.cpp
-  controller_closed_loop_test.cpp)
+  controller_closed_loop_test.cpp
+  controller_offset_free_test.cpp)
 target_link_libraries(controller_tests PRIVATE pampc_firmware pampc_alloc_counter GTest::gtest_main)
 gtest_discover_tests(controller_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_TYPES)
 

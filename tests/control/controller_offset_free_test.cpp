@@ -61,7 +61,8 @@ TEST(OffsetFreeTracking, ThirtyPercentMoreMassInHoverSettlesWithinFiveCentimetre
   EXPECT_LT(settled, 0.05);
   // the same flight without the observer: the steady sag the observer removes
   EXPECT_GT(sagged, 0.10);
-  EXPECT_NEAR(with.ctrl->disturbanceAccelerationW()[2], -9.81 * 0.3 / 1.3, 0.3);
+  // hovering takes c = 1.3 g of which the vehicle makes c / 1.3: the model misses 0.3 g
+  EXPECT_NEAR(with.ctrl->disturbanceAccelerationW()[2], -9.81 * 0.3, 0.3);
 }
 
 TEST(OffsetFreeTracking, SteadyWindAgainstLinearDragIsHeldWithoutOffset) {

@@ -80,10 +80,14 @@ TYPED_TEST(DisturbanceObserverTest, BadInputLeavesTheEstimateAsItIs) {
   EXPECT_EQ(obs.accelerationW(), Vec3<S>::Zero());
 }
 
-// The header's noise figure: 0.01 m/s white velocity noise, 0.5 s: sigma_v / tau = 0.02 m/s^2
-// (times sqrt(2 / (2 - dt / tau)) = 1.005 for the discrete filter).
+// The header's noise figure: white velocity noise sigma_v gives sigma_v / tau (times
+// sqrt(2 / (2 - dt / tau)) for the discrete filter): 0.05 m/s^2 at 0.01 m/s and the default 0.2 s.
 TEST(DisturbanceObserverNoise, WhiteVelocityNoiseGivesTheStatedSpread) {
   DisturbanceObserverParams<double> p;
+  // the default rate limit (10 m/s^3) clips steps of this noise at 0.2 s (their std is
+  // sqrt(2) sigma_v / tau = 7 m/s^3) and the clipped steps no longer cancel: 0.059 instead of
+  // 0.051 m/s^2 measured. The formula is the filter's without the limit.
+  p.max_rate_m_s3 = 1000.0;
   DisturbanceObserver<double> obs;
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 0.01);
@@ -104,7 +108,9 @@ TEST(DisturbanceObserverNoise, WhiteVelocityNoiseGivesTheStatedSpread) {
     }
   }
   const double rms = std::sqrt(sum_sq / n);
-  EXPECT_NEAR(rms, 0.0201, 0.002);
+  const double a = dt / p.time_constant_s;
+  const double expected = 0.01 / p.time_constant_s * std::sqrt(2.0 / (2.0 - a));
+  EXPECT_NEAR(rms, expected, 0.1 * expected);
 }
 
 TEST(DisturbanceObserverParamsTest, RangesAreChecked) {

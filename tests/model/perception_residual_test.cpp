@@ -292,6 +292,37 @@ TEST(PerceptionResidual, FieldOfViewOffLeavesTheOtherRowsAsTheyAreAndZeroesItsOw
   EXPECT_EQ(off.dvel_dx, on.dvel_dx);
 }
 
+// The band (40 px inside the 40 px margin): zero rows that keep the nearest edge's Jacobian.
+TEST(PerceptionResidual, FieldOfViewBandKeepsTheNearestEdgesJacobianAtZeroCost) {
+  const CameraModel<double> cam = camera();
+  const Vec<double, kNx> x = hoverState();
+  ImageBounds<double> banded = image();
+  const double tan_x = (320.0 - 80.0) / 260.0, tan_y = (240.0 - 80.0) / 260.0;
+  banded.setBand(tan_x, tan_x, tan_y, tan_y);
+  auto rows = [&](const ImageBounds<double>& im, double u_px, double v_px) {
+    PerceptionRows<double> r;
+    perceptionRows(cam, PerceptionResidualForm::kBearing, im, x, hoverInput(), pointAtPixel(cam, x, u_px, v_px, 3.0),
+                   kAtRest, r);
+    return r;
+  };
+  // in the band above the centre (v = 60 px: between the margin at 40 and the band's edge at 80)
+  const PerceptionRows<double> in_band = rows(banded, 320.0, 60.0);
+  EXPECT_EQ(in_band.r_pq[4], 0.0);
+  EXPECT_GT(in_band.dpq.row(4).norm(), 1e-3);
+  EXPECT_EQ(in_band.dpq.row(3).norm(), 0.0);  // far from the left and right edges
+  // the same point without the band: zero rows, zero Jacobian
+  EXPECT_EQ(rows(image(), 320.0, 60.0).dpq.row(4).norm(), 0.0);
+  // deeper inside: nothing; beyond the margin: the plain hinge, band or not
+  EXPECT_EQ(rows(banded, 320.0, 240.0).dpq.bottomRows<2>().norm(), 0.0);
+  const PerceptionRows<double> out = rows(banded, 320.0, 20.0), plain = rows(image(), 320.0, 20.0);
+  EXPECT_GT(out.r_pq[4], 0.0);
+  EXPECT_EQ(out.r_pq[4], plain.r_pq[4]);
+  EXPECT_EQ(out.dpq.row(4), plain.dpq.row(4));
+  // the band's Jacobian is the one the hinge has just beyond the margin (continuous across it)
+  EXPECT_LT((in_band.dpq.row(4) - rows(banded, 320.0, 39.0).dpq.row(4)).norm(),
+            0.1 * in_band.dpq.row(4).norm());
+}
+
 TEST(PerceptionResidual, FieldOfViewJacobiansMatchCentralDifferencesOutsideTheImage) {
   const CameraModel<double> cam = camera();
   const Vec<double, kNx> x = hoverState();

@@ -28,6 +28,17 @@ if(PAMPC_SIL_CLOSED_LOOP AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/flight_test.cpp)
   target_link_libraries(sil_perception_test PRIVATE pampc_sil_runner GTest::gtest_main)
   target_compile_definitions(sil_perception_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(sil_perception_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
+  # A vehicle that is not the model (mass, wind) over seeds: at the default parameters (issue 12).
+  add_executable(sil_disturbed_vehicle_test disturbed_vehicle_test.cpp)
+  target_link_libraries(sil_disturbed_vehicle_test PRIVATE pampc_sil_runner GTest::gtest_main)
+  target_compile_definitions(sil_disturbed_vehicle_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(sil_disturbed_vehicle_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
+  add_executable(sil_disturbed_vehicle_float_test disturbed_vehicle_test.cpp)
+  target_link_libraries(sil_disturbed_vehicle_float_test PRIVATE pampc_sil_runner_float GTest::gtest_main)
+  target_compile_definitions(sil_disturbed_vehicle_float_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(sil_disturbed_vehicle_float_test DISCOVERY_MODE PRE_TEST TEST_PREFIX "Float."
+                       PROPERTIES TIMEOUT 600)
+
   # the same claims with the firmware in float, the board's scalar
   add_executable(sil_perception_float_test perception_test.cpp)
   target_link_libraries(sil_perception_float_test PRIVATE pampc_sil_runner_float GTest::gtest_main)

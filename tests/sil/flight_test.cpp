@@ -165,20 +165,7 @@ TEST(SilFlight, TrackingHoldsWithTwentyPercentMoreMassAndTwoMetresPerSecondOfWin
   EXPECT_GE(s.poi_visible_fraction, 0.9);
 }
 
-// KNOWN FAILURE, kept visible (run with --gtest_also_run_disabled_tests): at 3 m/s the same
-// disturbance is too much. The MPC has no integral action, so 20 % more mass than it believes
-// makes the vehicle sag 10-15 cm and tilt more; at 1 m height the pile already sits near the top
-// image edge (v ~ 40 px) at 3 m/s, the extra tilt pushes it out of view (0 features from ~6 s),
-// the VIO drifts at its starved rate and is lost at 15.9 s (rmse 1.15 m). Measured 2026-12-13.
-TEST(SilFlight, DISABLED_TrackingHoldsAtThreeMetresPerSecondWithTwentyPercentMoreMassAndWind) {
-  RunOptions opt;
-  const Summary s = runScenario(loadScenario(scenarioPath("circle-3ms"),
-                                             {"disturbances.mass_error=0.2", "disturbances.wind_m_s=[2, 0, 0]"}),
-                                opt).summary;
-  EXPECT_TRUE(s.completed);
-  EXPECT_LT(s.position_rmse_m, 0.5);
-  EXPECT_GE(s.poi_visible_fraction, 0.9);
-}
+// The 3 m/s circle with the same disturbance, over 20 seeds: tests/sil/offset_free_test.cpp.
 
 TEST(SilFlight, EveryInjectedFaultIsHandledWithoutCrashOrBadCommand) {
   const Summary& s = run("circle-2ms-faults/on");

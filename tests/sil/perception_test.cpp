@@ -17,78 +17,16 @@
 
 #include "sim/scenario.hpp"
 #include "sim/sil_runner.hpp"
+#include "tests/sil/seeded_flights.hpp"
 
 using namespace pampc::sim;
+using namespace pampc::sim::test;
 
 namespace {
 
 constexpr int kSeeds = 6;
 const char* const kNoPerception[] = {"controller.Q_perception=0", "controller.Q_perception_velocity=0",
                                      "controller.Q_field_of_view=0"};
-
-std::string scenarioPath(const std::string& name) {
-  return std::string(PAMPC_SOURCE_DIR) + "/sim/scenarios/" + name + ".yaml";
-}
-
-struct Flight {
-  std::string scenario;
-  PerceptionMode mode;
-  std::vector<std::string> sets;
-};
-
-// Flies every flight of the list on two threads; results in list order.
-std::vector<Summary> flyAll(const std::vector<Flight>& flights) {
-  std::vector<Summary> out(flights.size());
-  std::vector<std::string> errors(flights.size());
-  std::mutex m;
-  std::size_t next = 0;
-  auto worker = [&] {
-    for (;;) {
-      std::size_t i;
-      {
-        std::lock_guard<std::mutex> lock(m);
-        if (next >= flights.size()) return;
-        i = next++;
-      }
-      RunOptions opt;
-      opt.mode = flights[i].mode;
-      try {
-        out[i] = runScenario(loadScenario(scenarioPath(flights[i].scenario), flights[i].sets), opt).summary;
-      } catch (const std::exception& e) {
-        errors[i] = e.what();
-      }
-    }
-  };
-  std::thread a(worker), b(worker);
-  a.join();
-  b.join();
-  for (std::size_t i = 0; i < flights.size(); ++i) EXPECT_EQ(errors[i], "") << flights[i].scenario;
-  return out;
-}
-
-std::vector<std::string> withSeed(std::vector<std::string> sets, int seed) {
-  sets.push_back("seed=" + std::to_string(seed));
-  return sets;
-}
-
-// Mean and 95 % half-width (Student t) of at least two values.
-struct MeanCi {
-  double mean = 0, half = 0;
-};
-MeanCi meanCi(const std::vector<double>& v) {
-  static const double kT975[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262};  // dof 1..9
-  MeanCi r;
-  const std::size_t n = v.size();
-  if (n < 2) return {n ? v[0] : 0.0, 1e300};
-  for (double x : v) r.mean += x;
-  r.mean /= static_cast<double>(n);
-  double var = 0;
-  for (double x : v) var += (x - r.mean) * (x - r.mean);
-  var /= static_cast<double>(n - 1);
-  const double t = n - 2 < sizeof kT975 / sizeof kT975[0] ? kT975[n - 2] : 2.2;
-  r.half = t * std::sqrt(var / static_cast<double>(n));
-  return r;
-}
 
 // ---- the point far off the optical axis ---------------------------------------------------
 
