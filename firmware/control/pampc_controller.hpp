@@ -88,6 +88,8 @@ class PampcController {
     }
     params_ = p;
     references_.setGravity(p.gravity_m_s2);
+    // switched off: the last estimate must not stay in the model and the references
+    if (!p.disturbance_observer) resetDisturbance();
     camera_can_aim_ = cameraYawOffset(p.camera.q_B_C, camera_yaw_offset_rad_);
     configured_ = true;
     return Status::kOk;

@@ -81,6 +81,20 @@ TEST(OffsetFreeTracking, WithAPerfectModelTheObserverStaysNearZeroAndTheHoverIsE
   EXPECT_LT(with.ctrl->disturbanceAccelerationW().norm(), 0.05);
 }
 
+TEST(OffsetFreeTracking, SwitchingTheObserverOffTakesItsEstimateOutOfTheModel) {
+  Flight with(true);
+  with.plant.thrust_scale = 1.0 / 1.2;
+  with.fly(2.0);
+  ASSERT_GT(with.ctrl->disturbanceAccelerationW().norm(), 0.5);
+  ControllerParams<double> off = with.ctrl->params();
+  off.disturbance_observer = false;
+  const char* why = nullptr;
+  ASSERT_EQ(with.ctrl->configure(off, &why), Status::kOk) << why;
+  EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
+  with.fly(0.5);
+  EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
+}
+
 TEST(OffsetFreeTracking, AnEstimatorJumpResetsTheObserver) {
   Flight with(true);
   with.plant.thrust_scale = 1.0 / 1.2;
