@@ -67,7 +67,9 @@ struct ControllerParams {
 
   // Offset-free tracking (disturbance_observer.hpp): estimate the acceleration the model misses
   // (mass, thrust map, drag, wind) and give it to the model and the references. 0 = off.
-  bool disturbance_observer = false;  // 1: docs/offset-free.md
+  // On by default: 3x lower tracking RMSE on the nominal circles and holds the heavy, windy
+  // vehicle (docs/offset-free.md).
+  bool disturbance_observer = true;
   DisturbanceObserverParams<S> disturbance;
 
   // initialise(): SQP iterations and tolerance of the solve to convergence.
@@ -118,7 +120,7 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
                        w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
                        w.state_cost_exponential, w.perception_cost_exponential,
                        w.terminal_state_scale, w.Q_field_of_view, c.width_px, c.height_px,
-                       c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
+                       c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px, c.fov_reach_deg, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
                        b.max_bodyrate_z, b.max_velocity, b.velocity_slack_weight, c.fx, c.fy,
                        c.min_depth_m, p.horizon_s, p.dt_s, p.control_period_s, p.gravity_m_s2,
                        p.latency_compensation_s, p.poi_hold_s, p.estimate_stale_timeout_s,
@@ -209,6 +211,10 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
     }
     if (c.fov_band_px < S(0) || !(c.fov_margin_px + c.fov_band_px < edge_px)) {
       *why = "fov_band_px must be >= 0 and fov_margin_px + fov_band_px smaller than the principal point's distance to every image edge";
+      return Status::kInvalidArgument;
+    }
+    if (!(c.fov_reach_deg > S(0)) || !(c.fov_reach_deg <= S(90))) {
+      *why = "fov_reach_deg must be in (0, 90] deg";
       return Status::kInvalidArgument;
     }
   }
@@ -308,7 +314,8 @@ Status validate(const ControllerParams<S>& p, const char** reason) {
 
 // ---- Name-based access (SIL `--set controller.X=v`, parameter store) ----------------------
 // Scalar names: every PampcWeights / PampcBounds member by its own name, camera fx, fy,
-// min_depth_m, image_width_px, image_height_px, cx, cy, fov_margin_px, fov_band_px, and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1),
+// min_depth_m, image_width_px, image_height_px, cx, cy, fov_margin_px, fov_band_px, fov_reach_deg,
+// and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1),
 // heading_to_poi (0 / 1), perception_residual (0 image plane / 1 bearing),
 // integrator_substeps, gravity_m_s2, disturbance_observer (0 / 1), disturbance_time_constant_s,
 // disturbance_max_m_s2, disturbance_max_rate_m_s3,
@@ -360,6 +367,7 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
       {"cy", &c.cy_px},
       {"fov_margin_px", &c.fov_margin_px},
       {"fov_band_px", &c.fov_band_px},
+      {"fov_reach_deg", &c.fov_reach_deg},
       {"p_B_C.x", &c.p_B_C[0]},
       {"p_B_C.y", &c.p_B_C[1]},
       {"p_B_C.z", &c.p_B_C[2]},

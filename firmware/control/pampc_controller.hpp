@@ -109,6 +109,7 @@ class PampcController {
     resetDisturbance();
     const S t0 = est.stamp_s;
     updateNodes(t0);
+    (void)ocp_.holdFieldOfViewFrom(x);
     Status s = solver_.initialise(ocp_, x, hoverInput());
     if (s != Status::kOk) return s;
     s = solver_.solveToConvergence(ocp_, x, params_.init_max_iterations, params_.init_tolerance);
@@ -116,6 +117,7 @@ class PampcController {
     storeSolution(t0);
     // linearise for the first feedback (same tick in the app)
     updateNodes(t0);
+    (void)ocp_.holdFieldOfViewFrom(solver_.state(0));
     const Status ps = solver_.prepare(ocp_);
     if (!isUsable(ps)) return ps;
     initialised_ = true;
@@ -236,6 +238,7 @@ class PampcController {
     const int shifts = static_cast<int>(std::round(params_.control_period_s / params_.dt_s));
     for (int k = 0; k < shifts && k < solver_.horizonNodes(); ++k) solver_.shift(ocp_);
     updateNodes(t_now_s + params_.control_period_s);
+    (void)ocp_.holdFieldOfViewFrom(solver_.state(0));
     const Status s = solver_.prepare(ocp_);
     if (!isUsable(s)) {
       ++counters_.prepare_failures;
@@ -439,6 +442,7 @@ class PampcController {
     ++counters_.reinitialisations;
     resetDisturbance();
     updateNodes(t_now_s);
+    (void)ocp_.holdFieldOfViewFrom(x);
     if (solver_.initialise(ocp_, x, hoverInput()) != Status::kOk) return;
     if (!isUsable(solver_.prepare(ocp_))) return;
     needs_reinit_ = false;

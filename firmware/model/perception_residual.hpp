@@ -16,13 +16,28 @@
 //   s -> 0 as well: a false minimum with the point straight behind (the reason for kBearing).
 //
 // Field of view (both forms, 2 rows, position-type): how far the bearing lies outside the image
-// shrunk by a margin, as the sine of the angle to the nearest edge plane through the camera
-// centre (0 inside). Edge planes, with tan_* = (edge distance from the principal point - margin) / f:
-//   right  (b_x - tan_right b_z) / sqrt(1 + tan_right^2) <= 0,  left  (-b_x - tan_left b_z) / ... <= 0
-//   down   (b_y - tan_down b_z) / sqrt(1 + tan_down^2) <= 0,    up    (-b_y - tan_up b_z) / ... <= 0
-//   fov_x = max(0, right, left), fov_y = max(0, down, up)
+// shrunk by a margin, from the sines of the angles to the edge planes through the camera centre.
+// Edge planes, with tan_* = (edge distance from the principal point - margin) / f:
+//   right  g_r = (b_x - tan_right b_z) / sqrt(1 + tan_right^2),  left  g_l = (-b_x - tan_left b_z) / ...
+//   down   g_d = (b_y - tan_down b_z) / sqrt(1 + tan_down^2),    up    g_u = (-b_y - tan_up b_z) / ...
+//   fov_x = max(0, g_r) + max(0, g_l),  fov_y likewise
 // A one-sided (hinge) residual: zero cost and zero gradient inside, so with a large weight it
 // acts as a soft constraint that leaves the flight alone until the point nears the border.
+// Why the sum: behind the camera both planes of a pair are positive. Their max would have a
+// ridge there that a Gauss-Newton step overshoots from side to side (it tilted the hover 60 deg
+// to move a point behind the camera across the image's vertical midline), and it would pull
+// away from the image: n.b is the sine of the angle to a plane, which peaks 90 deg outside the
+// edge and falls beyond it. Along the great circle from b to the optical axis c, d(n.b) is
+// proportional to n.c - (b.c)(n.b) = -sin(alpha) - b_z (n.b): with one plane outside that is
+// <= 0 everywhere the other is not, and for the sum of a symmetric pair it is
+// -2 sin(alpha) (1 - b_z^2) <= 0. So no row ever pulls the point away from the image.
+// Reach: while the point, seen from the current state, lies more than fov_reach_deg (at most
+// the pair's smaller edge half-angle) outside the margin (fov_within_reach false), the OCP
+// switches the rows off (pampc_ocp.hpp) and the bearing rows alone turn the camera. The
+// constraint holds a point in view; it does not bring one in: on from far away, its weight made
+// the plan somersault the vehicle (pitch rates 6 rad/s against 2 for yaw) to reach the image
+// sooner. (Capping the rows at the reach instead lost the point in hover-to-hover, whose first
+// plans pitch it more than alpha outside.)
 // Optional band (ImageBounds::has_band): within it, inside the margin, the row stays 0 but keeps
 // the Jacobian of the nearest edge plane. In Gauss-Newton that adds w (d g)^2, a damping of the
 // point's motion across the band and nothing to the gradient: the converged solution is that of
@@ -62,6 +77,9 @@ struct ImageBounds {
   Vec3<S> n_left = detail::edgeNormal(S(-1), S(0), S(280) / S(260));
   Vec3<S> n_down = detail::edgeNormal(S(0), S(1), S(200) / S(260));
   Vec3<S> n_up = detail::edgeNormal(S(0), S(-1), S(200) / S(260));
+  // the reach (c above), left-right and up-down pairs: sin(reach) <= sin(alpha)
+  S reach_x = -n_right[2];  // (the default image is symmetric)
+  S reach_y = -n_down[2];
   // the band's inner edge planes (margin + band), used only when has_band
   bool has_band = false;
   Vec3<S> band_right = n_right, band_left = n_left, band_down = n_down, band_up = n_up;
@@ -77,7 +95,17 @@ struct ImageBounds {
     b.band_left = b.n_left;
     b.band_down = b.n_down;
     b.band_up = b.n_up;
+    b.reach_x = std::fmin(-b.n_right[2], -b.n_left[2]);  // sin of the half-angles: the largest reach
+    b.reach_y = std::fmin(-b.n_down[2], -b.n_up[2]);
     return b;
+  }
+
+  // How far outside the margin a point is within reach (PerceptionRows::fov_within_reach): sin of
+  // the reach angle (0 < sin_reach), never beyond the edge half-angles (the bound within which
+  // the rows never pull away from the image).
+  void setReach(S sin_reach) {
+    reach_x = std::fmin(sin_reach, std::fmin(-n_right[2], -n_left[2]));
+    reach_y = std::fmin(sin_reach, std::fmin(-n_down[2], -n_up[2]));
   }
 
   // Adds the band: tangents of its inner edges (smaller than those of the margin, all > 0).
@@ -101,30 +129,40 @@ struct PerceptionRows {
   Mat<S, 2, 3> dvel_dw;              // d r_vel / d (wx, wy, wz); not on thrust
   bool in_front = false;             // p_cz > 0
   bool fov_active = false;           // a field-of-view row or its Jacobian is non-zero
+  bool fov_within_reach = true;      // both field-of-view rows below the reach (or not evaluated)
 };
 
 namespace detail {
-// One field-of-view row: the larger of the two opposite edge planes (normals n1, n2 in the
-// camera frame, unit length), 0 when the bearing is inside both. Writes its d/d b; inside the
-// band (inner planes m1, m2, when has_band), the row is 0 and d_db the nearer edge's normal.
+// One field-of-view row from two opposite edge planes (normals n1, n2 in the camera frame,
+// unit length): max(0, n1.b) + max(0, n2.b); 0 when the bearing is inside both. Writes its
+// d/d b and whether the row has reached c (beyond reach); inside the band (inner planes m1, m2,
+// when has_band), the row is 0 and d_db the nearer edge's normal.
 template <typename S>
-S fovRow(const Vec3<S>& b, const Vec3<S>& n1, const Vec3<S>& n2, bool has_band, const Vec3<S>& m1,
-         const Vec3<S>& m2, Vec3<S>& d_db) {
+S fovRow(const Vec3<S>& b, const Vec3<S>& n1, const Vec3<S>& n2, S c, bool has_band, const Vec3<S>& m1,
+         const Vec3<S>& m2, Vec3<S>& d_db, bool& beyond_reach) {
   const S g1 = n1.dot(b), g2 = n2.dot(b);
   d_db.setZero();
-  if (!(g1 > S(0)) && !(g2 > S(0))) {
+  beyond_reach = false;
+  const bool out1 = g1 > S(0), out2 = g2 > S(0);
+  if (!out1 && !out2) {
     if (has_band) {
       const S h1 = m1.dot(b), h2 = m2.dot(b);
       if (h1 > S(0) || h2 > S(0)) d_db = (h1 >= h2) ? n1 : n2;
     }
     return S(0);
   }
-  if (g1 >= g2) {
-    d_db = n1;
-    return g1;
+  // both outside only behind the camera
+  S r = S(0);
+  if (out1) {
+    r += g1;
+    d_db += n1;
   }
-  d_db = n2;
-  return g2;
+  if (out2) {
+    r += g2;
+    d_db += n2;
+  }
+  beyond_reach = r >= c;
+  return r;
 }
 }  // namespace detail
 
@@ -155,13 +193,15 @@ void perceptionRows(const CameraModel<S>& camera, PerceptionResidualForm form,
   g.template bottomRows<2>().setZero();
   if (field_of_view) {
     Vec3<S> d_db;
-    out.r_pq[3] = detail::fovRow(b, image.n_right, image.n_left, image.has_band, image.band_right,
-                                 image.band_left, d_db);
+    bool beyond_x = false, beyond_y = false;
+    out.r_pq[3] = detail::fovRow(b, image.n_right, image.n_left, image.reach_x, image.has_band, image.band_right,
+                                 image.band_left, d_db, beyond_x);
     g.row(3) = d_db.transpose() * db_dp;
-    out.r_pq[4] = detail::fovRow(b, image.n_down, image.n_up, image.has_band, image.band_down,
-                                 image.band_up, d_db);
+    out.r_pq[4] = detail::fovRow(b, image.n_down, image.n_up, image.reach_y, image.has_band, image.band_down,
+                                 image.band_up, d_db, beyond_y);
     g.row(4) = d_db.transpose() * db_dp;
     out.fov_active = g.template bottomRows<2>().cwiseAbs().maxCoeff() > S(0);
+    out.fov_within_reach = !beyond_x && !beyond_y;
   }
 
   if (form == PerceptionResidualForm::kImagePlane) {

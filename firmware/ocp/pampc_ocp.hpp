@@ -165,12 +165,14 @@ class PampcOcp {
   }
 
   // q_B_C must be unit within 1e-3 (renormalised), fx, fy, min_depth_m > 0; the principal point
-  // inside the image and the field-of-view margin smaller than its distance to every edge.
+  // inside the image and the field-of-view margin smaller than its distance to every edge;
+  // fov_reach_deg in (0, 90].
   OcpSetResult setCamera(const PampcCamera<S>& c) {
-    const S image[] = {c.width_px, c.height_px, c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px};
+    const S image[] = {c.width_px, c.height_px, c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px, c.fov_reach_deg};
     for (S v : image)
       if (!std::isfinite(v)) return {Status::kNonFiniteInput};
     if (!(c.fov_margin_px >= S(0)) || !(c.fov_band_px >= S(0))) return {Status::kInvalidArgument};
+    if (!(c.fov_reach_deg > S(0)) || !(c.fov_reach_deg <= S(90))) return {Status::kInvalidArgument};
     if (!std::isfinite(c.fx) || !std::isfinite(c.fy)) return {Status::kNonFiniteInput};
     if (!(c.fx > S(0)) || !(c.fy > S(0))) return {Status::kInvalidArgument};
     return {applyCamera(c)};
@@ -232,6 +234,26 @@ class PampcOcp {
   const NodeReference<S>& reference(int node) const { return refs_[clampNode(node, N_MAX)]; }
   const Poi& poi(int node) const { return pois_[clampNode(node, N_MAX - 1)]; }
   const QuadrotorDynamics<S>& model() const { return dynamics_; }
+
+  // The field-of-view rows hold a point in view; they do not bring one in (the bearing rows do:
+  // perception_residual.hpp). Holds while a weighted point of node 0, seen from x, lies within
+  // the rows' reach of the image; otherwise the rows are skipped at every node until the next
+  // call. Call before prepare() (the controller does, from the shifted plan's first state).
+  // Returns whether it holds. Without a call it holds (an OCP on its own sees every row).
+  bool holdFieldOfViewFrom(const State& x) {
+    fov_hold_ = false;
+    if (!(weights_.Q_field_of_view > S(0))) return false;
+    const Poi& poi = pois_[0];
+    const Input u_any = Input::Zero();  // the position rows depend on neither u nor v
+    for (int k = 0; k < K_MAX; ++k) {
+      if (!(stage_w_[0][rowPoiFov(k)] > S(0))) continue;
+      PerceptionRows<S> pr;
+      perceptionRows(camera_, residual_form_, image_, x, u_any, poi.position_w[k], poi.velocity_w[k], pr, true);
+      if (pr.fov_within_reach) fov_hold_ = true;
+    }
+    return fov_hold_;
+  }
+  bool fieldOfViewHeld() const { return fov_hold_; }
 
   // External acceleration of the model (world, m/s^2), constant over the horizon: the
   // disturbance observer's estimate. Takes effect at the next prepare(). kNonFiniteInput: kept.
@@ -489,8 +511,9 @@ class PampcOcp {
     q.template segment<4>(sx::kQuat).noalias() = wja.transpose() * r9.template segment<3>(kRowAtt);
   }
 
-  // The field-of-view rows cost nothing when unweighted: skip them (and their rank update).
-  bool fieldOfViewWeighted() const { return weights_.Q_field_of_view > S(0); }
+  // The field-of-view rows cost nothing when unweighted or not held: skip them (and their rank
+  // update).
+  bool fieldOfViewWeighted() const { return fov_hold_ && weights_.Q_field_of_view > S(0); }
 
   // Q(p, q) += A' W A, q(p, q) += A' W r for R rows A [R x 7] on (p, q) with weights w [R].
   template <int R, typename JacobianRows, typename Weights, typename Residual>
@@ -515,6 +538,7 @@ class PampcOcp {
     if (!(tan_right > S(0)) || !(tan_left > S(0)) || !(tan_down > S(0)) || !(tan_up > S(0)))
       return Status::kInvalidArgument;  // the margin leaves no image, or cx / cy outside it
     ImageBounds<S> im = ImageBounds<S>::fromTangents(tan_right, tan_left, tan_down, tan_up);
+    im.setReach(std::sin(c.fov_reach_deg * S(3.14159265358979323846 / 180.0)));
     if (c.fov_band_px > S(0)) {
       const S band_right = tan_right - c.fov_band_px / c.fx, band_left = tan_left - c.fov_band_px / c.fx;
       const S band_down = tan_down - c.fov_band_px / c.fy, band_up = tan_up - c.fov_band_px / c.fy;
@@ -579,6 +603,7 @@ class PampcOcp {
   S dt_s_ = S(0.1);
   int substeps_ = 1;
   bool perception_enabled_ = true;
+  bool fov_hold_ = true;  // holdFieldOfViewFrom()
   PerceptionResidualForm residual_form_ = PerceptionResidualForm::kBearing;
   std::array<NodeReference<S>, N_MAX + 1> refs_;  // [N_MAX + 1] as set (attitude renormalised)
   std::array<NodeData, N_MAX + 1> node_;          // [N_MAX + 1] derived from refs_

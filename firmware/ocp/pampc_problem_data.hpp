@@ -22,7 +22,10 @@ struct PampcWeights {
   S Q_perception_velocity = S(1);  // on the normalised image velocity (1/s)
   // soft field-of-view constraint: on the sine of the angle by which the point lies outside the
   // image less PampcCamera::fov_margin_px (0 inside; pampc_ocp.hpp). 0 = off.
-  S Q_field_of_view = S(0);  // 20000 with margin 20 px, band 20 px: docs/perception.md
+  // 20000 with margin 20 px, band 20 px: with them the point stays in view in every seed of
+  // every evaluated scenario, where the plain bearing cost loses it in hover-to-hover
+  // (docs/perception.md)
+  S Q_field_of_view = S(20000);
   S R_thrust = S(1);               // s^4/m^2
   S R_pitchroll = S(1);            // s^2/rad^2
   S R_yaw = S(1);                  // s^2/rad^2
@@ -56,11 +59,15 @@ struct PampcCamera {
   S height_px = S(480);
   S cx_px = S(320);
   S cy_px = S(240);
-  S fov_margin_px = S(40);
+  S fov_margin_px = S(20);
   // a band this wide (px) inside the margin where the field-of-view rows cost nothing but keep
   // their Jacobian: the solver then resists moving the point towards the border before it
   // crosses the margin (0 = a plain hinge that the linearisation sees only once crossed)
-  S fov_band_px = S(0);
+  S fov_band_px = S(20);
+  // how far outside the margin (deg; at most the edge's half-angle) the point, seen from the
+  // current state, may be for the field-of-view rows to hold it; beyond, they are off and the
+  // bearing rows alone bring it in (perception_residual.hpp, PampcOcp::holdFieldOfViewFrom)
+  S fov_reach_deg = S(90);
 };
 
 // The point of interest at one node: world position and velocity (moving point), and the

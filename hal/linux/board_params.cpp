@@ -59,6 +59,7 @@ const Range kRanges[] = {
     {"cy", 0, kInf, true, true, false},
     {"fov_margin_px", 0, kInf, false, true, false},
     {"fov_band_px", 0, kInf, false, true, false},
+    {"fov_reach_deg", 0, 90, true, false, false},
     {"q_B_C.w", -1, 1, false, false, false},
     {"q_B_C.x", -1, 1, false, false, false},
     {"q_B_C.y", -1, 1, false, false, false},

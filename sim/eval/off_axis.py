@@ -2,14 +2,14 @@
 """A point of interest far off the optical axis: does the controller turn the camera to it?
 
   /usr/bin/python3 sim/eval/off_axis.py [--sil build/sim/pampc-sil] [--seeds 20]
-      [--azimuths 90,150,179] [--jobs 2] --out DIR
+      [--azimuths 90,150,179] [--jobs 2] [--set KEY=VALUE ...] --out DIR
 
 Flies sim/scenarios/poi-off-axis.yaml (hover, free heading, forward camera, a fixed point 2 m
 away at camera height, azimuth_deg off the optical axis) for every azimuth and seed with
   bearing      the default perception residual (controller.perception_residual=1)
   image-plane  the paper's image coordinates (controller.perception_residual=0)
   off          no perception cost
-and writes DIR/off_axis.md (and .csv): how many seeds bring the point into view (and keep it:
+(--set is added to every flight, before the form's own sets) and writes DIR/off_axis.md (and .csv): how many seeds bring the point into view (and keep it:
 >= 95 % of the ticks after the first visible one), and when (mean and worst first-visible time).
 """
 import argparse
@@ -55,6 +55,8 @@ def main():
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--azimuths", default="90,150,179")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a scenario override for every flight (repeatable)")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
     if not os.access(args.sil, os.X_OK):
@@ -63,7 +65,7 @@ def main():
     jobs = [(az, name, mode, sets, seed) for az in azimuths for (name, mode, sets) in FORMS
             for seed in range(1, args.seeds + 1)]
     with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        results = list(pool.map(lambda j: fly(args.sil, j[0], j[4], j[2], j[3]), jobs))
+        results = list(pool.map(lambda j: fly(args.sil, j[0], j[4], j[2], args.set + j[3]), jobs))
     os.makedirs(args.out, exist_ok=True)
     rows = []
     for (az, name, mode, sets, seed), s in zip(jobs, results):

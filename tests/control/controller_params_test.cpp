@@ -134,6 +134,11 @@ TYPED_TEST(ControllerParamsTest, RefusesNonUnitCameraQuaternionAndBadFocalLength
     p.camera.fy = S(-260);
     expectRefused(p, Status::kInvalidArgument, "focal");
   }
+  for (S reach : {S(0), S(120)}) {
+    ControllerParams<S> p;
+    p.camera.fov_reach_deg = reach;
+    expectRefused(p, Status::kInvalidArgument, "fov_reach_deg");
+  }
 }
 
 TYPED_TEST(ControllerParamsTest, RefusesBadTimingAndFallbackSettings) {

@@ -80,8 +80,7 @@ Jac centralDifferences(const CameraModel<double>& cam, PerceptionResidualForm fo
 }
 
 // The world point that the camera sees at angle_deg from its optical axis, range_m away, turned
-// mostly upwards (about an axis near the camera's x axis; slightly off it so that the point never
-// sits exactly between two opposite image edges, where the field-of-view rows have a kink).
+// mostly upwards (about an axis near the camera's x axis, slightly off it).
 Vec3<double> pointAtAngle(const CameraModel<double>& cam, const Vec<double, kNx>& x, double angle_deg,
                           double range_m) {
   const double a = angle_deg * M_PI / 180.0;
@@ -134,10 +133,6 @@ TEST_P(PerceptionResidualJacobians, MatchCentralDifferencesFarOffTheAxisAndBehin
       Jac fd = centralDifferences(cam, GetParam(), x, u, p_f, Vec3<double>(0.2, 0, 0));
       if (GetParam() == PerceptionResidualForm::kImagePlane && std::fabs(angle - 90.0) < 1.5)
         continue;  // the depth floor's kinks (C1, not C2) sit here: differences straddle them
-      if (angle == 180.0) {  // straight behind, the up and down edge planes tie: a kink of the max
-        a.middleRows<2>(3).setZero();
-        fd.middleRows<2>(3).setZero();
-      }
       EXPECT_TRUE(a.allFinite());
       EXPECT_LT((a - fd).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + fd.cwiseAbs().maxCoeff()))
           << "angle " << angle << " range " << range;
@@ -273,8 +268,81 @@ TEST(PerceptionResidual, FieldOfViewRowsAreZeroInsideTheMarginAndGrowTowardsAndB
   }
   EXPECT_GT(fov(320.0, -100.0)[1], 0.0);  // above the image
   EXPECT_GT(fov(-100.0, 240.0)[0], 0.0);  // left of it
-  // about the angle outside the margin: 100 px right of 600 px at f = 260 px
-  EXPECT_NEAR(fov(700.0, 240.0)[0], std::atan(380.0 / 260.0) - std::atan(280.0 / 260.0), 0.01);
+  // the sine of the angle outside the margin, 100 px right of 600 px at f = 260 px (the smoothed
+  // bearing is a little shorter than 1: 0.003)
+  EXPECT_NEAR(fov(700.0, 240.0)[0], std::sin(std::atan(380.0 / 260.0) - std::atan(280.0 / 260.0)), 0.003);
+}
+
+// The world point at camera-frame position p_c.
+Vec3<double> pointInCamera(const CameraModel<double>& cam, const Vec<double, kNx>& x, const Vec3<double>& p_c) {
+  const Mat3<double> R_WB = quat::toRotationMatrix(Vec4<double>(x.segment<4>(sx::kQuat)));
+  return x.segment<3>(sx::kPos) + R_WB * (cam.p_B_C() + quat::toRotationMatrix(cam.q_B_C()) * p_c);
+}
+
+// No field-of-view row pulls the point away from the image: over bearings all round the sphere
+// (behind the camera included), a small turn towards the optical axis never raises the
+// field-of-view cost. The larger of the two planes (instead of their sum) would, behind the
+// camera, where it also had a ridge.
+TEST(PerceptionResidual, FieldOfViewCostNeverRisesTowardsTheOpticalAxis) {
+  const CameraModel<double> cam = camera();
+  const Vec<double, kNx> x = hoverState();
+  const Vec3<double> axis(0, 0, 1);
+  auto fov_cost = [&](const Vec3<double>& dir) {
+    return evaluate(cam, PerceptionResidualForm::kBearing, x, hoverInput(), pointInCamera(cam, x, 3.0 * dir),
+                    kAtRest).r_pq.tail<2>().squaredNorm();
+  };
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  int behind = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Vec3<double> dir = Vec3<double>(gauss(rng), gauss(rng), gauss(rng)).normalized();
+    if (dir.z() < -0.999) continue;  // straight behind: no unique way towards the axis
+    const Vec3<double> towards = (axis - dir.z() * dir).normalized();  // tangent to the great circle
+    const double step = 0.5 * M_PI / 180.0;
+    const Vec3<double> next = std::cos(step) * dir + std::sin(step) * towards;
+    EXPECT_LE(fov_cost(next), fov_cost(dir) + 1e-12) << dir.x() << " " << dir.y() << " " << dir.z();
+    if (dir.z() < 0.0) ++behind;
+  }
+  EXPECT_GT(behind, 500);  // the far side of the sphere was sampled
+}
+
+// Straight behind, the point is beyond reach; inside the image and just outside it, within. A
+// smaller reach (10 deg) puts a point 19 deg outside the margin beyond it.
+TEST(PerceptionResidual, FieldOfViewReachSeparatesNearPointsFromFarOnes) {
+  const CameraModel<double> cam = camera();
+  const Vec<double, kNx> x = hoverState();
+  const PerceptionRows<double> r = evaluate(cam, PerceptionResidualForm::kBearing, x, hoverInput(),
+                                            pointInCamera(cam, x, Vec3<double>(0.3, 0.2, -3.0)), kAtRest);
+  EXPECT_GT(r.r_pq.tail<2>().minCoeff(), 0.0);
+  EXPECT_FALSE(r.fov_within_reach);
+  for (double u_px : {320.0, 700.0, 900.0}) {
+    const PerceptionRows<double> near = evaluate(cam, PerceptionResidualForm::kBearing, x, hoverInput(),
+                                                 pointAtPixel(cam, x, u_px, 240.0, 3.0), kAtRest);
+    EXPECT_TRUE(near.fov_within_reach) << u_px;
+  }
+  ImageBounds<double> im = image();
+  im.setReach(std::sin(10.0 * M_PI / 180.0));
+  PerceptionRows<double> far;
+  perceptionRows(cam, PerceptionResidualForm::kBearing, im, x, hoverInput(), pointAtPixel(cam, x, 900.0, 240.0, 3.0),
+                 kAtRest, far);
+  EXPECT_FALSE(far.fov_within_reach);
+  EXPECT_GT(far.dpq.row(3).norm(), 1e-3);  // the rows themselves are not capped
+}
+
+// Behind the camera both planes of a pair are outside: their sum depends only on how far behind
+// the point is, so the row has no ridge across the image's midline for a step to overshoot
+// (the larger of the two, as before, changed by about cos(alpha) per unit of b_x across it).
+TEST(PerceptionResidual, FieldOfViewRowHasNoRidgeBehindTheCamera) {
+  const CameraModel<double> cam = camera();
+  const Vec<double, kNx> x = hoverState();
+  auto row_x = [&](double bx) {
+    const Vec3<double> dir = Vec3<double>(bx, 0.95, -0.3).normalized();
+    return evaluate(cam, PerceptionResidualForm::kBearing, x, hoverInput(), pointInCamera(cam, x, 3.0 * dir),
+                    kAtRest).r_pq[3];
+  };
+  ASSERT_GT(row_x(0.0), 0.0);
+  ASSERT_LT(row_x(0.0), 0.7);  // below its cap (0.733): the slope is non-zero
+  for (double d : {0.01, -0.01}) EXPECT_LT(std::fabs(row_x(d) - row_x(0.0)), 1e-4) << d;
 }
 
 TEST(PerceptionResidual, FieldOfViewOffLeavesTheOtherRowsAsTheyAreAndZeroesItsOwn) {

@@ -416,6 +416,58 @@ TEST(PampcOcp, FieldOfViewRowsCarryTheirOwnWeightAndRefuseAMarginThatLeavesNoIma
   EXPECT_EQ(Status(ocp.setCamera(c)), Status::kInvalidArgument);
   c.fov_margin_px = NAN;
   EXPECT_EQ(Status(ocp.setCamera(c)), Status::kNonFiniteInput);
+  c = PampcCamera<double>();
+  for (double reach : {0.0, -5.0, 90.5}) {
+    c.fov_reach_deg = reach;
+    EXPECT_EQ(Status(ocp.setCamera(c)), Status::kInvalidArgument) << reach;
+  }
+  c.fov_reach_deg = NAN;
+  EXPECT_EQ(Status(ocp.setCamera(c)), Status::kNonFiniteInput);
+  c.fov_reach_deg = 90.0;
+  EXPECT_EQ(Status(ocp.setCamera(c)), Status::kOk);
+}
+
+// The field-of-view rows hold a point in view, they do not bring one in: switched off at every
+// node while the point seen from the given state is beyond their reach (behind the camera).
+TEST(PampcOcp, FieldOfViewHoldsOnlyWhileThePointIsWithinReachOfTheImage) {
+  Ocp ocp;
+  PampcWeights<double> w;
+  w.Q_field_of_view = 1000;
+  ASSERT_EQ(Status(ocp.setWeights(w)), Status::kOk);
+  const State x = hoverState(Vec3<double>(0, 0, 1));
+  const CameraModel<double>& cam = ocp.cameraModel();
+  auto world = [&](const Vec3<double>& p_c) -> Vec3<double> {
+    return x.segment<3>(sx::kPos) + quat::toRotationMatrix(Vec4<double>(x.segment<4>(sx::kQuat))) *
+                                        (cam.p_B_C() + quat::toRotationMatrix(cam.q_B_C()) * p_c);
+  };
+  auto fovRowsAt = [&](const Vec3<double>& p_c, bool* held) -> Vec2<double> {
+    PoiSet<double, 2> poi;
+    poi.count = 1;
+    poi.position_w[0] = world(p_c);
+    poi.position_w[1].setZero();
+    poi.velocity_w[0].setZero();
+    poi.velocity_w[1].setZero();
+    poi.weight = {1.0, 0.0};
+    for (int i = 0; i < Ocp::kNmax; ++i) EXPECT_EQ(Status(ocp.setPoi(i, poi)), Status::kOk);
+    *held = ocp.holdFieldOfViewFrom(x);
+    Vec<double, Ocp::kNy> r;
+    Mat<double, Ocp::kNy, kNx> jx;
+    Mat<double, Ocp::kNy, kNu> ju;
+    ocp.stageResidual(3, x, Input(9.81, 0, 0, 0), r, jx, ju);
+    return r.segment<2>(Ocp::rowPoiFov(0));
+  };
+  bool held = false;
+  EXPECT_EQ(fovRowsAt(Vec3<double>(0.2, 0.1, 2.0), &held), Vec2<double>::Zero());  // in view: held, inside
+  EXPECT_TRUE(held);
+  EXPECT_GT(fovRowsAt(Vec3<double>(3.0, 0.0, 2.0), &held)[0], 0.0);  // 56 deg off: outside, within reach
+  EXPECT_TRUE(held);
+  EXPECT_TRUE(ocp.fieldOfViewHeld());
+  EXPECT_EQ(fovRowsAt(Vec3<double>(0.3, 0.2, -2.0), &held), Vec2<double>::Zero());  // behind: not held
+  EXPECT_FALSE(held);
+  EXPECT_FALSE(ocp.fieldOfViewHeld());
+  w.Q_field_of_view = 0;  // unweighted: never held
+  ASSERT_EQ(Status(ocp.setWeights(w)), Status::kOk);
+  EXPECT_FALSE(ocp.holdFieldOfViewFrom(x));
 }
 
 TEST(PampcOcp, WeightsFollowNamesAndExponentialScaling) {
