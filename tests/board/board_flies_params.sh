@@ -4,10 +4,13 @@
 # flight controller on 127.0.0.1, the model integrated with the thrust map of ITS hover thrust).
 #  1. file: hover_position_m = 0.6, -0.4, 1.5, hover_thrust_normalised = 0.35; vehicle 0.35:
 #     the vehicle ends within 0.15 m of the file's setpoint (not where it started, (0, 0, 1)).
-#  2. the same file with --hover-thrust 0.5 against the 0.35 vehicle: the flag overrides the file
-#     and the wrong map must show (the vehicle gets 0.5/0.35 = 1.43x the thrust the MPC wants, an
-#     error the MPC without integral action cannot remove): the vertical error is > 0.1 m and
-#     more than 5x the matched run's (measured: 0.19 m vs 0.007 m).
+#  2. the same file with the disturbance observer off and --hover-thrust 0.5 against the 0.35
+#     vehicle: the flag overrides the file and the wrong map must show (the vehicle gets
+#     0.5/0.35 = 1.43x the thrust the MPC wants, an error the MPC without the observer cannot
+#     remove): the vertical error is > 0.1 m and more than 5x the matched run's (measured:
+#     0.19 m vs 0.007 m).
+#  3. the same wrong map with the observer on (the default): offset-free over MAVLink, the
+#     vertical error back under 0.05 m.
 set -eu
 board="$1"
 vehicle="$2"
@@ -22,14 +25,15 @@ hover_position_m = 0.6, -0.4, 1.5
 hover_yaw_deg = 0
 hover_thrust_normalised = 0.35
 CONF
+{ cat "$dir/hover.conf"; echo "disturbance_observer = 0"; } > "$dir/hover-noobs.conf"
 
-run() {  # name, extra pampc-board args...
-  name="$1"; shift
+run() {  # name, parameter file, extra pampc-board args...
+  name="$1"; conf="$2"; shift 2
   port=$((20000 + ($$ + ${#name}) % 20000))
   "$vehicle" --app-port "$port" --report "$dir/$name.txt" --start 0,0,1 --hover-thrust 0.35 \
     --duration-s 7 2>"$dir/$name-vehicle.err" &
   vpid=$!
-  "$board" --params "$dir/hover.conf" "$@" --io mavlink --udp-bind "127.0.0.1:$port" \
+  "$board" --params "$conf" "$@" --io mavlink --udp-bind "127.0.0.1:$port" \
     --duration-s 6 --priority 0 --no-mlock --log none 2>"$dir/$name-board.err" || fail "$name: pampc-board exit $?"
   wait "$vpid" || fail "$name: vehicle exit $?"
   vpid=""
@@ -38,15 +42,19 @@ run() {  # name, extra pampc-board args...
   sed -n 's/^position_m=//p' "$dir/$name.txt"
 }
 
-p=$(run matched)
+p=$(run matched "$dir/hover-noobs.conf")
 echo "matched hover thrust: final position $p"
 echo "$p" | awk -F, '{ d = sqrt(($1 - 0.6)^2 + ($2 + 0.4)^2 + ($3 - 1.5)^2); print "  distance to the file setpoint " d " m"; exit !(d < 0.15) }' ||
   fail "the vehicle did not reach the file's hover setpoint"
 
 ez_matched=$(echo "$p" | awk -F, '{ e = $3 - 1.5; print (e < 0 ? -e : e) }')
-p=$(run mismatched --hover-thrust 0.5)
+p=$(run mismatched "$dir/hover-noobs.conf" --hover-thrust 0.5)
 echo "--hover-thrust 0.5 against a 0.35 vehicle: final position $p"
 echo "$p" | awk -F, -v m="$ez_matched" '{ e = $3 - 1.5; if (e < 0) e = -e
   print "  vertical error " e " m (matched: " m " m)"; exit !(e > 0.1 && e > 5 * m) }' ||
   fail "--hover-thrust did not reach the PX4 thrust map"
+p=$(run observed "$dir/hover.conf" --hover-thrust 0.5)
+echo "the same wrong map with the disturbance observer (default): final position $p"
+echo "$p" | awk -F, '{ e = $3 - 1.5; if (e < 0) e = -e; print "  vertical error " e " m"; exit !(e < 0.05) }' ||
+  fail "the disturbance observer did not remove the thrust-map error"
 echo ok

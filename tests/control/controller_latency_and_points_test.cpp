@@ -53,6 +53,9 @@ TEST(PampcControllerLatency, CommandEqualsTheUncompensatedCommandForTheStatePred
   const S latency_s = 0.03;
   ControllerParams<S> p;
   p.perception_enabled = false;
+  // the observer would learn from the estimates each controller is fed, which differ here by
+  // construction (one is predicted ahead): the equality is about the compensation alone
+  p.disturbance_observer = false;
   ControllerParams<S> pl = p;
   pl.latency_compensation_s = latency_s;
   auto with_l = std::make_unique<Controller1>();

@@ -43,6 +43,7 @@ template <class O>
 void randomise(O& ocp, Rng& rng, bool free_heading_all = false) {
   using S = typename O::Scalar;
   PampcCamera<S> cam;
+  cam.fov_band_px = S(0);  // the band's rows are a damping term, not a derivative (perception_residual.hpp)
   cam.p_B_C = rng.vec3(0.1).cast<S>();
   cam.q_B_C = rng.unitQuat().cast<S>();
   ASSERT_EQ(Status(ocp.setCamera(cam)), Status::kOk);

@@ -30,8 +30,19 @@ struct Comparison {
   Status sqp_status = Status::kNotInitialised;
 };
 
-Comparison compare(timing::ReferenceKind kind, bool perception, int nodes) {
+// The field-of-view band (fov_band_px) is left out of every comparison: its rows are a damping
+// of the real-time iteration (Hessian only, zero gradient), not part of the NLP, and Ipopt's
+// line search does not accept a Hessian that is no derivative (restoration failure).
+Comparison compare(timing::ReferenceKind kind, bool perception, int nodes, double q_field_of_view) {
   auto ocp = std::make_unique<Ocp>();
+  {
+    PampcCamera<double> cam = ocp->camera();
+    cam.fov_band_px = 0.0;
+    EXPECT_EQ(Status(ocp->setCamera(cam)), Status::kOk);
+    PampcWeights<double> w = ocp->weights();
+    w.Q_field_of_view = q_field_of_view;
+    EXPECT_EQ(Status(ocp->setWeights(w)), Status::kOk);
+  }
   Scenario sc;
   sc.kind = kind;
   sc.period_s = 1e9;
@@ -86,7 +97,7 @@ Comparison compare(timing::ReferenceKind kind, bool perception, int nodes) {
 }
 
 TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnHoverToHoverWithoutPerception) {
-  const Comparison c = compare(timing::ReferenceKind::kHover, false, 20);
+  const Comparison c = compare(timing::ReferenceKind::kHover, false, 20, 0.0);
   ASSERT_TRUE(c.ipopt_ok);
   ASSERT_EQ(c.sqp_status, Status::kOk);
   EXPECT_LT(c.input_error, 1e-5);
@@ -94,8 +105,20 @@ TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnHoverToHoverWithoutPerception) {
   EXPECT_LT(c.bound_activity, 1e-6);  // the 2 m jump hits an input bound: bounds are exercised
 }
 
+// The perception cost alone (smooth).
 TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnHoverToHoverWithPerception) {
-  const Comparison c = compare(timing::ReferenceKind::kHover, true, 20);
+  const Comparison c = compare(timing::ReferenceKind::kHover, true, 20, 0.0);
+  ASSERT_TRUE(c.ipopt_ok);
+  ASSERT_EQ(c.sqp_status, Status::kOk);
+  EXPECT_LT(c.input_error, 1e-5);
+  EXPECT_LT(c.state_error, 1e-5);
+}
+
+// With the field-of-view rows on (a one-sided hinge: C1, its curvature jumps at the border), at
+// 2000; at the default 20000 Ipopt's restoration phase fails on this problem (the hinge's
+// curvature jumps by the weight at the border), so the default weight is checked on the circle.
+TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnHoverToHoverWithTheFieldOfViewHinge) {
+  const Comparison c = compare(timing::ReferenceKind::kHover, true, 20, 2000.0);
   ASSERT_TRUE(c.ipopt_ok);
   ASSERT_EQ(c.sqp_status, Status::kOk);
   EXPECT_LT(c.input_error, 1e-5);
@@ -103,7 +126,7 @@ TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnHoverToHoverWithPerception) {
 }
 
 TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnCircleWithPerception) {
-  const Comparison c = compare(timing::ReferenceKind::kCircle, true, 20);
+  const Comparison c = compare(timing::ReferenceKind::kCircle, true, 20, 20000.0);
   ASSERT_TRUE(c.ipopt_ok);
   ASSERT_EQ(c.sqp_status, Status::kOk);
   EXPECT_LT(c.input_error, 1e-5);
