@@ -134,23 +134,25 @@ struct PerceptionRows {
 
 namespace detail {
 // One field-of-view row from two opposite edge planes (normals n1, n2 in the camera frame,
-// unit length): max(0, n1.b) + max(0, n2.b); 0 when the bearing is inside both. Writes its
-// d/d b and whether the row has reached c (beyond reach); inside the band (inner planes m1, m2,
-// when has_band), the row is 0 and d_db the nearer edge's normal.
+// unit length): max(0, n1.b) + max(0, n2.b); 0 when the bearing is inside both. Writes the
+// row, its d/d b and whether it has reached c (beyond reach); inside the band (inner planes m1,
+// m2, when has_band), the row is 0 and d_db the nearer edge's normal.
+// Returns false (d_db untouched, row 0) when the row has no Jacobian: deep inside the image.
 template <typename S>
-S fovRow(const Vec3<S>& b, const Vec3<S>& n1, const Vec3<S>& n2, S c, bool has_band, const Vec3<S>& m1,
-         const Vec3<S>& m2, Vec3<S>& d_db, bool& beyond_reach) {
+bool fovRow(const Vec3<S>& b, const Vec3<S>& n1, const Vec3<S>& n2, S c, bool has_band, const Vec3<S>& m1,
+            const Vec3<S>& m2, S& row, Vec3<S>& d_db, bool& beyond_reach) {
   const S g1 = n1.dot(b), g2 = n2.dot(b);
-  d_db.setZero();
+  row = S(0);
   beyond_reach = false;
   const bool out1 = g1 > S(0), out2 = g2 > S(0);
   if (!out1 && !out2) {
-    if (has_band) {
-      const S h1 = m1.dot(b), h2 = m2.dot(b);
-      if (h1 > S(0) || h2 > S(0)) d_db = (h1 >= h2) ? n1 : n2;
-    }
-    return S(0);
+    if (!has_band) return false;
+    const S h1 = m1.dot(b), h2 = m2.dot(b);
+    if (!(h1 > S(0)) && !(h2 > S(0))) return false;
+    d_db = (h1 >= h2) ? n1 : n2;
+    return true;
   }
+  d_db.setZero();
   // both outside only behind the camera
   S r = S(0);
   if (out1) {
@@ -162,7 +164,8 @@ S fovRow(const Vec3<S>& b, const Vec3<S>& n1, const Vec3<S>& n2, S c, bool has_b
     d_db += n2;
   }
   beyond_reach = r >= c;
-  return r;
+  row = r;
+  return true;
 }
 }  // namespace detail
 
@@ -194,13 +197,17 @@ void perceptionRows(const CameraModel<S>& camera, PerceptionResidualForm form,
   if (field_of_view) {
     Vec3<S> d_db;
     bool beyond_x = false, beyond_y = false;
-    out.r_pq[3] = detail::fovRow(b, image.n_right, image.n_left, image.reach_x, image.has_band, image.band_right,
-                                 image.band_left, d_db, beyond_x);
-    g.row(3) = d_db.transpose() * db_dp;
-    out.r_pq[4] = detail::fovRow(b, image.n_down, image.n_up, image.reach_y, image.has_band, image.band_down,
-                                 image.band_up, d_db, beyond_y);
-    g.row(4) = d_db.transpose() * db_dp;
-    out.fov_active = g.template bottomRows<2>().cwiseAbs().maxCoeff() > S(0);
+    // the Jacobian rows only where they are not zero (deep inside: neither; no work)
+    if (detail::fovRow(b, image.n_right, image.n_left, image.reach_x, image.has_band, image.band_right,
+                       image.band_left, out.r_pq[3], d_db, beyond_x)) {
+      g.row(3) = d_db.transpose() * db_dp;
+      out.fov_active = true;
+    }
+    if (detail::fovRow(b, image.n_down, image.n_up, image.reach_y, image.has_band, image.band_down,
+                       image.band_up, out.r_pq[4], d_db, beyond_y)) {
+      g.row(4) = d_db.transpose() * db_dp;
+      out.fov_active = true;
+    }
     out.fov_within_reach = !beyond_x && !beyond_y;
   }
 
@@ -229,7 +236,16 @@ void perceptionRows(const CameraModel<S>& camera, PerceptionResidualForm form,
                            (S(3) * p_pd * inv_rho3 * inv_rho2) * (p * p.transpose());
     hv = dbd_dp.template topRows<2>();
   }
-  camera.template pullBack<5, 2>(t, x, u, g, gv, hv, out.dpq, out.dvel_dx, out.dvel_dw);
+  if (out.fov_active) {
+    camera.template pullBack<5, 2>(t, x, u, g, gv, hv, out.dpq, out.dvel_dx, out.dvel_dw);
+    return;
+  }
+  // no field-of-view Jacobian: pull back the three bearing rows only
+  const Mat3<S> g3 = g.template topRows<3>();
+  Mat<S, 3, 7> dpq3;
+  camera.template pullBack<3, 2>(t, x, u, g3, gv, hv, dpq3, out.dvel_dx, out.dvel_dw);
+  out.dpq.template topRows<3>() = dpq3;
+  out.dpq.template bottomRows<2>().setZero();
 }
 
 }  // namespace pampc

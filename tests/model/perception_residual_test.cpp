@@ -356,8 +356,13 @@ TEST(PerceptionResidual, FieldOfViewOffLeavesTheOtherRowsAsTheyAreAndZeroesItsOw
   EXPECT_EQ(off.r_pq.tail<2>(), Vec2<double>::Zero());
   EXPECT_EQ(off.dpq.bottomRows<2>().cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(off.r_pq.head<3>(), on.r_pq.head<3>());
-  EXPECT_EQ(off.dpq.topRows<3>(), on.dpq.topRows<3>());
-  EXPECT_EQ(off.dvel_dx, on.dvel_dx);
+  // without field-of-view rows the three bearing rows are pulled back on their own (a 3-row
+  // product instead of 5): equal up to the rounding of the different kernel
+  EXPECT_LT((off.dpq.topRows<3>() - on.dpq.topRows<3>()).cwiseAbs().maxCoeff(),
+            1e-14 * (1.0 + on.dpq.topRows<3>().cwiseAbs().maxCoeff()));
+  EXPECT_LT((off.dvel_dx - on.dvel_dx).cwiseAbs().maxCoeff(), 1e-14 * (1.0 + on.dvel_dx.cwiseAbs().maxCoeff()));
+  EXPECT_FALSE(off.fov_active);
+  EXPECT_TRUE(on.fov_active);
 }
 
 // The band (40 px inside the 40 px margin): zero rows that keep the nearest edge's Jacobian.

@@ -1,13 +1,13 @@
 // A vehicle that is not the controller's model, over seeds: 20 % more mass than the controller
 // believes and 2 m/s of wind, on the circles at 1, 2 and 3 m/s, with the settings of
-// docs/offset-free.md (disturbance observer on, field-of-view constraint on; not yet the
-// defaults, see docs/perception.md). Every seed completes with the boxes
-// in view and no bad command; at 1 and 2 m/s the tracking stays within the bound of the issue
-// (1.5x the nominal vehicle's RMSE, mean over the seeds' ratios; measured 1.29 +- 0.06 at 1 m/s
-// and 1.47 +- 0.04 at 2 m/s). At 3 m/s the heavier vehicle
-// would need more tilt against the wind than the image allows: the field-of-view constraint
-// keeps the boxes and gives up tracking (docs/offset-free.md has the figure), so there only the
-// flight itself is asserted. Each claim has its control that must fail it: the same flights
+// docs/offset-free.md (disturbance observer on, field-of-view constraint on: the defaults since
+// commit 84baa22, set here explicitly so the claim keeps its settings). Every seed completes
+// with the boxes in view and no bad command; at 1 and 2 m/s the tracking stays within the bound
+// of the issue (1.5x the nominal vehicle's RMSE, mean over the seeds' ratios; measured 1.29 +-
+// 0.06 at 1 m/s and 1.47 +- 0.04 at 2 m/s). At 3 m/s the heavier vehicle would need more tilt
+// against the wind than the image allows: the field-of-view constraint keeps the boxes and
+// gives up tracking (docs/offset-free.md has the figure), so there only the flight itself is
+// asserted. Each claim has its control that must fail it: the same flights
 // without the observer (tracking) and without the field-of-view constraint (the boxes).
 #include <gtest/gtest.h>
 
