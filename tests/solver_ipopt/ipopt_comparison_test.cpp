@@ -96,41 +96,34 @@ Comparison compare(timing::ReferenceKind kind, bool perception, int nodes, doubl
   return c;
 }
 
-TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnHoverToHoverWithoutPerception) {
-  const Comparison c = compare(timing::ReferenceKind::kHover, false, 20, 0.0);
+// Both solvers succeeded and landed on the same point (relative 1e-5 on inputs and states).
+void expectSameOptimum(const Comparison& c) {
   ASSERT_TRUE(c.ipopt_ok);
   ASSERT_EQ(c.sqp_status, Status::kOk);
   EXPECT_LT(c.input_error, 1e-5);
   EXPECT_LT(c.state_error, 1e-5);
+}
+
+TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnHoverToHoverWithoutPerception) {
+  const Comparison c = compare(timing::ReferenceKind::kHover, false, 20, 0.0);
+  expectSameOptimum(c);
   EXPECT_LT(c.bound_activity, 1e-6);  // the 2 m jump hits an input bound: bounds are exercised
 }
 
 // The perception cost alone (smooth).
 TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnHoverToHoverWithPerception) {
-  const Comparison c = compare(timing::ReferenceKind::kHover, true, 20, 0.0);
-  ASSERT_TRUE(c.ipopt_ok);
-  ASSERT_EQ(c.sqp_status, Status::kOk);
-  EXPECT_LT(c.input_error, 1e-5);
-  EXPECT_LT(c.state_error, 1e-5);
+  expectSameOptimum(compare(timing::ReferenceKind::kHover, true, 20, 0.0));
 }
 
 // With the field-of-view rows on (a one-sided hinge: C1, its curvature jumps at the border), at
 // 2000; at the default 20000 Ipopt's restoration phase fails on this problem (the hinge's
 // curvature jumps by the weight at the border), so the default weight is checked on the circle.
 TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnHoverToHoverWithTheFieldOfViewHinge) {
-  const Comparison c = compare(timing::ReferenceKind::kHover, true, 20, 2000.0);
-  ASSERT_TRUE(c.ipopt_ok);
-  ASSERT_EQ(c.sqp_status, Status::kOk);
-  EXPECT_LT(c.input_error, 1e-5);
-  EXPECT_LT(c.state_error, 1e-5);
+  expectSameOptimum(compare(timing::ReferenceKind::kHover, true, 20, 2000.0));
 }
 
 TEST(SqpRtiVsIpopt, ConvergesToIpoptOptimumOnCircleWithPerception) {
-  const Comparison c = compare(timing::ReferenceKind::kCircle, true, 20, 20000.0);
-  ASSERT_TRUE(c.ipopt_ok);
-  ASSERT_EQ(c.sqp_status, Status::kOk);
-  EXPECT_LT(c.input_error, 1e-5);
-  EXPECT_LT(c.state_error, 1e-5);
+  expectSameOptimum(compare(timing::ReferenceKind::kCircle, true, 20, 20000.0));
 }
 
 }  // namespace
