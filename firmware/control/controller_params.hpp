@@ -46,6 +46,10 @@ struct ControllerParams {
   // minimum is the point on the optical axis in front of the camera), 0 = the paper's image
   // coordinates (Eq. 5-6; a false minimum with the point straight behind), for comparison.
   int perception_residual = 1;
+  // The unit of Q_perception and Q_perception_velocity (ocp/pampc_problem_data.hpp): 0 =
+  // normalised image coordinates (default, the reference implementation's), 1 = pixels
+  // (a tuning that carries over between cameras; convert an old one as Q / (fx fy)).
+  int perception_weight_unit = 0;
   int integrator_substeps = 1;     // RK4 steps per shooting interval, [1, 16]
 
   S gravity_m_s2 = S(9.81);  // the hover thrust (m/s^2) of the mass-normalised model
@@ -274,6 +278,18 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
     *why = "perception_residual must be 0 (image plane) or 1 (bearing)";
     return Status::kInvalidArgument;
   }
+  if (p.perception_weight_unit != 0 && p.perception_weight_unit != 1) {
+    *why = "perception_weight_unit must be 0 (normalised) or 1 (pixel)";
+    return Status::kInvalidArgument;
+  }
+  if (p.perception_weight_unit == 1) {
+    // the weights the OCP uses are Q * fx^2 (ocp/pampc_ocp.hpp): they must stay finite
+    const S f2 = std::fmax(p.camera.fx * p.camera.fx, p.camera.fy * p.camera.fy);
+    if (!std::isfinite(p.weights.Q_perception * f2) || !std::isfinite(p.weights.Q_perception_velocity * f2)) {
+      *why = "Q_perception, Q_perception_velocity per pixel times fx^2, fy^2 overflow";
+      return Status::kInvalidArgument;
+    }
+  }
   if (p.integrator_substeps < 1 || p.integrator_substeps > 16) {
     *why = "integrator_substeps must lie in [1, 16]";
     return Status::kInvalidArgument;
@@ -317,6 +333,7 @@ Status validate(const ControllerParams<S>& p, const char** reason) {
 // min_depth_m, image_width_px, image_height_px, cx, cy, fov_margin_px, fov_band_px, fov_reach_deg,
 // and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1),
 // heading_to_poi (0 / 1), perception_residual (0 image plane / 1 bearing),
+// perception_weight_unit (0 normalised / 1 pixel),
 // integrator_substeps, gravity_m_s2, disturbance_observer (0 / 1), disturbance_time_constant_s,
 // disturbance_max_m_s2, disturbance_max_rate_m_s3,
 // latency_compensation_s, poi_hold_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
@@ -435,6 +452,11 @@ Status setParameter(ControllerParams<S>& p, const char* name, double value) {
     p.perception_residual = static_cast<int>(value);
     return Status::kOk;
   }
+  if (std::strcmp(name, "perception_weight_unit") == 0) {
+    if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
+    p.perception_weight_unit = static_cast<int>(value);
+    return Status::kOk;
+  }
   if (std::strcmp(name, "integrator_substeps") == 0) {
     if (value != std::floor(value) || value < 1.0 || value > 16.0) return Status::kInvalidArgument;
     p.integrator_substeps = static_cast<int>(value);
@@ -469,6 +491,10 @@ bool getParameter(const ControllerParams<S>& p, const char* name, double* value)
   }
   if (std::strcmp(name, "perception_residual") == 0) {
     *value = static_cast<double>(p.perception_residual);
+    return true;
+  }
+  if (std::strcmp(name, "perception_weight_unit") == 0) {
+    *value = static_cast<double>(p.perception_weight_unit);
     return true;
   }
   if (std::strcmp(name, "integrator_substeps") == 0) {

@@ -290,6 +290,9 @@ class PampcController {
     s = ocp_.setPerceptionResidual(p.perception_residual == 0 ? PerceptionResidualForm::kImagePlane
                                                               : PerceptionResidualForm::kBearing);
     if (s != Status::kOk) return s;
+    s = ocp_.setPerceptionWeightUnit(p.perception_weight_unit == 1 ? PerceptionWeightUnit::kPixel
+                                                                   : PerceptionWeightUnit::kNormalised);
+    if (s != Status::kOk) return s;
     return ocp_.setPerceptionEnabled(p.perception_enabled);
   }
 

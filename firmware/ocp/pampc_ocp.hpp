@@ -6,15 +6,19 @@
 //   rows 0-2    position p - p_ref                               weight Q_pos_xy, Q_pos_xy, Q_pos_z
 //   rows 3-5    attitude (see below)                             weight Q_attitude (x3)
 //   rows 6-8    velocity v - v_ref                               weight Q_velocity (x3)
-//   rows 9+7k   point k: image position rows (3, normalised)     weight Q_perception * w_k (x3)
+//   rows 9+7k   point k: image position rows (3, normalised)     weight Q_perception * w_k * unit (x3)
 //   rows 12+7k  point k: field of view (2, sine of the angle outside the image less its margin)
 //                                                                weight Q_field_of_view (x2)
-//   rows 14+7k  point k: image velocity rows (2, 1/s)            weight Q_perception_velocity * w_k (x2)
+//   rows 14+7k  point k: image velocity rows (2, 1/s)            weight Q_perception_velocity * w_k * unit (x2)
 //   rows 9+7K   input u - u_ref: thrust, wx, wy, wz              weight R_thrust, R_pitchroll x2, R_yaw
 // The perception rows are model/perception_residual.hpp in the selected form (setPerceptionResidual):
 // the bearing (default; its only minimum is the point on the optical axis in front) or the
 // paper's image coordinates (third row 0). The field-of-view rows are zero inside the image
 // (less PampcCamera::fov_margin_px) and grow outside: a soft constraint, not a preference.
+// unit (setPerceptionWeightUnit): 1 for normalised weights (default); for weights per pixel,
+// fx^2, fy^2, fx fy on the x, y and third position rows and fx^2, fy^2 on the velocity rows:
+// the weighted rows are then pixels (near the axis b_x = u/fx to first order), while the rows
+// themselves, their Jacobians and the solver's scaling stay normalised.
 // Terminal residual r_N(x) (kNyN = 9): rows 0-8 as above (position, attitude, velocity), weight
 // = stage state weight * terminal_state_scale.
 // Perception rows of point k are computed only when active: perception enabled, k < count of the
@@ -217,6 +221,21 @@ class PampcOcp {
     return {Status::kOk};
   }
 
+  // Normalised (default) or per pixel: the unit of Q_perception and Q_perception_velocity
+  // (pampc_problem_data.hpp). Refused (old unit kept) if the scaled weights overflow.
+  OcpSetResult setPerceptionWeightUnit(PerceptionWeightUnit unit) {
+    if (unit != PerceptionWeightUnit::kNormalised && unit != PerceptionWeightUnit::kPixel)
+      return {Status::kInvalidArgument};
+    const PerceptionWeightUnit old = weight_unit_;
+    weight_unit_ = unit;
+    if (!refreshAllWeights()) {
+      weight_unit_ = old;
+      refreshAllWeights();
+      return {Status::kInvalidArgument};
+    }
+    return {Status::kOk};
+  }
+
   OcpSetResult setPerceptionEnabled(bool enabled) {
     perception_enabled_ = enabled;
     refreshAllWeights();
@@ -231,6 +250,7 @@ class PampcOcp {
   const CameraModel<S>& cameraModel() const { return camera_; }
   bool perceptionEnabled() const { return perception_enabled_; }
   PerceptionResidualForm perceptionResidual() const { return residual_form_; }
+  PerceptionWeightUnit perceptionWeightUnit() const { return weight_unit_; }
   const NodeReference<S>& reference(int node) const { return refs_[clampNode(node, N_MAX)]; }
   const Poi& poi(int node) const { return pois_[clampNode(node, N_MAX - 1)]; }
   const QuadrotorDynamics<S>& model() const { return dynamics_; }
@@ -546,11 +566,27 @@ class PampcOcp {
         return Status::kInvalidArgument;  // margin + band leave no image
       im.setBand(band_right, band_left, band_down, band_up);
     }
-    image_ = im;
-    camera_ = cam;
+    const PampcCamera<S> old = camera_params_;
     camera_params_ = c;
     camera_params_.q_B_C = cam.q_B_C();
+    if (!refreshAllWeights()) {  // weights per pixel scale with fx, fy: they may overflow
+      camera_params_ = old;
+      refreshAllWeights();
+      return Status::kInvalidArgument;
+    }
+    image_ = im;
+    camera_ = cam;
     return Status::kOk;
+  }
+
+  // The unit (header): normalised rows weighted as pixels when the weights are per pixel.
+  void perceptionUnit(Vec3<S>& pos_unit, Vec2<S>& vel_unit) const {
+    pos_unit.setOnes();
+    vel_unit.setOnes();
+    if (weight_unit_ != PerceptionWeightUnit::kPixel) return;
+    const S fx = camera_params_.fx, fy = camera_params_.fy;
+    pos_unit << fx * fx, fy * fy, fx * fy;
+    vel_unit << fx * fx, fy * fy;
   }
 
   // Diagonal weights of one stage node (uses the cached decay factors); false if not finite.
@@ -563,14 +599,17 @@ class PampcOcp {
         q.Q_attitude, q.Q_velocity, q.Q_velocity, q.Q_velocity;
     w.template head<9>() *= ks;
     const Poi& p = pois_[i];
+    Vec3<S> pos_unit;
+    Vec2<S> vel_unit;
+    perceptionUnit(pos_unit, vel_unit);
     for (int k = 0; k < K_MAX; ++k) {
       const bool active = perception_enabled_ && k < p.count;
       const S wk = active ? p.weight[k] * kp : S(0);
-      w.template segment<kPoiPositionRows>(rowPoiPosition(k)).setConstant(q.Q_perception * wk);
+      w.template segment<kPoiPositionRows>(rowPoiPosition(k)) = (q.Q_perception * wk) * pos_unit;
       // a constraint, not a preference: neither the point's weight nor the decay scales it
       w.template segment<kPoiFovRows>(rowPoiFov(k))
           .setConstant(active && p.weight[k] > S(0) ? q.Q_field_of_view : S(0));
-      w.template segment<kPoiVelocityRows>(rowPoiVelocity(k)).setConstant(q.Q_perception_velocity * wk);
+      w.template segment<kPoiVelocityRows>(rowPoiVelocity(k)) = (q.Q_perception_velocity * wk) * vel_unit;
     }
     w.template segment<kNu>(kRowInput) << q.R_thrust, q.R_pitchroll, q.R_pitchroll, q.R_yaw;
     return w.allFinite();
@@ -584,6 +623,12 @@ class PampcOcp {
       perception_decay_[i] = std::exp(-weights_.perception_cost_exponential * t);
     }
     for (int i = 0; i < N_MAX; ++i) ok = refreshNodeWeight(i) && ok;
+    // the perception weights in their unit, whether or not a node has a point now
+    Vec3<S> pos_unit;
+    Vec2<S> vel_unit;
+    perceptionUnit(pos_unit, vel_unit);
+    ok = ok && (weights_.Q_perception * pos_unit).allFinite() &&
+         (weights_.Q_perception_velocity * vel_unit).allFinite();
     const PampcWeights<S>& q = weights_;
     const S kt = q.terminal_state_scale *
                  std::exp(-q.state_cost_exponential * S(nodes_) * dt_s_);
@@ -605,6 +650,7 @@ class PampcOcp {
   bool perception_enabled_ = true;
   bool fov_hold_ = true;  // holdFieldOfViewFrom()
   PerceptionResidualForm residual_form_ = PerceptionResidualForm::kBearing;
+  PerceptionWeightUnit weight_unit_ = PerceptionWeightUnit::kNormalised;
   std::array<NodeReference<S>, N_MAX + 1> refs_;  // [N_MAX + 1] as set (attitude renormalised)
   std::array<NodeData, N_MAX + 1> node_;          // [N_MAX + 1] derived from refs_
   std::array<Poi, N_MAX> pois_;                   // [N_MAX] stage nodes only

@@ -6,11 +6,22 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "firmware/common/types.hpp"
 #include "firmware/model/state_layout.hpp"
 
 namespace pampc {
+
+// The unit of Q_perception and Q_perception_velocity (PampcOcp::setPerceptionWeightUnit).
+// kNormalised (default): on normalised image coordinates u/fx, v/fy (1) and their rates (1/s),
+//   as the public reference implementation, so its tunings keep their meaning.
+// kPixel: on pixels (the rows scaled by fx, fy): 1/px^2 and s^2/px^2. A point the same number
+//   of pixels off centre costs the same with any focal length, which is what keeps it away from
+//   the border of an image of the same size: the tuning carries over to another camera.
+//   An old tuning converts as Q_px = Q / (fx fy) (and likewise the velocity weight): 20 and 1
+//   at the default f = 260 px are 2.96e-4 1/px^2 and 1.48e-5 s^2/px^2, the same problem.
+enum class PerceptionWeightUnit : std::uint8_t { kNormalised = 0, kPixel = 1 };
 
 template <typename S>
 struct PampcWeights {
@@ -18,8 +29,9 @@ struct PampcWeights {
   S Q_pos_z = S(500);              // 1/m^2
   S Q_attitude = S(50);            // on the quaternion residual (dimensionless)
   S Q_velocity = S(10);            // s^2/m^2
-  S Q_perception = S(20);          // on the normalised image position (u/fx, v/fy), see pampc_ocp.hpp
-  S Q_perception_velocity = S(1);  // on the normalised image velocity (1/s)
+  // Q_perception* in PerceptionWeightUnit (default normalised; see pampc_ocp.hpp)
+  S Q_perception = S(20);          // on the image position (u/fx, v/fy); 1/px^2 in pixels
+  S Q_perception_velocity = S(1);  // on the image velocity (1/s); s^2/px^2 in pixels
   // soft field-of-view constraint: on the sine of the angle by which the point lies outside the
   // image less PampcCamera::fov_margin_px (0 inside; pampc_ocp.hpp). 0 = off.
   // 20000 with margin 20 px, band 20 px: with them the point stays in view in every seed of

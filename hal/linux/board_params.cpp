@@ -70,6 +70,7 @@ const Range kRanges[] = {
     {"perception_enabled", 0, 1, false, false, true},
     {"heading_to_poi", 0, 1, false, false, true},
     {"perception_residual", 0, 1, false, false, true},
+    {"perception_weight_unit", 0, 1, false, false, true},
     {"integrator_substeps", 1, 16, false, false, true},
     {"gravity_m_s2", 0, kInf, true, true, false},
     {"latency_compensation_s", 0, kInf, false, true, false},

@@ -141,6 +141,36 @@ TYPED_TEST(ControllerParamsTest, RefusesNonUnitCameraQuaternionAndBadFocalLength
   }
 }
 
+// perception_weight_unit: 0 normalised (default), 1 pixel; nothing else, and in pixels the
+// weights the OCP uses (Q fx^2) must stay finite in the scalar the controller flies.
+TYPED_TEST(ControllerParamsTest, PerceptionWeightUnitIsNormalisedOrPixelAndPixelWeightsStayFinite) {
+  using S = TypeParam;
+  ControllerParams<S> p;
+  EXPECT_EQ(p.perception_weight_unit, 0);
+  EXPECT_EQ(setParameter(p, "perception_weight_unit", 1.0), Status::kOk);
+  double v = -1;
+  ASSERT_TRUE(getParameter(p, "perception_weight_unit", &v));
+  EXPECT_EQ(v, 1.0);
+  EXPECT_EQ(setParameter(p, "perception_weight_unit", 0.5), Status::kInvalidArgument);
+  EXPECT_EQ(setParameter(p, "perception_weight_unit", 2.0), Status::kInvalidArgument);
+  EXPECT_EQ(p.perception_weight_unit, 1);  // refused values leave it alone
+  const char* why = nullptr;
+  EXPECT_EQ(validate(p, &why), Status::kOk) << why;
+  {
+    ControllerParams<S> q;
+    q.perception_weight_unit = 3;
+    expectRefused(q, Status::kInvalidArgument, "perception_weight_unit");
+  }
+  {
+    ControllerParams<S> q;
+    q.perception_weight_unit = 1;
+    q.weights.Q_perception = std::numeric_limits<S>::max() / S(1000);  // finite, but * 260^2 is not
+    expectRefused(q, Status::kInvalidArgument, "per pixel");
+    q.perception_weight_unit = 0;  // the same weight on normalised coordinates is finite
+    EXPECT_EQ(validate(q, &why), Status::kOk) << why;
+  }
+}
+
 TYPED_TEST(ControllerParamsTest, RefusesBadTimingAndFallbackSettings) {
   using S = TypeParam;
   {

@@ -389,6 +389,106 @@ TEST(PampcOcp, PerceptionRowsAreTheBearingByDefault) {
   EXPECT_EQ(r.segment<2>(Ocp::rowPoiFov(0)).norm(), 0.0);  // inside the image
 }
 
+// Weights per pixel: the rows stay normalised, their weights are Q fx^2, Q fy^2, Q fx fy
+// (position) and Q_v fx^2, Q_v fy^2 (velocity). An old tuning converted as Q / (fx fy) is the
+// same problem.
+TEST(PampcOcp, PerceptionWeightsPerPixelScaleWithTheFocalLengths) {
+  Ocp normalised, pixel;
+  EXPECT_EQ(pixel.perceptionWeightUnit(), PerceptionWeightUnit::kNormalised);  // the default
+  ASSERT_EQ(Status(pixel.setPerceptionWeightUnit(PerceptionWeightUnit::kPixel)), Status::kOk);
+  PampcWeights<double> w;
+  w.Q_perception /= 260.0 * 260.0;
+  w.Q_perception_velocity /= 260.0 * 260.0;
+  ASSERT_EQ(Status(pixel.setWeights(w)), Status::kOk);
+  residualOfTwoPointsAhead(normalised);
+  residualOfTwoPointsAhead(pixel);
+  Vec<double, Ocp::kNy> w_n, w_p;
+  normalised.stageWeight(0, w_n);
+  pixel.stageWeight(0, w_p);
+  EXPECT_NEAR((w_n - w_p).norm(), 0.0, 1e-9 * w_n.norm());
+  EXPECT_GT(w_p[Ocp::rowPoiPosition(1)], 1.0);  // the second point is weighted too
+
+  PampcCamera<double> cam;
+  cam.fx = 300;
+  cam.fy = 200;
+  ASSERT_EQ(Status(pixel.setCamera(cam)), Status::kOk);  // the weights follow the camera
+  pixel.stageWeight(0, w_p);
+  const int r = Ocp::rowPoiPosition(0), rv = Ocp::rowPoiVelocity(0);
+  EXPECT_NEAR(w_p[r], w.Q_perception * 300 * 300, 1e-12);
+  EXPECT_NEAR(w_p[r + 1], w.Q_perception * 200 * 200, 1e-12);
+  EXPECT_NEAR(w_p[r + 2], w.Q_perception * 300 * 200, 1e-12);
+  EXPECT_NEAR(w_p[rv], w.Q_perception_velocity * 300 * 300, 1e-12);
+  EXPECT_NEAR(w_p[rv + 1], w.Q_perception_velocity * 200 * 200, 1e-12);
+  EXPECT_DOUBLE_EQ(w_p[Ocp::rowPoiFov(0)], w.Q_field_of_view);  // the constraint keeps its weight
+  // back to normalised: the plain weights again
+  ASSERT_EQ(Status(pixel.setPerceptionWeightUnit(PerceptionWeightUnit::kNormalised)), Status::kOk);
+  pixel.stageWeight(0, w_p);
+  EXPECT_DOUBLE_EQ(w_p[r], w.Q_perception);
+}
+
+// What the unit is for: with weights per pixel a point the same number of pixels off centre
+// costs the same with a focal length of 260 and of 520 px (to the bearing's first order); with
+// normalised weights the longer lens pays a quarter.
+TEST(PampcOcp, PixelWeightsCostTheSamePixelOffsetTheSameWithAnyFocalLength) {
+  const double pixels = 30.0, depth = 1.5 * std::sqrt(2.0);
+  double cost[2][2];  // [unit][lens]
+  for (int unit = 0; unit < 2; ++unit) {
+    for (int lens = 0; lens < 2; ++lens) {
+      const double f = lens == 0 ? 260.0 : 520.0;
+      Ocp ocp;
+      PampcCamera<double> cam;
+      cam.fx = cam.fy = f;
+      ASSERT_EQ(Status(ocp.setCamera(cam)), Status::kOk);
+      if (unit == 1) {
+        ASSERT_EQ(Status(ocp.setPerceptionWeightUnit(PerceptionWeightUnit::kPixel)), Status::kOk);
+      }
+      PoiSet<double, 2> poi;
+      poi.count = 1;
+      // the default camera looks 45 deg down and ahead; the point lies `pixels` to the left
+      poi.position_w[0] = Vec3<double>(1.5, depth * pixels / f, 0.5);
+      poi.velocity_w[0].setZero();
+      poi.weight[0] = 1.0;
+      ASSERT_EQ(Status(ocp.setPoi(0, poi)), Status::kOk);
+      Vec<double, Ocp::kNy> res, wt;
+      Mat<double, Ocp::kNy, kNx> jx;
+      Mat<double, Ocp::kNy, kNu> ju;
+      ocp.stageResidual(0, hoverState(Vec3<double>(0, 0, 2)), Input(9.81, 0, 0, 0), res, jx, ju);
+      ocp.stageWeight(0, wt);
+      const auto rows = res.segment<3>(Ocp::rowPoiPosition(0));
+      cost[unit][lens] = rows.cwiseProduct(rows).dot(wt.segment<3>(Ocp::rowPoiPosition(0)));
+      EXPECT_GT(cost[unit][lens], 0.0);
+    }
+  }
+  EXPECT_NEAR(cost[1][1] / cost[1][0], 1.0, 0.02);   // per pixel: the same cost
+  EXPECT_NEAR(cost[0][1] / cost[0][0], 0.25, 0.02);  // normalised: a quarter
+}
+
+// A unit that is not one, or pixel weights that overflow the scalar, are refused and the old
+// unit (and camera) kept.
+TEST(PampcOcp, PerceptionWeightUnitRefusesUnknownValuesAndOverflow) {
+  OcpF ocp;
+  EXPECT_EQ(Status(ocp.setPerceptionWeightUnit(static_cast<PerceptionWeightUnit>(7))), Status::kInvalidArgument);
+  EXPECT_EQ(ocp.perceptionWeightUnit(), PerceptionWeightUnit::kNormalised);
+  PampcWeights<float> w;
+  w.Q_perception = 1e35f;  // finite in float; * 260^2 is not
+  ASSERT_EQ(Status(ocp.setWeights(w)), Status::kOk);
+  EXPECT_EQ(Status(ocp.setPerceptionWeightUnit(PerceptionWeightUnit::kPixel)), Status::kInvalidArgument);
+  EXPECT_EQ(ocp.perceptionWeightUnit(), PerceptionWeightUnit::kNormalised);
+  ASSERT_EQ(Status(ocp.setWeights(PampcWeights<float>())), Status::kOk);
+  ASSERT_EQ(Status(ocp.setPerceptionWeightUnit(PerceptionWeightUnit::kPixel)), Status::kOk);
+  PampcCamera<float> cam;
+  cam.fx = 1e19f;  // fx^2 = 1e38 is finite in float, Q_perception fx^2 is not
+  cam.width_px = 3e19f;
+  cam.cx_px = 1.5e19f;
+  EXPECT_EQ(Status(ocp.setCamera(cam)), Status::kInvalidArgument);
+  EXPECT_EQ(ocp.camera().fx, 260.0f);
+  Vec<float, OcpF::kNy> wt;
+  for (int i = 0; i < OcpF::kNmax; ++i) {
+    ocp.stageWeight(i, wt);
+    EXPECT_TRUE(wt.allFinite());
+  }
+}
+
 // The field-of-view rows carry Q_field_of_view (not scaled by the point's weight or the decay).
 TEST(PampcOcp, FieldOfViewRowsCarryTheirOwnWeightAndRefuseAMarginThatLeavesNoImage) {
   Ocp ocp;
