@@ -17,7 +17,7 @@ target_link_libraries(pampc_sim_core PUBLIC pampc_host_rules PkgConfig::BULLET P
 
 # The closed loop needs the controller (firmware/control/pampc_controller.hpp).
 if(EXISTS ${PROJECT_SOURCE_DIR}/firmware/control/pampc_controller.hpp)
-  add_library(pampc_sil_runner STATIC sil_runner.cpp)
+  add_library(pampc_sil_runner STATIC sil_runner.cpp sil_runner_clusters.cpp)
   # LINK_ONLY: the firmware's objects without its compile rules (-fno-exceptions, -Werror):
   # this host tool uses exceptions for its error reporting; the firmware code is unchanged.
   target_link_libraries(pampc_sil_runner PUBLIC pampc_sim_core pampc_hal_sim $<LINK_ONLY:pampc_firmware>)
@@ -26,7 +26,7 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/firmware/control/pampc_controller.hpp)
   target_link_libraries(pampc-sil PRIVATE pampc_sil_runner)
   # The board flies float: the same SIL with the firmware in float (the Bullet world, camera
   # and VIO stay double), whatever PAMPC_SCALAR is.
-  add_library(pampc_sil_runner_float STATIC sil_runner.cpp)
+  add_library(pampc_sil_runner_float STATIC sil_runner.cpp sil_runner_clusters.cpp)
   target_link_libraries(pampc_sil_runner_float PUBLIC pampc_sim_core pampc_hal_sim $<LINK_ONLY:pampc_firmware>)
   target_compile_definitions(pampc_sil_runner_float PUBLIC PAMPC_SCALAR=float)
   add_executable(pampc-sil-float main.cpp)

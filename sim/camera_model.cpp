@@ -1,5 +1,6 @@
 #include "sim/camera_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pampc {
@@ -93,6 +94,18 @@ CameraFrame CameraModel::observe(const TrueState& x, const VehicleWorld& world) 
     f.centroid_w = sum / static_cast<double>(f.tracked.size());
     f.has_centroid = true;
   }
+  for (const TrackedFeature& t : f.tracked) {
+    const int lm = features_[t.id].landmark;
+    auto it = std::find_if(f.clusters.begin(), f.clusters.end(),
+                           [lm](const FeatureCluster& c) { return c.landmark == lm; });
+    if (it == f.clusters.end()) it = f.clusters.insert(f.clusters.end(), FeatureCluster{lm, {0, 0, 0}, 0});
+    it->centroid_w += features_[t.id].p_w;
+    ++it->features;
+  }
+  for (FeatureCluster& c : f.clusters) c.centroid_w /= static_cast<double>(c.features);
+  std::stable_sort(f.clusters.begin(), f.clusters.end(), [](const FeatureCluster& a, const FeatureCluster& b) {
+    return a.features != b.features ? a.features > b.features : a.landmark < b.landmark;
+  });
   return f;
 }
 

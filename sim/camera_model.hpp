@@ -43,8 +43,17 @@ struct TrackedFeature {
   double u_px, v_px;
 };
 
+// The tracked features of one landmark (a pile, a light spot): what a blob or cluster step of
+// the front end would hand on as one point.
+struct FeatureCluster {
+  int landmark = 0;
+  Eigen::Vector3d centroid_w = Eigen::Vector3d::Zero();  // of its tracked features' true positions
+  int features = 0;
+};
+
 struct CameraFrame {
   std::vector<TrackedFeature> tracked;
+  std::vector<FeatureCluster> clusters;  // by landmark, most features first (ties: lower index)
   Eigen::Vector3d centroid_w = Eigen::Vector3d::Zero();  // of the tracked features' true positions
   bool has_centroid = false;
 };

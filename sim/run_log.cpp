@@ -40,6 +40,7 @@ Summary summarise(const std::vector<TickRow>& rows) {
   Summary s;
   s.ticks = static_cast<int>(rows.size());
   if (rows.empty()) return s;
+  int all_landmarks = 0;
   int visible = 0, speed_n = 0, min_feat = rows.front().tracked_features, since_first = 0;
   double reproj = 0, speed = 0, se = 0, feats = 0;
   std::vector<double> rti;
@@ -68,6 +69,7 @@ Summary summarise(const std::vector<TickRow>& rows) {
     if (r.fallback) ++s.fallback_ticks;
     if (!r.init_tick) rti.push_back(r.total_us);
     feats += r.tracked_features;
+    if (r.landmarks_total > 0 && r.landmarks_tracked == r.landmarks_total) ++all_landmarks;
     min_feat = std::min(min_feat, r.tracked_features);
   }
   s.poi_visible_fraction = static_cast<double>(visible) / rows.size();
@@ -79,6 +81,7 @@ Summary summarise(const std::vector<TickRow>& rows) {
   s.rti_time_us = statsOf(rti);
   s.mean_tracked_features = feats / rows.size();
   s.min_tracked_features = min_feat;
+  s.all_landmarks_tracked_fraction = static_cast<double>(all_landmarks) / rows.size();
   s.final_vio_drift_m = rows.back().vio_drift_m;
   s.sim_time_s = rows.back().t_s;
   return s;
@@ -96,7 +99,7 @@ void writeLogCsv(const std::string& path, const std::vector<TickRow>& rows) {
                "poi_image_speed_px_s,tracked_features,vio_drift_m,feedback_us,prepare_us,total_us,init_tick,"
                "motor0_n,motor1_n,motor2_n,motor3_n,cam_axis_x,cam_axis_y,cam_axis_z,"
                "poi_meas_stamp_s,poi_meas_x,poi_meas_y,poi_meas_z,poi_meas_vx,poi_meas_vy,poi_meas_vz,"
-               "poi_meas_valid,cmd_edge_flags,dist_ax,dist_ay,dist_az\n");
+               "poi_meas_valid,cmd_edge_flags,dist_ax,dist_ay,dist_az,landmarks_tracked\n");
   for (const TickRow& r : rows) {
     const Eigen::Vector3d rpy = rollPitchYaw(r.q) * 180 / M_PI;
     std::fprintf(f, "%.4f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.3f,",
@@ -120,8 +123,8 @@ void writeLogCsv(const std::string& path, const std::vector<TickRow>& rows) {
     std::fprintf(f, "%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,", r.poi_meas_stamp_s, r.poi_meas_w_m.x(),
                  r.poi_meas_w_m.y(), r.poi_meas_w_m.z(), r.poi_meas_v_m_s.x(), r.poi_meas_v_m_s.y(),
                  r.poi_meas_v_m_s.z(), r.poi_meas_valid ? 1 : 0);
-    std::fprintf(f, "%d,%.4f,%.4f,%.4f\n", r.cmd_edge_flags, r.disturbance_w_m_s2.x(), r.disturbance_w_m_s2.y(),
-                 r.disturbance_w_m_s2.z());
+    std::fprintf(f, "%d,%.4f,%.4f,%.4f,%d\n", r.cmd_edge_flags, r.disturbance_w_m_s2.x(), r.disturbance_w_m_s2.y(),
+                 r.disturbance_w_m_s2.z(), r.landmarks_tracked);
   }
   std::fclose(f);
 }
@@ -174,6 +177,7 @@ std::string summaryJson(const Summary& s) {
     << "  \"fallback_ticks\": " << s.fallback_ticks << ",\n"
     << "  \"mean_tracked_features\": " << num(s.mean_tracked_features) << ",\n"
     << "  \"min_tracked_features\": " << s.min_tracked_features << ",\n"
+    << "  \"all_landmarks_tracked_fraction\": " << num(s.all_landmarks_tracked_fraction) << ",\n"
     << "  \"final_vio_drift_m\": " << num(s.final_vio_drift_m) << ",\n"
     << "  \"wall_time_s\": " << num(s.wall_time_s) << ",\n"
     << "  \"ticks_over_budget\": " << s.ticks_over_budget << ",\n"

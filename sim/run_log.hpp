@@ -57,6 +57,8 @@ struct TickRow {
   Eigen::Vector3d disturbance_w_m_s2 = Eigen::Vector3d::Zero();  // the controller's observer
   Eigen::Vector3d cam_axis_w = Eigen::Vector3d::UnitX();  // optical axis in world (true camera)
   int tracked_features = 0;
+  int landmarks_tracked = 0;  // landmarks with at least one tracked feature
+  int landmarks_total = 0;    // landmarks with features
   double vio_drift_m = 0;
   // compute of the tick (wall clock, measured by the app with the HAL clock)
   double feedback_us = 0, prepare_us = 0, total_us = 0;
@@ -90,6 +92,8 @@ struct Summary {
   double real_time_factor = 0;
   double mean_tracked_features = 0;
   int min_tracked_features = 0;
+  // ticks with a tracked feature on every landmark (both spots, both piles), of all ticks
+  double all_landmarks_tracked_fraction = 0;
   double final_vio_drift_m = 0;
   double wall_time_s = 0;
   int ticks_over_budget = 0;

@@ -342,6 +342,9 @@ Scenario fromNode(const YAML::Node& root) {
                                     {"moving", PoiType::kMoving}});
     r.readVec<3>("position", s.poi.position_m);
     r.readVec<3>("velocity_m_s", s.poi.velocity_m_s);
+    r.read("clusters", s.poi.clusters);
+    if (s.poi.clusters != 1 && s.poi.clusters != 2)
+      throw ScenarioError("'poi.clusters' must be 1 (the centroid) or 2 (two points: the features by landmark)");
     r.finish();
   }
   if (top.has("landmarks")) parseList(top.child("landmarks"), "landmarks", parseLandmark, s.landmarks);

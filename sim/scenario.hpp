@@ -48,6 +48,9 @@ struct PoiSpec {
   PoiType type = PoiType::kFeatureCentroid;
   Eigen::Vector3d position_m{0, 0, 0};
   Eigen::Vector3d velocity_m_s{0, 0, 0};
+  // feature_centroid only: 1 = the centroid of all tracked features (one point); 2 = also the
+  // features grouped by landmark, flown by a controller with room for two points (K = 2)
+  int clusters = 1;
 };
 
 enum class LandmarkType { kBox, kSpot };

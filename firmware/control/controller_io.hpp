@@ -22,13 +22,21 @@ struct StateEstimate {
 
 // The point of interest as the perception front end sees it: the world position of the tracked
 // features' centroid (or a fixed / moving point), with its velocity.
+// Optionally also the features as separate clusters (two light spots, two piles): each
+// cluster's centroid and weight (e.g. its share of the features), heaviest first. A controller
+// with room for K > 1 points (PampcController K_MAX) keeps up to K of them in view, each with
+// its own field-of-view rows; one with K = 1, or cluster_count 0, flies position_w.
 template <typename S>
 struct PoiMeasurement {
+  static constexpr int kClustersMax = 4;
   S stamp_s = S(0);
   Vec3<S> position_w = Vec3<S>::Zero();  // m
-  Vec3<S> velocity_w = Vec3<S>::Zero();  // m/s
+  Vec3<S> velocity_w = Vec3<S>::Zero();  // m/s (of every cluster too)
   std::uint16_t tracked_features = 0;    // how many features the front end tracks now
   bool valid = false;                    // false: no point of interest this tick
+  int cluster_count = 0;                                   // [0, kClustersMax]
+  std::array<Vec3<S>, kClustersMax> cluster_position_w{};  // m
+  std::array<S, kClustersMax> cluster_weight{};            // >= 0, relative
 };
 
 // Which law produced a command.

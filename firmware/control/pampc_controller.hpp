@@ -144,14 +144,28 @@ class PampcController {
     return s;
   }
 
-  // The tick's feedback with a single point of interest (the features' centroid or a moving
-  // point: position_w + velocity_w * (t - poi.stamp_s) along the horizon).
+  // The tick's feedback with the point of interest (the features' centroid or a moving point:
+  // position_w + velocity_w * (t - poi.stamp_s) along the horizon); with K_MAX > 1 and clusters
+  // in the measurement, its first K_MAX clusters instead (a count outside [0, kClustersMax]
+  // makes the tick's points unusable, as a non-finite point does: the last ones are held).
   RateCommand<S> feedback(const StateEstimate<S>& est, const PoiMeasurement<S>& poi, S t_now_s) {
     Poi set;
     set.count = poi.valid ? 1 : 0;
     set.position_w[0] = poi.position_w;
     set.velocity_w[0] = poi.velocity_w;
     set.weight[0] = S(1);
+    if constexpr (K_MAX > 1) {
+      const int n = poi.cluster_count;
+      if (poi.valid && n != 0) {
+        const bool count_ok = n > 0 && n <= PoiMeasurement<S>::kClustersMax;
+        set.count = count_ok ? (n < K_MAX ? n : K_MAX) : 0;  // 0: unusable (storePoi)
+        for (int k = 0; k < set.count; ++k) {
+          set.position_w[k] = poi.cluster_position_w[k];
+          set.velocity_w[k] = poi.velocity_w;
+          set.weight[k] = poi.cluster_weight[k];
+        }
+      }
+    }
     return feedbackPoints(est, set, poi.stamp_s, t_now_s);
   }
 

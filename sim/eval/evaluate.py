@@ -40,7 +40,7 @@ SCENARIO_VARIANTS = {"darkness-yaw0": ("darkness", ["start.yaw_deg=0"])}
 METRICS = ["completed", "crashed", "estimator_lost", "poi_visible_fraction", "mean_reprojection_px",
            "mean_image_speed_px_s", "position_rmse_m", "max_tilt_deg", "max_altitude_gain_m",
            "mean_tracked_features", "solver_failures", "fallback_ticks", "commands_non_finite",
-           "commands_out_of_bounds"]
+           "commands_out_of_bounds", "all_landmarks_tracked_fraction", "final_vio_drift_m"]
 
 # Student t quantile for a two-sided 95 % interval, by degrees of freedom (1..30; normal beyond)
 T95 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,

@@ -282,6 +282,71 @@ TEST(PampcControllerPoints, WeightZeroOneEqualsTheSinglePointControllerOnPointTw
   EXPECT_LT(d, 1e-6);
 }
 
+// The clusters of a PoiMeasurement are the points of a K = 2 controller (the same commands as
+// feedbackPoints with them); a K = 1 controller flies the measurement's centroid and ignores
+// them; a cluster count outside [0, kClustersMax] makes the tick's points unusable (held,
+// counted), with a command that is still finite and in bounds.
+TEST(PampcControllerPoints, MeasuredClustersAreThePointsOfAKTwoControllerAndIgnoredWithKOne) {
+  auto direct = hoverController<Controller2>(true);
+  auto measured = hoverController<Controller2>(true);
+  auto k1_clusters = hoverController<Controller1>(true);
+  auto k1_plain = hoverController<Controller1>(true);
+  const Vec3<S> hover(0, 0, 1);
+  for (auto* c : {direct.get(), measured.get()}) c->setHoverReference(hover, 0, true);
+  for (auto* c : {k1_clusters.get(), k1_plain.get()}) c->setHoverReference(hover, 0, true);
+  test::ModelPlant<S> p_direct = movingPlant(), p_measured = movingPlant(), p_k1c = movingPlant(),
+                      p_k1p = movingPlant();
+  S t = 1;
+  ASSERT_EQ(direct->initialise(p_direct.estimate(t)), Status::kOk);
+  ASSERT_EQ(measured->initialise(p_measured.estimate(t)), Status::kOk);
+  ASSERT_EQ(k1_clusters->initialise(p_k1c.estimate(t)), Status::kOk);
+  ASSERT_EQ(k1_plain->initialise(p_k1p.estimate(t)), Status::kOk);
+  PoiSet<S, 2> two;
+  two.count = 2;
+  two.position_w = {kPoint1, kPoint2};
+  two.velocity_w = {Vec3<S>::Zero(), Vec3<S>::Zero()};
+  two.weight = {0.7, 0.3};
+  PoiMeasurement<S> with_clusters;
+  with_clusters.valid = true;
+  with_clusters.position_w = 0.7 * kPoint1 + 0.3 * kPoint2;  // the centroid of all features
+  with_clusters.cluster_count = 3;                           // more than K: the first two fly
+  with_clusters.cluster_position_w = {kPoint1, kPoint2, Vec3<S>(9, 9, 9), Vec3<S>::Zero()};
+  with_clusters.cluster_weight = {0.7, 0.3, 0.1, 0.0};
+  PoiMeasurement<S> plain = with_clusters;
+  plain.cluster_count = 0;
+  double d2 = 0, d1 = 0, d_centroid = 0;
+  for (int k = 0; k < 15; ++k) {
+    with_clusters.stamp_s = plain.stamp_s = t;
+    const RateCommand<S> a = direct->feedbackPoints(p_direct.estimate(t), two, t, t);
+    const RateCommand<S> b = measured->feedback(p_measured.estimate(t), with_clusters, t);
+    const RateCommand<S> c = k1_clusters->feedback(p_k1c.estimate(t), with_clusters, t);
+    const RateCommand<S> e = k1_plain->feedback(p_k1p.estimate(t), plain, t);
+    for (const RateCommand<S>* cmd : {&a, &b, &c, &e}) EXPECT_EQ(cmd->source, CommandSource::kPampc);
+    d2 = std::fmax(d2, std::fabs(a.thrust_m_s2 - b.thrust_m_s2) + (a.bodyrate_rad_s - b.bodyrate_rad_s).norm());
+    d1 = std::fmax(d1, std::fabs(c.thrust_m_s2 - e.thrust_m_s2) + (c.bodyrate_rad_s - e.bodyrate_rad_s).norm());
+    d_centroid = std::fmax(d_centroid, (b.bodyrate_rad_s - c.bodyrate_rad_s).norm());
+    for (auto* ctrl : {direct.get(), measured.get()}) EXPECT_TRUE(isUsable(ctrl->prepare(t)));
+    for (auto* ctrl : {k1_clusters.get(), k1_plain.get()}) EXPECT_TRUE(isUsable(ctrl->prepare(t)));
+    p_direct.step(a, 0.01);
+    p_measured.step(b, 0.01);
+    p_k1c.step(c, 0.01);
+    p_k1p.step(e, 0.01);
+    t += 0.01;
+  }
+  EXPECT_EQ(d2, 0.0);
+  EXPECT_EQ(d1, 0.0);
+  EXPECT_GT(d_centroid, 1e-4);  // two points are not their centroid: the clusters did fly
+  // a count that is not one: unusable this tick, the last points held
+  const auto dropped = measured->counters().poi_dropped;
+  PoiMeasurement<S> bad = with_clusters;
+  bad.stamp_s = t;
+  bad.cluster_count = PoiMeasurement<S>::kClustersMax + 1;
+  const RateCommand<S> cmd = measured->feedback(p_measured.estimate(t), bad, t);
+  EXPECT_EQ(measured->counters().poi_dropped, dropped + 1);
+  EXPECT_TRUE(std::isfinite(cmd.thrust_m_s2) && cmd.bodyrate_rad_s.allFinite());
+  EXPECT_EQ(cmd.edge_flags, kEdgeNone);
+}
+
 // Hover at (0,0,1) with fixed heading, points at (3, +-1, 0), camera 45 deg down: the points'
 // midpoint sits above the image centre while level. With equal weights the controller tilts to
 // bring both toward the centre; mean |image position of the midpoint| over the last second.

@@ -106,6 +106,36 @@ TEST(SilCamera, TheFarSideOfABoxIsHiddenByItsNearSide) {
   EXPECT_LT(f.centroid_w.x(), 2.0);  // seen from the front: the centroid is on the near side
 }
 
+// The clusters (poi.clusters = 2) are the tracked features by landmark, most features first,
+// each centred on its own tracked features; a hidden landmark gives no cluster.
+TEST(SilCamera, ClustersAreTheTrackedFeaturesByLandmarkMostFirst) {
+  const std::string spots = "landmarks: [{type: spot, center: [2, 0.3, 0], radius_m: 0.05, features: 6},\n"
+                            "            {type: spot, center: [2, -0.3, 0], radius_m: 0.05, features: 9}]\n"
+                            "camera: {pixel_noise_px: 0}\n";
+  Scenario s = parseScenario(spots);
+  VehicleWorld w(s);
+  CameraModel cam(s);
+  const CameraFrame f = cam.observe(levelAt(Eigen::Vector3d(0, 0, 2)), w);  // both ahead, 45 deg down
+  ASSERT_EQ(f.tracked.size(), 15u);
+  ASSERT_EQ(f.clusters.size(), 2u);
+  EXPECT_EQ(f.clusters[0].landmark, 1);  // 9 features before 6
+  EXPECT_EQ(f.clusters[0].features, 9);
+  EXPECT_EQ(f.clusters[1].landmark, 0);
+  EXPECT_EQ(f.clusters[1].features, 6);
+  EXPECT_NEAR(f.clusters[0].centroid_w.y(), -0.3, 0.05);
+  EXPECT_NEAR(f.clusters[1].centroid_w.y(), 0.3, 0.05);
+  // the clusters weighted by their features are the centroid of all
+  const Eigen::Vector3d mix = (9.0 * f.clusters[0].centroid_w + 6.0 * f.clusters[1].centroid_w) / 15.0;
+  EXPECT_NEAR((mix - f.centroid_w).norm(), 0.0, 1e-12);
+  // a wall in front of the left spot (world +y): one cluster left
+  Scenario walled = parseScenario(spots + "occluders: [{type: wall, center: [1, 0.15, 1], size_m: [0.05, 0.2, 0.4]}]\n");
+  VehicleWorld w2(walled);
+  CameraModel cam2(walled);
+  const CameraFrame g = cam2.observe(levelAt(Eigen::Vector3d(0, 0, 2)), w2);
+  ASSERT_EQ(g.clusters.size(), 1u);
+  EXPECT_EQ(g.clusters[0].landmark, 1);
+}
+
 TEST(SilCamera, OutOfRangeAndOutOfImageFeaturesAreNotTracked) {
   Scenario s = parseScenario("landmarks: [{type: spot, center: [2, 0, 0], radius_m: 0.05, features: 10}]\n"
                              "camera: {pixel_noise_px: 0}\n", {"camera.max_range_m=2"});

@@ -204,4 +204,45 @@ TEST(PampcAgainstTwoStep, Circle3msCompletesEverySeedWithThePointInViewWhereTwoS
   EXPECT_LT(zero.completed(zero.pampc), kSeeds);
 }
 
+// Two piles either side of the hover-to-hover path (two-piles.yaml): with the features as two
+// points (poi.clusters = 2, a K = 2 controller, field-of-view rows for each pile) both piles
+// stay tracked in every seed; flying their centroid loses one of them for a while in some
+// (over 20 seeds: 20/20 seeds with both always tracked against 8/20, 100.0 % against 98.2 %
+// of the ticks, at +0.017 m RMSE; docs/perception.md). Without perception weights the two
+// points lose a pile in every seed.
+int bothPilesAlways(const std::vector<Summary>& runs) {
+  int n = 0;
+  for (const Summary& s : runs) n += (s.completed && s.all_landmarks_tracked_fraction >= 0.999) ? 1 : 0;
+  return n;
+}
+
+TEST(SeveralPoints, TwoPilesStayBothTrackedInEverySeedWhenFlownAsTwoPoints) {
+  std::vector<Flight> f;
+  std::vector<std::string> zero = {"poi.clusters=2"};
+  zero.insert(zero.end(), kZeroWeights.begin(), kZeroWeights.end());
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    f.push_back({"two-piles", PerceptionMode::kOn, withSeed({"poi.clusters=2"}, seed)});
+    f.push_back({"two-piles", PerceptionMode::kOn, withSeed({}, seed)});
+    f.push_back({"two-piles", PerceptionMode::kOn, withSeed(zero, seed)});
+  }
+  const std::vector<Summary> r = flyAll(f);
+  std::vector<Summary> two, centroid, unweighted;
+  std::vector<double> rmse;
+  for (int i = 0; i < kSeeds; ++i) {
+    two.push_back(r[3 * i]);
+    centroid.push_back(r[3 * i + 1]);
+    unweighted.push_back(r[3 * i + 2]);
+    rmse.push_back(r[3 * i].position_rmse_m - r[3 * i + 1].position_rmse_m);
+  }
+  const MeanCi d = meanCi(rmse);
+  std::printf("[several   ] two-piles: both piles always tracked in %d (two points) / %d (centroid) / %d "
+              "(two points, weights 0) of %d seeds; rmse two points - centroid %+.4f +- %.4f m\n",
+              bothPilesAlways(two), bothPilesAlways(centroid), bothPilesAlways(unweighted), kSeeds, d.mean, d.half);
+  EXPECT_EQ(bothPilesAlways(two), kSeeds);
+  EXPECT_LT(bothPilesAlways(centroid), kSeeds);
+  EXPECT_EQ(bothPilesAlways(unweighted), 0) << "both tracked without perception weights: the test does not measure them";
+  for (const Summary& s : two) EXPECT_GE(s.poi_visible_fraction, 0.99);
+  EXPECT_LT(d.mean, 0.05);  // the price in tracking, bounded
+}
+
 }  // namespace

@@ -71,6 +71,8 @@ TEST(SilScenario, BadValuesAreRefused) {
   EXPECT_THROW(parseScenario("", {"camera.q_B_C=[1, 1, 0, 0]"}), ScenarioError);
   EXPECT_THROW(parseScenario("", {"camera.p_B_C=[1, 2]"}), ScenarioError);
   EXPECT_THROW(parseScenario("", {"noequals"}), ScenarioError);
+  EXPECT_THROW(parseScenario("", {"poi.clusters=3"}), ScenarioError);  // the SIL flies K = 1 or 2
+  EXPECT_THROW(parseScenario("", {"poi.clusters=0"}), ScenarioError);
   EXPECT_THROW(parseScenario("", {"landmarks.3.features=1"}), ScenarioError);
   EXPECT_THROW(parseScenario("faults: [{type: meteor, at_s: 1}]\n"), ScenarioError);
   EXPECT_THROW(parseScenario("reference: {type: waypoints}\n"), ScenarioError);
