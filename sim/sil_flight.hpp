@@ -16,6 +16,7 @@
 #include "firmware/control/controller_params.hpp"
 #include "firmware/control/pampc_controller.hpp"
 #include "firmware/control/reference_generator.hpp"
+#include "firmware/control/thrust_chain.hpp"
 #include "hal/sim/sim_hal.hpp"
 #include "sim/camera_model.hpp"
 #include "sim/mission.hpp"
@@ -154,6 +155,9 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
     throw ScenarioError(sc.source_file + ": the controller refused its parameters: " + (why ? why : "?"));
   if (flight->rateLoop().configure(vehicleParams(sc, world)) != Status::kOk)
     throw ScenarioError(sc.source_file + ": the body-rate loop refused the vehicle parameters");
+  if (validateThrustChain(params.bounds, vehicleParams(sc, world), &why) != Status::kOk)
+    throw ScenarioError(sc.source_file + ": thrust chain: " + why + " (vehicle.thrust_to_weight, " +
+                        "vehicle.min_motor_thrust_fraction or controller.min_thrust / max_thrust)");
 
   // The mission: hover setpoints through the app, trajectories to the controller directly
   // (the board's mission layer would do the same).

@@ -13,6 +13,7 @@
 #include <map>
 
 #include "firmware/control/controller_params.hpp"
+#include "firmware/control/thrust_chain.hpp"
 
 namespace pampc {
 namespace board {
@@ -303,6 +304,42 @@ bool applySetting(BoardSettings<S>& s, const std::string& key, const std::string
   return true;
 }
 
+// The thrust chain (firmware/control/thrust_chain.hpp) and PX4's hover map, which is linear
+// through hover: normalised = c / g * hover_thrust_normalised, so PX4's full thrust (1) is
+// g / hover_thrust_normalised (m/s^2). The MPC's max_thrust must map to at most 1 (else the
+// top of its range is clipped by the adapter), and that full thrust must agree with the
+// motors' within a factor 2 (PX4's thrust curve need not be linear, THR_MDL_FAC, but a factor
+// 2 is a wrong mass, motor limit or MPC_THR_HOVER: a unit slip, another vehicle's file).
+template <typename S>
+bool thrustChainAgrees(const BoardSettings<S>& s, std::string& reason) {
+  const ControllerParams<S>& p = s.controller.staged();
+  const double max_thrust = static_cast<double>(p.bounds.max_thrust);
+  const double motors = static_cast<double>(vehicleMaxThrust_m_s2(s.vehicle));
+  const double idle = static_cast<double>(vehicleMinThrust_m_s2(s.vehicle));
+  const char* why = nullptr;
+  if (validateThrustChain(p.bounds, s.vehicle, &why) != Status::kOk) {
+    reason = std::string(why) + " (max_thrust = " + formatNumber(max_thrust) + ", min_thrust = " +
+             formatNumber(static_cast<double>(p.bounds.min_thrust)) + "; the motors give " + formatNumber(idle) +
+             " to " + formatNumber(motors) + " m/s^2)";
+    return false;
+  }
+  const double px4_full = static_cast<double>(p.gravity_m_s2) / s.hover_thrust_normalised;
+  if (max_thrust > px4_full * (1.0 + kThrustChainTolerance)) {
+    reason = "max_thrust = " + formatNumber(max_thrust) + " m/s^2 maps above PX4's full thrust, gravity_m_s2 / "
+             "hover_thrust_normalised = " + formatNumber(px4_full) + " m/s^2: the top of the range would be clipped";
+    return false;
+  }
+  const double ratio = px4_full / motors;
+  if (!(ratio >= 0.5 && ratio <= 2.0)) {
+    reason = "hover_thrust_normalised = " + formatNumber(s.hover_thrust_normalised) +
+             " disagrees with the vehicle: PX4's full thrust gravity_m_s2 / hover_thrust_normalised = " +
+             formatNumber(px4_full) + " m/s^2, the motors' 4 x motor_max_thrust_n / mass_kg = " + formatNumber(motors) +
+             " m/s^2 (more than a factor 2 apart: a wrong mass_kg, motor_max_thrust_n or MPC_THR_HOVER)";
+    return false;
+  }
+  return true;
+}
+
 // The board app's horizon capacity is kDefaultHorizonCapacity (board_main.cpp asserts that
 // app::kAppHorizonCapacity is the same): not included here, so this reader does not compile
 // the solver headers.
@@ -321,6 +358,7 @@ bool validateSettings(const BoardSettings<S>& s, std::string& reason) {
     reason = "hover_thrust_normalised must lie in (0, 1]";
     return false;
   }
+  if (!thrustChainAgrees(s, reason)) return false;
   if (s.hover_set != 0 && (s.hover_set & kHoverPosition) != kHoverPosition) {
     reason = "hover reference incomplete: x, y and z of hover_position_m are all needed "
              "(hover_yaw_deg alone, or only some axes, is not a setpoint)";

@@ -139,6 +139,14 @@ def aggregate(rows):
             a[k + "_ci95"] = h
         for k in ["solver_failures", "commands_non_finite", "commands_out_of_bounds"]:
             a[k] = sum(int(r[k]) for r in rs)
+        # every landmark (both spots, both piles) with a tracked feature: mean fraction of the
+        # ticks, and the seeds where that held on every tick (absent from runs of older SILs)
+        both = [float(r["all_landmarks_tracked_fraction"]) for r in rs
+                if r.get("all_landmarks_tracked_fraction") not in (None, "")]
+        m, h = mean_ci(both) if len(both) == len(rs) else (float("nan"), float("nan"))
+        a["all_landmarks_tracked_fraction"], a["all_landmarks_tracked_fraction_ci95"] = m, h
+        a["all_landmarks_always_rate"] = (sum(1 for v in both if v >= 0.999) / len(rs)
+                                          if len(both) == len(rs) else float("nan"))
         out.append(a)
     return out
 
@@ -173,6 +181,8 @@ def read_runs(path):
     with open(path) as f:
         for r in csv.DictReader(f):
             for k in METRICS:
+                if k not in r:  # a metric the SIL of these runs did not write yet
+                    continue
                 v = r[k]
                 r[k] = (v == "True") if v in ("True", "False") else float(v)
             r["seed"] = int(r["seed"])
@@ -205,8 +215,8 @@ def provenance(script="sim/eval/evaluate.py"):
 def write_markdown(path, agg, seeds, made_by):
     lines = [made_by, "","| scenario | configuration | completed | visible >= 99 % | POI visible | reprojection px | "
              "image speed px/s | position RMSE m | max tilt deg | reprojection - two-step px | "
-             "RMSE - two-step m | vs two-step |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "RMSE - two-step m | vs two-step | all landmarks tracked |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for a in agg:
         lines.append("| %s | %s | %d/%d | %d/%d | %.3f ± %.3f | %.1f ± %.1f | %.1f ± %.1f | %.3f ± %.3f | %.1f ± %.1f |" % (
             a["scenario"], a["config"], round(a["completed_rate"] * a["seeds"]), a["seeds"],
@@ -217,12 +227,18 @@ def write_markdown(path, agg, seeds, made_by):
             a["position_rmse_m"], a["position_rmse_m_ci95"], a["max_tilt_deg"], a["max_tilt_deg_ci95"])
             + (" %+.1f ± %.1f | %+.3f ± %.3f | %s |" % (a["d_reprojection_px"], a["d_reprojection_px_ci95"],
                                                       a["d_rmse_m"], a["d_rmse_m_ci95"], a["vs_two_step"])
-               if "vs_two_step" in a and a["config"] != "two-step" else " | | |"))
+               if "vs_two_step" in a and a["config"] != "two-step" else " | | |")
+            + (" %.3f ± %.3f (%d/%d always) |" % (a["all_landmarks_tracked_fraction"],
+                                                 a["all_landmarks_tracked_fraction_ci95"],
+                                                 round(a["all_landmarks_always_rate"] * a["seeds"]), a["seeds"])
+               if not math.isnan(a.get("all_landmarks_tracked_fraction", float("nan"))) else " — |"))
     lines.append("")
     lines.append("Means over %d seeds with 95 %% intervals (Student t). Reprojection is over visible ticks. "
                  "The difference columns pair each flight with the two-step flight of the same seed; "
                  "'dominates': better reprojection and no worse RMSE, both outside the paired 95 %% "
-                 "interval; 'within': no worse in either within the interval; 'trades': worse in one." % seeds)
+                 "interval; 'within': no worse in either within the interval; 'trades': worse in one. "
+                 "'All landmarks tracked': the fraction of ticks with a tracked feature on every landmark "
+                 "(both piles, both spots), and the seeds where that held on every tick." % seeds)
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
 

@@ -36,7 +36,7 @@ grep -q "hover reference incomplete" "$dir/err" || fail "no incomplete-hover rea
 if "$board" --hover-thrust 1.5 --check-params 2>"$dir/err"; then fail "hover thrust 1.5 accepted"; fi
 if "$board" --hover 1,2,3 --check-params 2>"$dir/err"; then fail "--hover with 3 values accepted"; fi
 # --set goes through the same checks (vehicle names too)
-"$board" --set mass_kg=0.5 --set Q_pos_z=400 --check-params 2>"$dir/err" || fail "--set refused"
+"$board" --set mass_kg=0.5 --set max_thrust=16 --set Q_pos_z=400 --check-params 2>"$dir/err" || fail "--set refused"
 if "$board" --set mass_kg=-1 --check-params 2>"$dir/err"; then fail "--set mass_kg=-1 accepted"; fi
 grep -q "out of range" "$dir/err" || fail "no range reason for --set"
 echo ok

@@ -39,6 +39,7 @@ TEST(BoardParams, AGoodFileSetsControllerVehicleLinkAndHoverValues) {
       "q_B_C = 0.3535534, -0.6123724, 0.6123724, -0.3535534\n"
       "p_B_C.z = -0.02\n"
       "mass_kg = 0.55\n"
+      "motor_max_thrust_n = 2.6\n"  // 4 x 2.6 / 0.55 = 18.9 m/s^2 >= max_thrust
       "inertia_kg_m2 = 0.002, 0.0021, 0.004\n"
       "hover_thrust_normalised = 0.42\n"
       "hover_position_m = 1, -2, 1.5\n"
@@ -48,7 +49,7 @@ TEST(BoardParams, AGoodFileSetsControllerVehicleLinkAndHoverValues) {
   int keys = 0;
   ASSERT_TRUE(parseSettings(text, "board.conf", s, errors, &keys)) << (errors.empty() ? "" : errors[0]);
   EXPECT_TRUE(errors.empty());
-  EXPECT_EQ(keys, 12);
+  EXPECT_EQ(keys, 13);
   // through the parameter store's own getter: the names a user writes are the store's names
   double v = 0.0;
   ASSERT_EQ(s.controller.get("Q_pos_xy", &v), pampc::Status::kOk);
@@ -161,6 +162,35 @@ TEST(BoardParams, AnInconsistentCompleteSetIsRefusedWithTheControllersReason) {
   EXPECT_NE(onlyError("horizon_s = 3\ndt_s = 0.05\n").find("N_MAX"), std::string::npos);
   EXPECT_NE(onlyError("hover_position_m.z = 1\n").find("hover reference incomplete"), std::string::npos);
   EXPECT_NE(onlyError("motor_min_thrust_n = 3\n").find("vehicle parameters"), std::string::npos);
+}
+
+// The thrust chain: the MPC's thrust range within the motors' (4 x motor limit / mass), and
+// within PX4's hover map (full thrust = gravity / hover_thrust_normalised), which must agree
+// with the motors within a factor 2. Each refusal names the keys.
+TEST(BoardParams, AThrustChainThatDisagreesIsRefusedNamingTheKeys) {
+  // a heavier vehicle with the default max_thrust 19.62: the motors give 4 x 2.06 / 0.5 = 16.5
+  std::string e = onlyError("mass_kg = 0.5\n");
+  EXPECT_NE(e.find("max_thrust"), std::string::npos) << e;
+  EXPECT_NE(e.find("motor_max_thrust_n / mass_kg"), std::string::npos) << e;
+  EXPECT_NE(e.find("16.48"), std::string::npos) << e;
+  // ... and accepted with a max_thrust the motors can give
+  BoardSettings<double> ok;
+  std::vector<std::string> errors;
+  EXPECT_TRUE(parseSettings("mass_kg = 0.5\nmax_thrust = 16\nhover_thrust_normalised = 0.6\n", "board.conf", ok, errors))
+      << (errors.empty() ? "" : errors[0]);
+  // idle thrust of the motors above min_thrust
+  e = onlyError("motor_min_thrust_n = 0.3\n");  // 4 x 0.3 / 0.42 = 2.86 > 2.0
+  EXPECT_NE(e.find("min_thrust"), std::string::npos) << e;
+  // PX4 hovering at 60 %: its full thrust is 9.81 / 0.6 = 16.35 < 19.62
+  e = onlyError("hover_thrust_normalised = 0.6\n");
+  EXPECT_NE(e.find("maps above PX4's full thrust"), std::string::npos) << e;
+  EXPECT_NE(e.find("hover_thrust_normalised"), std::string::npos) << e;
+  // PX4 hovering at 20 %: full thrust 49 m/s^2 against the motors' 19.6: another vehicle's file
+  e = onlyError("hover_thrust_normalised = 0.2\n");
+  EXPECT_NE(e.find("disagrees with the vehicle"), std::string::npos) << e;
+  EXPECT_NE(e.find("MPC_THR_HOVER"), std::string::npos) << e;
+  // the float board checks the same
+  EXPECT_NE(onlyError<float>("mass_kg = 0.5\n").find("max_thrust"), std::string::npos);
 }
 
 TEST(BoardParams, ARefusedFileChangesNothing) {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "firmware/control/controller_params.hpp"
+#include "firmware/control/thrust_chain.hpp"
 
 namespace pampc {
 namespace {
@@ -169,6 +170,30 @@ TYPED_TEST(ControllerParamsTest, PerceptionWeightUnitIsNormalisedOrPixelAndPixel
     q.perception_weight_unit = 0;  // the same weight on normalised coordinates is finite
     EXPECT_EQ(validate(q, &why), Status::kOk) << why;
   }
+}
+
+// The thrust chain: [min_thrust, max_thrust] within the motors' 4 x limit / mass, with the
+// defaults' rounding (19.62 against 19.619) inside the tolerance.
+TYPED_TEST(ControllerParamsTest, ThrustBoundsMustLieWithinWhatTheMotorsGive) {
+  using S = TypeParam;
+  const ControllerParams<S> p;
+  VehicleParams<S> v;
+  const char* why = nullptr;
+  EXPECT_EQ(validateThrustChain(p.bounds, v, &why), Status::kOk) << why;
+  EXPECT_NEAR(vehicleMaxThrust_m_s2(v), S(4 * 2.06 / 0.42), S(1e-4));
+  v.mass_kg = S(0.5);  // heavier: 16.48 m/s^2 at full thrust
+  EXPECT_EQ(validateThrustChain(p.bounds, v, &why), Status::kInvalidArgument);
+  EXPECT_NE(std::strstr(why, "max_thrust"), nullptr) << why;
+  EXPECT_NE(std::strstr(why, "mass_kg"), nullptr) << why;
+  PampcBounds<S> b = p.bounds;
+  b.max_thrust = S(16.4);
+  EXPECT_EQ(validateThrustChain(b, v, &why), Status::kOk) << why;
+  v = VehicleParams<S>();
+  v.motor_min_thrust_n = S(0.3);  // idle 2.86 m/s^2 above min_thrust 2
+  EXPECT_EQ(validateThrustChain(p.bounds, v, &why), Status::kInvalidArgument);
+  EXPECT_NE(std::strstr(why, "min_thrust"), nullptr) << why;
+  v.mass_kg = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_EQ(validateThrustChain(p.bounds, v, &why), Status::kNonFiniteInput);
 }
 
 TYPED_TEST(ControllerParamsTest, RefusesBadTimingAndFallbackSettings) {
