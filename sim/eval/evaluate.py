@@ -361,6 +361,12 @@ def main():
                 errors.append(err)
         if summary is None:
             return None
+        if summary.get("scalar", args.scalar) != args.scalar:
+            # e.g. --scalar float with --sil pointing at the double build: the page would claim float
+            with lock:
+                errors.append("%s flies the firmware in %s, not --scalar %s (use pampc-sil-float for float)"
+                              % (args.sil, summary.get("scalar"), args.scalar))
+            return None
         row = {"scenario": sc, "config": label, "mode": mode, "weight": "" if weight is None else weight,
                "seed": seed}
         for k in METRICS:
