@@ -91,151 +91,22 @@ class SqpRti {
   Settings settings;
 
   // Forward simulation of a constant (hover) input from x0; the QP starts cold.
-  Status initialise(const Ocp& ocp, const State& x0, const Input& u_hover) {
-    initialised_ = false;
-    prepared_ = false;
-    const int n = ocp.horizonNodes();
-    if (n < 1 || n > NMAX || !(ocp.dt() > S(0)) || ocp.integratorSubsteps() < 1)
-      return Status::kInvalidArgument;
-    if (!x0.allFinite() || !u_hover.allFinite() || !ocp.isFinite()) return Status::kNonFiniteInput;
-    Traj& t = traj_[active_];
-    t.x[0] = x0;
-    ocp.normaliseState(t.x[0]);
-    for (int i = 0; i < n; ++i) {
-      t.u[i] = u_hover;
-      Integrator::simulate(ocp, t.x[i], t.u[i], t.x[i + 1]);
-    }
-    if (!trajectoryFinite(t, n)) return Status::kNonFiniteResult;
-    n_ = n;
-    qp_.resetWorkingSet();
-    initialised_ = true;
-    return Status::kOk;
-  }
+  Status initialise(const Ocp& ocp, const State& x0, const Input& u_hover);
 
   // Linearisation around the current trajectories and the QP's preparation phase.
-  Status prepare(const Ocp& ocp) {
-    const Status ls = linearise(ocp);
-    if (ls != Status::kOk) return ls;
-    const Status qs = prepareQp();
-    if (!isUsable(qs)) {
-      qp_.resetWorkingSet();
-      return prepare_status_ = qs;
-    }
-    prepared_ = true;
-    return prepare_status_ = Status::kOk;
-  }
+  Status prepare(const Ocp& ocp);
 
   // The linearisation part of prepare() alone (builds qpData(); the QP is not prepared).
-  Status linearise(const Ocp& ocp) {
-    prepared_ = false;
-    if (!initialised_) return prepare_status_ = Status::kNotInitialised;
-    if (!ocp.isFinite()) return prepare_status_ = Status::kNonFiniteInput;
-    const Status hs = adoptHorizon(ocp);
-    if (hs != Status::kOk) return prepare_status_ = hs;
-    const Traj& t = traj_[active_];
-    const int n = n_;
-    qp_data_.horizon_nodes = n;
-    qp_data_.dynamics_structure = DynamicsStructureOf<Ocp>::value;  // the integrator's A pattern
-
-    Vec<S, NSB1> slb, sub;
-    Input lb, ub;
-    State x_next;
-    S check = S(0);  // NaN/Inf anywhere in the data propagates into this sum
-    for (int k = 0; k < NSB; ++k) qp_data_.soft_index[k] = ocp.softStateIndex(k);
-    softPenalty(ocp);
-
-    for (int i = 0; i < n; ++i) {
-      Integrator::simulateWithSensitivities(ocp, t.x[i], t.u[i], x_next, qp_data_.A[i],
-                                            qp_data_.B[i]);
-      qp_data_.b[i] = x_next - t.x[i + 1];
-
-      stageGaussNewton(ocp, i, t.x[i], t.u[i]);
-
-      ocp.inputBounds(i, lb, ub);
-      qp_data_.du_lb[i] = lb - t.u[i];
-      qp_data_.du_ub[i] = ub - t.u[i];
-      softBounds(ocp, i, t.x[i], slb, sub);
-
-      // A NaN or Inf in a residual Jacobian reaches the diagonal of J'WJ (w_k J_kj^2), and
-      // |off-diagonal| <= sqrt(product of diagonals): the diagonals and gradients suffice.
-      check += qp_data_.b[i].sum() + qp_data_.A[i].sum() + qp_data_.B[i].sum() +
-               qp_data_.q[i].sum() + qp_data_.r[i].sum() + qp_data_.Q[i].diagonal().sum() +
-               qp_data_.R[i].diagonal().sum();
-    }
-    terminalGaussNewton(ocp, t.x[n]);
-    softBounds(ocp, n, t.x[n], slb, sub);
-    check += qp_data_.q[n].sum() + qp_data_.Q[n].diagonal().sum();
-    if (!std::isfinite(check)) {
-      qp_.resetWorkingSet();
-      return prepare_status_ = Status::kNonFiniteResult;
-    }
-    return prepare_status_ = Status::kOk;
-  }
+  Status linearise(const Ocp& ocp);
 
   // Solves the prepared QP for dx0 = x_hat - x_0 and applies the full step.
-  Status feedback(const Ocp& ocp, const State& x_hat) {
-    if (!initialised_) return Status::kNotInitialised;
-    if (!x_hat.allFinite()) return Status::kNonFiniteInput;  // prepared QP stays valid
-    if (!prepared_) return isUsable(prepare_status_) ? Status::kNotInitialised : prepare_status_;
-    const Traj& t = traj_[active_];
-    const State dx0 = x_hat - t.x[0];
-    const Status qs = qp_.solve(qp_data_, dx0, sol_);
-    qp_iterations_ = sol_.iterations;
-    if (!isUsable(qs)) {
-      qp_.resetWorkingSet();
-      return qs;
-    }
-    Traj& c = traj_[1 - active_];
-    const int n = n_;
-    S check = S(0), step = S(0);
-    for (int i = 0; i <= n; ++i) {
-      c.x[i] = t.x[i] + sol_.dx[i];
-      if (settings.normalise_nodes) ocp.normaliseState(c.x[i]);
-      check += c.x[i].sum();
-      step = std::max(step, sol_.dx[i].cwiseAbs().maxCoeff());
-    }
-    for (int i = 0; i < n; ++i) {
-      c.u[i] = t.u[i] + sol_.du[i];
-      check += c.u[i].sum();
-      step = std::max(step, sol_.du[i].cwiseAbs().maxCoeff());
-    }
-    if (!std::isfinite(check) || !std::isfinite(step)) {
-      qp_.resetWorkingSet();
-      return Status::kNonFiniteResult;
-    }
-    active_ = 1 - active_;
-    prepared_ = false;  // the linearisation belongs to the old trajectories
-    step_norm_ = step;
-    return qs;
-  }
+  Status feedback(const Ocp& ocp, const State& x_hat);
 
   // Drops node 0 and appends a node by simulating the last input; shifts the QP working set.
-  void shift(const Ocp& ocp) {
-    if (!initialised_) return;
-    Traj& t = traj_[active_];
-    const int n = n_;
-    for (int i = 0; i < n; ++i) t.x[i] = t.x[i + 1];
-    for (int i = 0; i + 1 < n; ++i) t.u[i] = t.u[i + 1];
-    State x_next;
-    Integrator::simulate(ocp, t.x[n - 1], t.u[n - 1], x_next);
-    if (x_next.allFinite()) t.x[n] = x_next;  // else keep the old end node (still finite)
-    prepared_ = false;
-    qp_.shiftWorkingSet();
-  }
+  void shift(const Ocp& ocp);
 
   // Full SQP: prepare/feedback with the same x_hat until the step's max-norm is below tol.
-  Status solveToConvergence(const Ocp& ocp, const State& x_hat, int max_iterations, S tol) {
-    if (!x_hat.allFinite()) return Status::kNonFiniteInput;
-    for (int it = 0; it < max_iterations; ++it) {
-      const Status ps = prepare(ocp);
-      if (!isUsable(ps)) return ps;
-      const Status fs = feedback(ocp, x_hat);
-      sqp_iterations_ = it + 1;
-      if (!isUsable(fs)) return fs;
-      if (step_norm_ < tol && fs == Status::kOk) return Status::kOk;
-    }
-    return Status::kMaxIterations;
-  }
+  Status solveToConvergence(const Ocp& ocp, const State& x_hat, int max_iterations, S tol);
 
   const State& state(int i) const { return traj_[active_].x[i]; }
   const Input& input(int i) const { return traj_[active_].u[i]; }
@@ -380,5 +251,158 @@ class SqpRti {
   QpSolution sol_;
   Qp qp_;
 };
+
+// The phases are defined outside the class, and so are not inline: for the sizes compiled
+// once (sqp_rti_instances.hpp, extern) a translation unit that uses them does not instantiate
+// and optimise the solver again, it calls the firmware library's copy. (Defined in the class,
+// they would be implicitly inline, and an optimising compiler instantiates inline members of an
+// extern template anyway, to inline them: every test and tool re-compiled the flattened
+// kernels.)
+template <class Ocp, class Qp>
+Status SqpRti<Ocp, Qp>::initialise(const Ocp& ocp, const State& x0, const Input& u_hover) {
+  initialised_ = false;
+  prepared_ = false;
+  const int n = ocp.horizonNodes();
+  if (n < 1 || n > NMAX || !(ocp.dt() > S(0)) || ocp.integratorSubsteps() < 1)
+    return Status::kInvalidArgument;
+  if (!x0.allFinite() || !u_hover.allFinite() || !ocp.isFinite()) return Status::kNonFiniteInput;
+  Traj& t = traj_[active_];
+  t.x[0] = x0;
+  ocp.normaliseState(t.x[0]);
+  for (int i = 0; i < n; ++i) {
+    t.u[i] = u_hover;
+    Integrator::simulate(ocp, t.x[i], t.u[i], t.x[i + 1]);
+  }
+  if (!trajectoryFinite(t, n)) return Status::kNonFiniteResult;
+  n_ = n;
+  qp_.resetWorkingSet();
+  initialised_ = true;
+  return Status::kOk;
+}
+
+template <class Ocp, class Qp>
+Status SqpRti<Ocp, Qp>::prepare(const Ocp& ocp) {
+  const Status ls = linearise(ocp);
+  if (ls != Status::kOk) return ls;
+  const Status qs = prepareQp();
+  if (!isUsable(qs)) {
+    qp_.resetWorkingSet();
+    return prepare_status_ = qs;
+  }
+  prepared_ = true;
+  return prepare_status_ = Status::kOk;
+}
+
+template <class Ocp, class Qp>
+Status SqpRti<Ocp, Qp>::linearise(const Ocp& ocp) {
+  prepared_ = false;
+  if (!initialised_) return prepare_status_ = Status::kNotInitialised;
+  if (!ocp.isFinite()) return prepare_status_ = Status::kNonFiniteInput;
+  const Status hs = adoptHorizon(ocp);
+  if (hs != Status::kOk) return prepare_status_ = hs;
+  const Traj& t = traj_[active_];
+  const int n = n_;
+  qp_data_.horizon_nodes = n;
+  qp_data_.dynamics_structure = DynamicsStructureOf<Ocp>::value;  // the integrator's A pattern
+
+  Vec<S, NSB1> slb, sub;
+  Input lb, ub;
+  State x_next;
+  S check = S(0);  // NaN/Inf anywhere in the data propagates into this sum
+  for (int k = 0; k < NSB; ++k) qp_data_.soft_index[k] = ocp.softStateIndex(k);
+  softPenalty(ocp);
+
+  for (int i = 0; i < n; ++i) {
+    Integrator::simulateWithSensitivities(ocp, t.x[i], t.u[i], x_next, qp_data_.A[i],
+                                          qp_data_.B[i]);
+    qp_data_.b[i] = x_next - t.x[i + 1];
+
+    stageGaussNewton(ocp, i, t.x[i], t.u[i]);
+
+    ocp.inputBounds(i, lb, ub);
+    qp_data_.du_lb[i] = lb - t.u[i];
+    qp_data_.du_ub[i] = ub - t.u[i];
+    softBounds(ocp, i, t.x[i], slb, sub);
+
+    // A NaN or Inf in a residual Jacobian reaches the diagonal of J'WJ (w_k J_kj^2), and
+    // |off-diagonal| <= sqrt(product of diagonals): the diagonals and gradients suffice.
+    check += qp_data_.b[i].sum() + qp_data_.A[i].sum() + qp_data_.B[i].sum() +
+             qp_data_.q[i].sum() + qp_data_.r[i].sum() + qp_data_.Q[i].diagonal().sum() +
+             qp_data_.R[i].diagonal().sum();
+  }
+  terminalGaussNewton(ocp, t.x[n]);
+  softBounds(ocp, n, t.x[n], slb, sub);
+  check += qp_data_.q[n].sum() + qp_data_.Q[n].diagonal().sum();
+  if (!std::isfinite(check)) {
+    qp_.resetWorkingSet();
+    return prepare_status_ = Status::kNonFiniteResult;
+  }
+  return prepare_status_ = Status::kOk;
+}
+
+template <class Ocp, class Qp>
+Status SqpRti<Ocp, Qp>::feedback(const Ocp& ocp, const State& x_hat) {
+  if (!initialised_) return Status::kNotInitialised;
+  if (!x_hat.allFinite()) return Status::kNonFiniteInput;  // prepared QP stays valid
+  if (!prepared_) return isUsable(prepare_status_) ? Status::kNotInitialised : prepare_status_;
+  const Traj& t = traj_[active_];
+  const State dx0 = x_hat - t.x[0];
+  const Status qs = qp_.solve(qp_data_, dx0, sol_);
+  qp_iterations_ = sol_.iterations;
+  if (!isUsable(qs)) {
+    qp_.resetWorkingSet();
+    return qs;
+  }
+  Traj& c = traj_[1 - active_];
+  const int n = n_;
+  S check = S(0), step = S(0);
+  for (int i = 0; i <= n; ++i) {
+    c.x[i] = t.x[i] + sol_.dx[i];
+    if (settings.normalise_nodes) ocp.normaliseState(c.x[i]);
+    check += c.x[i].sum();
+    step = std::max(step, sol_.dx[i].cwiseAbs().maxCoeff());
+  }
+  for (int i = 0; i < n; ++i) {
+    c.u[i] = t.u[i] + sol_.du[i];
+    check += c.u[i].sum();
+    step = std::max(step, sol_.du[i].cwiseAbs().maxCoeff());
+  }
+  if (!std::isfinite(check) || !std::isfinite(step)) {
+    qp_.resetWorkingSet();
+    return Status::kNonFiniteResult;
+  }
+  active_ = 1 - active_;
+  prepared_ = false;  // the linearisation belongs to the old trajectories
+  step_norm_ = step;
+  return qs;
+}
+
+template <class Ocp, class Qp>
+void SqpRti<Ocp, Qp>::shift(const Ocp& ocp) {
+  if (!initialised_) return;
+  Traj& t = traj_[active_];
+  const int n = n_;
+  for (int i = 0; i < n; ++i) t.x[i] = t.x[i + 1];
+  for (int i = 0; i + 1 < n; ++i) t.u[i] = t.u[i + 1];
+  State x_next;
+  Integrator::simulate(ocp, t.x[n - 1], t.u[n - 1], x_next);
+  if (x_next.allFinite()) t.x[n] = x_next;  // else keep the old end node (still finite)
+  prepared_ = false;
+  qp_.shiftWorkingSet();
+}
+
+template <class Ocp, class Qp>
+Status SqpRti<Ocp, Qp>::solveToConvergence(const Ocp& ocp, const State& x_hat, int max_iterations, S tol) {
+  if (!x_hat.allFinite()) return Status::kNonFiniteInput;
+  for (int it = 0; it < max_iterations; ++it) {
+    const Status ps = prepare(ocp);
+    if (!isUsable(ps)) return ps;
+    const Status fs = feedback(ocp, x_hat);
+    sqp_iterations_ = it + 1;
+    if (!isUsable(fs)) return fs;
+    if (step_norm_ < tol && fs == Status::kOk) return Status::kOk;
+  }
+  return Status::kMaxIterations;
+}
 
 }  // namespace pampc

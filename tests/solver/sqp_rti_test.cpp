@@ -86,7 +86,7 @@ template <typename S>
 void closedLoopConvergesToHover(bool perception) {
   auto sqp = std::make_unique<Solver<S>>();
   auto ocp = std::make_unique<Ocp<S>>();
-  Vec<S, kNx> x;
+  Vec<S, kNx> x = Vec<S, kNx>::Zero();  // (filled by runClosedLoop; zero for -Wmaybe-uninitialized)
   int failures = 0;
   runClosedLoop<S>(timing::ReferenceKind::kHover, perception, 2.0, 60, x, failures, *sqp, *ocp);
   EXPECT_EQ(failures, 0);
