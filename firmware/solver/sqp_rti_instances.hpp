@@ -1,4 +1,4 @@
-// The SqpRti<PampcOcp> sizes compiled once in sqp_instantiations.cpp. Include this header
+// The SqpRti<PampcOcp> sizes compiled once in sqp_instantiations_{float,double}.cpp. Include this header
 // (instead of sqp_rti.hpp + pampc_ocp.hpp) to use them without re-instantiating.
 #pragma once
 
