@@ -114,8 +114,10 @@ class FlightAppT {
   }
 
   // Forwarded to the controller now, finite or not: the controller owns the policy for a bad
-  // reference (it refuses it and falls back until a finite one is set). Returns
-  // kNonFiniteInput for a non-finite position, or yaw unless free_heading, so the caller knows.
+  // reference (it refuses it; the reference in force keeps flying, or, before any, it falls
+  // back until a finite one is set). Returns the controller's status (kNonFiniteInput for a
+  // non-finite position, or yaw unless free_heading: the controller's refusal), so the caller
+  // knows.
   Status setHoverReference(const Vec3<S>& position_m, S yaw_rad, bool free_heading) {
     controller_.setHoverReference(position_m, yaw_rad, free_heading);
     reference_set_ = true;

@@ -95,7 +95,8 @@ struct ControllerCounters {
   std::uint32_t estimate_stale = 0;         // kFallbackEstimateStale
   std::uint32_t estimate_invalid = 0;       // kFallbackEstimateInvalid
   std::uint32_t deadline_overruns = 0;      // kFallbackDeadlineOverrun
-  std::uint32_t reference_non_finite = 0;   // kFallbackReferenceNonFinite
+  std::uint32_t reference_non_finite = 0;   // kFallbackReferenceNonFinite (ticks)
+  std::uint32_t reference_refused = 0;      // non-finite references refused (calls)
   std::uint32_t poi_dropped = 0;            // ticks whose point of interest was unusable (no fallback)
   std::uint32_t poi_held = 0;               // of those, ticks flown on the last usable one (poi_hold_s)
   std::uint32_t prepare_failures = 0;       // prepare() returned a non-usable status

@@ -128,20 +128,20 @@ class PampcController {
   }
 
   // Hover setpoint (m, rad). free_heading: no yaw cost (yaw_rad ignored, may be NaN). A
-  // non-finite setpoint is refused and latches the reference fault (fallback) until a finite
-  // reference is set.
+  // non-finite setpoint is refused (kNonFiniteInput, counted in reference_refused) and the
+  // reference in force keeps flying; only while no reference has ever been accepted does a
+  // refusal hold the fallback (kFallbackReferenceNonFinite) until a finite one arrives.
+  // (It used to latch the fallback whatever flew before: one corrupted setpoint left a
+  // trajectory flight in hover-hold for good, metres off its path.)
   void setHoverReference(const Vec3<S>& position_m, S yaw_rad, bool free_heading) {
-    reference_fault_ = (references_.setHover(position_m, yaw_rad, free_heading) != Status::kOk);
+    (void)noteReference(references_.setHover(position_m, yaw_rad, free_heading));
   }
 
   // Sampled trajectory in controller time (copied; capacity kTrajectoryCapacity). Non-finite
-  // samples: kNonFiniteInput, refused, reference fault latched. Bad shape (count, time order):
-  // kInvalidArgument, refused, previous reference kept without fault.
+  // samples: kNonFiniteInput, refused as a non-finite hover setpoint is. Bad shape (count, time
+  // order): kInvalidArgument, refused, the reference in force kept.
   Status setTrajectoryReference(const TrajectorySample<S>* samples, int count) {
-    const Status s = references_.setTrajectory(samples, count);
-    if (s == Status::kNonFiniteInput) reference_fault_ = true;
-    if (s == Status::kOk) reference_fault_ = false;
-    return s;
+    return noteReference(references_.setTrajectory(samples, count));
   }
 
   // The tick's feedback with the point of interest (the features' centroid or a moving point:
@@ -333,6 +333,18 @@ class PampcController {
     if (!(age <= params_.estimate_stale_timeout_s) || age < -params_.estimate_stale_timeout_s)
       return kFallbackEstimateStale;
     return kFallbackNone;
+  }
+
+  // The reference policy of setHoverReference / setTrajectoryReference (their comments).
+  Status noteReference(Status s) {
+    if (s == Status::kOk) {
+      have_reference_ = true;
+      reference_fault_ = false;
+    } else if (s == Status::kNonFiniteInput) {
+      ++counters_.reference_refused;
+      reference_fault_ = !have_reference_;
+    }
+    return s;
   }
 
   // The tick's points; when unusable, the last usable ones while younger than poi_hold_s.
@@ -617,7 +629,8 @@ class PampcController {
   bool configured_ = false;
   bool initialised_ = false;
   bool needs_reinit_ = false;
-  bool reference_fault_ = false;
+  bool reference_fault_ = false;  // a non-finite reference refused before any was accepted
+  bool have_reference_ = false;   // a reference has been accepted since construction
   bool overrun_pending_ = false;
   bool inject_failure_ = false;
 };

@@ -264,23 +264,57 @@ TYPED_TEST(PampcControllerTest, DeadlineOverrunReplaysTheSolutionForOneTick) {
   EXPECT_EQ(this->ctrl->counters().deadline_overruns, 2u);
 }
 
-TYPED_TEST(PampcControllerTest, NonFiniteReferenceIsRefusedLatchesFallbackAndClearsOnAFiniteOne) {
+// A non-finite reference is refused and the one in force keeps flying: no fallback, no sticky
+// state (one corrupted setpoint must not leave a flight in hover-hold). Counted per refusal.
+TYPED_TEST(PampcControllerTest, NonFiniteReferenceIsRefusedAndTheOneInForceKeepsFlying) {
   using S = TypeParam;
   for (int k = 0; k < 10; ++k) this->tick();
   this->ctrl->setHoverReference(Vec3<S>(std::numeric_limits<S>::quiet_NaN(), S(0), S(1)), S(0), false);
-  EXPECT_TRUE(this->ctrl->ocp().isFinite());  // nothing non-finite reached the OCP
-  for (int k = 0; k < 30; ++k) {
-    const RateCommand<S> c = this->tick();
-    EXPECT_TRUE(c.fallback_reasons & kFallbackReferenceNonFinite);
-    EXPECT_NE(c.source, CommandSource::kPampc);
-    expectSafe(c, this->ctrl->params());
-  }
   TrajectorySample<S> bad;
   bad.position_m[1] = std::numeric_limits<S>::infinity();
   EXPECT_EQ(this->ctrl->setTrajectoryReference(&bad, 1), Status::kNonFiniteInput);
-  this->ctrl->setHoverReference(Vec3<S>(S(0.5), S(0), S(1)), S(0), false);
-  EXPECT_EQ(this->tick().source, CommandSource::kPampc);
-  EXPECT_EQ(this->ctrl->counters().reference_non_finite, 30u);
+  EXPECT_TRUE(this->ctrl->ocp().isFinite());  // nothing non-finite reached the OCP
+  EXPECT_FALSE(this->ctrl->referenceFault());
+  for (int k = 0; k < 150; ++k) {
+    const RateCommand<S> c = this->tick();
+    EXPECT_EQ(c.fallback_reasons, kFallbackNone);
+    EXPECT_EQ(c.source, CommandSource::kPampc);
+    expectSafe(c, this->ctrl->params());
+  }
+  // still on its way to the setpoint set in SetUp, (0.5, 0, 1): from (0, 0, 1), closer now
+  EXPECT_LT((this->plant.x.template segment<3>(sx::kPos) - Vec3<S>(S(0.5), S(0), S(1))).norm(), S(0.1));
+  EXPECT_EQ(this->ctrl->counters().reference_refused, 2u);
+  EXPECT_EQ(this->ctrl->counters().reference_non_finite, 0u);
+}
+
+// Before any reference was accepted there is nothing to keep flying: a non-finite one holds
+// the fallback (safe commands) until a finite one is set.
+TEST(PampcControllerReference, NonFiniteFirstReferenceFallsBackUntilAFiniteOne) {
+  using S = double;
+  auto ctrl = std::make_unique<Controller<S>>();
+  const char* why = nullptr;
+  ASSERT_EQ(ctrl->configure(ControllerParams<S>(), &why), Status::kOk) << why;
+  ctrl->setHoverReference(Vec3<S>(S(0), std::numeric_limits<S>::quiet_NaN(), S(1)), S(0), false);
+  EXPECT_TRUE(ctrl->referenceFault());
+  test::ModelPlant<S> plant{Vec3<S>(S(0), S(0), S(1))};
+  S t = S(5);
+  ASSERT_EQ(ctrl->initialise(plant.estimate(t)), Status::kOk);
+  PoiMeasurement<S> no_poi;
+  for (int k = 0; k < 30; ++k) {
+    const RateCommand<S> c = ctrl->feedback(plant.estimate(t), no_poi, t);
+    EXPECT_TRUE(c.fallback_reasons & kFallbackReferenceNonFinite);
+    EXPECT_NE(c.source, CommandSource::kPampc);
+    expectSafe(c, ctrl->params());
+    (void)ctrl->prepare(t);
+    plant.step(c, S(0.01));
+    t += S(0.01);
+  }
+  ctrl->setHoverReference(Vec3<S>(S(0.5), S(0), S(1)), S(0), false);
+  EXPECT_FALSE(ctrl->referenceFault());
+  const RateCommand<S> c = ctrl->feedback(plant.estimate(t), no_poi, t);
+  EXPECT_EQ(c.source, CommandSource::kPampc);
+  EXPECT_EQ(ctrl->counters().reference_non_finite, 30u);
+  EXPECT_EQ(ctrl->counters().reference_refused, 1u);
 }
 
 TYPED_TEST(PampcControllerTest, UnusablePointOfInterestDropsPerceptionWithoutFallback) {
