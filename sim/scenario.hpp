@@ -90,6 +90,9 @@ struct VehicleSpec {
   double min_motor_thrust_fraction = 0.02;      // idle thrust as a fraction of the motor maximum
   Eigen::Vector3d collision_half_extents_m{0.13, 0.13, 0.035};
   double mass_error = 0.0;                 // true mass = mass_kg (1 + mass_error + disturbances.mass_error)
+  // integral gain of the body-rate loop that stands in for the flight controller's (1/s^2 per
+  // axis, firmware/control/body_rate_controller.hpp; 0 = proportional only, the default)
+  Eigen::Vector3d rate_ki_1_s2{0, 0, 0};
 };
 
 struct VioSpec {

@@ -153,7 +153,9 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
   const char* why = nullptr;
   if (flight->controller().configure(params, &why) != Status::kOk)
     throw ScenarioError(sc.source_file + ": the controller refused its parameters: " + (why ? why : "?"));
-  if (flight->rateLoop().configure(vehicleParams(sc, world)) != Status::kOk)
+  BodyRateGains<S> rate_gains;
+  rate_gains.ki_1_s2 = sc.vehicle.rate_ki_1_s2.cast<S>();
+  if (flight->rateLoop().configure(vehicleParams(sc, world), rate_gains) != Status::kOk)
     throw ScenarioError(sc.source_file + ": the body-rate loop refused the vehicle parameters");
   if (validateThrustChain(params.bounds, vehicleParams(sc, world), &why) != Status::kOk)
     throw ScenarioError(sc.source_file + ": thrust chain: " + why + " (vehicle.thrust_to_weight, " +

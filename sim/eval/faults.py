@@ -2,7 +2,7 @@
 """Seeded fault campaigns: every fault type of the SIL, many seeds each, one table.
 
   /usr/bin/python3 sim/eval/faults.py [--sil build/sim/pampc-sil] [--scenario circle-2ms]
-      [--seeds 100] [--types gust,motor_weak,...] [--jobs 2] --out DIR
+      [--seeds 100] [--types gust,motor_weak,...] [--set key=value ...] [--jobs 2] --out DIR
 
 For every fault type and seed, flies the scenario (defaults: PAMPC on the 2 m/s circle) with
 one fault of that type whose time, duration and size are drawn from the seed (ranges in
@@ -110,12 +110,14 @@ def recovery_s(log_path, fault):
     return (0.0 if last_out is None else last_out - t1), band
 
 
-def fly(sil, scenario, kind, seed):
+def fly(sil, scenario, kind, seed, sets):
     fault = fault_of(kind, seed)
     tmp = tempfile.mkdtemp(prefix="pampc-faults-")
     try:
         cmd = [sil, "--scenario", os.path.join(ROOT, "sim", "scenarios", scenario + ".yaml"), "--quiet",
                "--out", tmp, "--set", "seed=%d" % seed, "--set", "faults=[%s]" % yaml_flow(fault)]
+        for kv in sets:
+            cmd += ["--set", kv]
         res = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         if res.returncode != 0:
             return None, "%s: exit %d: %s" % (" ".join(cmd), res.returncode, res.stderr.strip()[-400:])
@@ -168,6 +170,7 @@ def main():
     ap.add_argument("--seeds", type=int, default=100)
     ap.add_argument("--types", default=",".join(FAULTS))
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--set", action="append", default=[], help="extra --set for every flight (key=value)")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
     kinds = [k.strip() for k in args.types.split(",") if k.strip()]
@@ -183,7 +186,7 @@ def main():
     done, errors, lock = [0], [], threading.Lock()
 
     def run(job):
-        row, err = fly(args.sil, args.scenario, *job)
+        row, err = fly(args.sil, args.scenario, job[0], job[1], args.set)
         with lock:
             done[0] += 1
             if done[0] == len(jobs) or done[0] % max(1, len(jobs) // 100) == 0:

@@ -39,6 +39,12 @@ if(PAMPC_SIL_CLOSED_LOOP AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/flight_test.cpp)
   gtest_discover_tests(sil_disturbed_vehicle_float_test DISCOVERY_MODE PRE_TEST TEST_PREFIX "Float."
                        PROPERTIES TIMEOUT 600)
 
+  # Every fault type over a few seeds (sim/eval/faults.py flies the 100-seed campaign; issue 15).
+  add_executable(sil_fault_campaign_test fault_campaign_test.cpp)
+  target_link_libraries(sil_fault_campaign_test PRIVATE pampc_sil_runner GTest::gtest_main)
+  target_compile_definitions(sil_fault_campaign_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(sil_fault_campaign_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
+
   # the same claims with the firmware in float, the board's scalar
   add_executable(sil_perception_float_test perception_test.cpp)
   target_link_libraries(sil_perception_float_test PRIVATE pampc_sil_runner_float GTest::gtest_main)
