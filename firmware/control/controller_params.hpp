@@ -107,6 +107,9 @@ int horizonNodes(const ControllerParams<S>& p) {
 }
 
 // Checks every parameter. Returns kOk, or kNonFiniteInput / kInvalidArgument with *reason set to
+// The largest cost weight validate() accepts (float-safe; see there).
+constexpr double kMaxCostWeight = 1e8;
+
 // a static string naming the first bad parameter (reason may be null).
 template <typename S>
 Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
@@ -156,6 +159,39 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
   if (!(w.R_thrust > S(0)) || !(w.R_pitchroll > S(0)) || !(w.R_yaw > S(0))) {
     *why = "input weights R_thrust, R_pitchroll, R_yaw must be > 0 (QP needs R positive definite)";
     return Status::kInvalidArgument;
+  }
+  // Upper bound, float-safe: the Gauss-Newton blocks are w J^2 summed over the horizon, with
+  // |J| up to ~1e2; at 1e8 they stay ~1e13, far inside float. Beyond (1e20 measured), the
+  // float solver could not even initialise and the controller held the fallback for good after
+  // configure() had said ok. (Much lower weights already fly badly: that is tuning, not this.)
+  {
+    struct Named {
+      const char* why;
+      S value;
+    };
+    const Named big[] = {
+        {"Q_pos_xy exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_pos_xy},
+        {"Q_pos_z exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_pos_z},
+        {"Q_attitude exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_attitude},
+        {"Q_velocity exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_velocity},
+        {"Q_perception exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_perception},
+        {"Q_perception_velocity exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_perception_velocity},
+        {"Q_field_of_view exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_field_of_view},
+        {"R_thrust exceeds 1e8 (float-safe weight range (0, 1e8])", w.R_thrust},
+        {"R_pitchroll exceeds 1e8 (float-safe weight range (0, 1e8])", w.R_pitchroll},
+        {"R_yaw exceeds 1e8 (float-safe weight range (0, 1e8])", w.R_yaw},
+        {"velocity_slack_weight exceeds 1e8 (float-safe weight range (0, 1e8])", b.velocity_slack_weight},
+    };
+    for (const Named& n : big) {
+      if (n.value > S(kMaxCostWeight)) {
+        *why = n.why;
+        return Status::kInvalidArgument;
+      }
+    }
+    if (w.terminal_state_scale > S(1e4)) {  // the terminal weight is the stage weight times it
+      *why = "terminal_state_scale exceeds 1e4 (range [0, 1e4])";
+      return Status::kInvalidArgument;
+    }
   }
   if (w.state_cost_exponential < S(-10) || w.state_cost_exponential > S(10) ||
       w.perception_cost_exponential < S(-10) || w.perception_cost_exponential > S(10)) {

@@ -129,8 +129,13 @@ TEST(BoardParams, AWrongNumberOfVectorValuesIsRefused) {
 }
 
 TEST(BoardParams, AnOutOfRangeValueIsRefusedWithItsRange) {
-  EXPECT_EQ(onlyError("Q_pos_xy = -1\n"), "board.conf:1: 'Q_pos_xy' = -1 is out of range: must be >= 0");
-  EXPECT_EQ(onlyError("R_thrust = 0\n"), "board.conf:1: 'R_thrust' = 0 is out of range: must be > 0");
+  EXPECT_EQ(onlyError("Q_pos_xy = -1\n"),
+            "board.conf:1: 'Q_pos_xy' = -1 is out of range: must be >= 0 and <= 100000000");
+  EXPECT_EQ(onlyError("R_thrust = 0\n"),
+            "board.conf:1: 'R_thrust' = 0 is out of range: must be > 0 and <= 100000000");
+  // the float-safe weight range (controller_params.hpp kMaxCostWeight)
+  EXPECT_EQ(onlyError("Q_perception = 2e8\n"),
+            "board.conf:1: 'Q_perception' = 200000000 is out of range: must be >= 0 and <= 100000000");
   EXPECT_EQ(onlyError("mass_kg = 0\n"), "board.conf:1: 'mass_kg' = 0 is out of range: must be > 0");
   EXPECT_EQ(onlyError("hover_thrust_normalised = 1.2\n"),
             "board.conf:1: 'hover_thrust_normalised' = 1.2 is out of range: must be > 0 and <= 1");

@@ -165,7 +165,11 @@ TYPED_TEST(ControllerParamsTest, PerceptionWeightUnitIsNormalisedOrPixelAndPixel
   {
     ControllerParams<S> q;
     q.perception_weight_unit = 1;
-    q.weights.Q_perception = std::numeric_limits<S>::max() / S(1000);  // finite, but * 260^2 is not
+    q.weights.Q_perception = S(kMaxCostWeight);  // in range, but times fx^2 it is not finite
+    const S f = std::sqrt(std::numeric_limits<S>::max()) / S(10);
+    q.camera.fx = q.camera.fy = f;
+    q.camera.width_px = q.camera.height_px = S(3) * f;
+    q.camera.cx_px = q.camera.cy_px = S(1.5) * f;
     expectRefused(q, Status::kInvalidArgument, "per pixel");
     q.perception_weight_unit = 0;  // the same weight on normalised coordinates is finite
     EXPECT_EQ(validate(q, &why), Status::kOk) << why;
@@ -194,6 +198,26 @@ TYPED_TEST(ControllerParamsTest, ThrustBoundsMustLieWithinWhatTheMotorsGive) {
   EXPECT_NE(std::strstr(why, "min_thrust"), nullptr) << why;
   v.mass_kg = std::numeric_limits<S>::quiet_NaN();
   EXPECT_EQ(validateThrustChain(p.bounds, v, &why), Status::kNonFiniteInput);
+}
+
+// Every cost weight has an upper bound (1e8, float-safe) and a refusal names it: a huge but
+// finite weight used to pass and leave the float solver unable to initialise.
+TYPED_TEST(ControllerParamsTest, CostWeightsAboveTheFloatSafeRangeAreRefusedByName) {
+  using S = TypeParam;
+  const char* names[] = {"Q_pos_xy", "Q_pos_z", "Q_attitude", "Q_velocity", "Q_perception",
+                         "Q_perception_velocity", "Q_field_of_view", "R_thrust", "R_pitchroll", "R_yaw",
+                         "velocity_slack_weight"};
+  for (const char* name : names) {
+    ControllerParams<S> p;
+    ASSERT_EQ(setParameter(p, name, kMaxCostWeight), Status::kOk) << name;
+    const char* why = nullptr;
+    EXPECT_EQ(validate(p, &why), Status::kOk) << name << ": " << why;  // the bound itself is in range
+    ASSERT_EQ(setParameter(p, name, 1e20), Status::kOk) << name;
+    expectRefused(p, Status::kInvalidArgument, name);
+  }
+  ControllerParams<S> p;
+  p.weights.terminal_state_scale = S(2e4);
+  expectRefused(p, Status::kInvalidArgument, "terminal_state_scale");
 }
 
 TYPED_TEST(ControllerParamsTest, RefusesBadTimingAndFallbackSettings) {
