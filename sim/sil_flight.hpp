@@ -371,6 +371,7 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
         const CameraPose pose = camera.pose(x);
         poi.position_w = (pose.p_w_m - 1.5 * pose.r_w_c.col(2)).cast<S>();
         poi.valid = true;
+        poi.cluster_count = 0;  // the faulty point is all there is, with clusters too
       }
       pois.latest = poi;
       // --- the mission and its faults
