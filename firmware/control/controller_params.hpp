@@ -61,6 +61,9 @@ struct ControllerParams {
   // it was when the features left the image) keeps the perception terms for this long after its
   // stamp, so the controller can bring it back into view (s). 0 = drop the terms at once.
   S poi_hold_s = S(1.0);
+  // A point of interest older than this (t_now - stamp), or stamped as far in the future, is
+  // unusable: as a non-finite one, the last usable one stands in (poi_hold_s) (s).
+  S poi_stale_timeout_s = S(0.2);
   // An estimate older than this (t_now - stamp) is stale: fallback (s).
   S estimate_stale_timeout_s = S(0.05);
   // The last valid solution is replayed (shifted in time) while younger than this (s); after it
@@ -130,7 +133,7 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
                        c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px, c.fov_reach_deg, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
                        b.max_bodyrate_z, b.max_velocity, b.velocity_slack_weight, c.fx, c.fy,
                        c.min_depth_m, p.horizon_s, p.dt_s, p.control_period_s, p.gravity_m_s2,
-                       p.latency_compensation_s, p.poi_hold_s, p.estimate_stale_timeout_s,
+                       p.latency_compensation_s, p.poi_hold_s, p.poi_stale_timeout_s, p.estimate_stale_timeout_s,
                        p.shifted_solution_max_age_s, p.estimate_quaternion_norm_tolerance,
                        p.init_tolerance, p.disturbance.time_constant_s, p.disturbance.max_accel_m_s2,
                        p.disturbance.max_rate_m_s3, h.attitude_gain_1_s,
@@ -297,6 +300,10 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
     *why = "poi_hold_s must lie in [0, 10] s";
     return Status::kInvalidArgument;
   }
+  if (!(p.poi_stale_timeout_s > S(0))) {
+    *why = "poi_stale_timeout_s must be > 0 s";
+    return Status::kInvalidArgument;
+  }
   if (!(p.estimate_stale_timeout_s > S(0))) {
     *why = "estimate_stale_timeout_s must be > 0 s";
     return Status::kInvalidArgument;
@@ -372,7 +379,7 @@ Status validate(const ControllerParams<S>& p, const char** reason) {
 // perception_weight_unit (0 normalised / 1 pixel),
 // integrator_substeps, gravity_m_s2, disturbance_observer (0 / 1), disturbance_time_constant_s,
 // disturbance_max_m_s2, disturbance_max_rate_m_s3,
-// latency_compensation_s, poi_hold_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
+// latency_compensation_s, poi_hold_s, poi_stale_timeout_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
 // estimate_quaternion_norm_tolerance, init_max_iterations, init_tolerance,
 // hover_hold.attitude_gain_1_s, hover_hold.velocity_gain_1_s,
 // hover_hold.max_tilt_rad, hover_hold.max_bodyrate_rad_s; components p_B_C.x|y|z and
@@ -442,6 +449,7 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
       {"gravity_m_s2", &p.gravity_m_s2},
       {"latency_compensation_s", &p.latency_compensation_s},
       {"poi_hold_s", &p.poi_hold_s},
+      {"poi_stale_timeout_s", &p.poi_stale_timeout_s},
       {"estimate_stale_timeout_s", &p.estimate_stale_timeout_s},
       {"shifted_solution_max_age_s", &p.shifted_solution_max_age_s},
       {"estimate_quaternion_norm_tolerance", &p.estimate_quaternion_norm_tolerance},

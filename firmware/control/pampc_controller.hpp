@@ -347,11 +347,14 @@ class PampcController {
     return s;
   }
 
-  // The tick's points; when unusable, the last usable ones while younger than poi_hold_s.
+  // The tick's points; when unusable (non-finite, a bad count, or a stamp more than
+  // poi_stale_timeout_s from now), the last usable ones while younger than poi_hold_s.
   void storePoi(const Poi& points, S stamp_s, S t_now_s) {
     poi_ = points;
     poi_stamp_s_ = stamp_s;
-    bool ok = std::isfinite(stamp_s) && points.count >= 1 && points.count <= K_MAX;
+    const S poi_age = t_now_s - stamp_s;  // stale, or from the future (a clock mix-up): unusable
+    bool ok = std::isfinite(poi_age) && poi_age <= params_.poi_stale_timeout_s &&
+              poi_age >= -params_.poi_stale_timeout_s && points.count >= 1 && points.count <= K_MAX;
     for (int k = 0; ok && k < points.count; ++k) {
       ok = points.position_w[k].allFinite() && points.velocity_w[k].allFinite() &&
            std::isfinite(points.weight[k]) && points.weight[k] >= S(0);

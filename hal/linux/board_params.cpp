@@ -76,6 +76,7 @@ const Range kRanges[] = {
     {"gravity_m_s2", 0, kInf, true, true, false},
     {"latency_compensation_s", 0, kInf, false, true, false},
     {"poi_hold_s", 0, 10, false, false, false},
+    {"poi_stale_timeout_s", 0, kInf, true, true, false},
     {"disturbance_observer", 0, 1, false, false, true},
     {"disturbance_time_constant_s", 0.05, 60, false, false, false},
     {"disturbance_max_m_s2", 0, 20, false, false, false},

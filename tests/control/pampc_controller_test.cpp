@@ -374,6 +374,41 @@ TYPED_TEST(PampcControllerTest, LostPointOfInterestIsHeldForPoiHoldThenDropped) 
   EXPECT_NEAR(this->ctrl->ocp().poi(0).position_w[0][1], S(-0.5), S(1e-6));
 }
 
+// A point of interest stamped more than poi_stale_timeout_s before now, or as far ahead, is
+// not used (counted as dropped, the last usable one held); the flight goes on on the solver.
+TYPED_TEST(PampcControllerTest, AStaleOrFuturePointOfInterestIsNotUsed) {
+  using S = TypeParam;
+  ControllerParams<S> p;
+  p.poi_hold_s = S(0);  // no stand-in, so an unused point shows as no point at all
+  const char* why = nullptr;
+  ASSERT_EQ(this->ctrl->configure(p, &why), Status::kOk) << why;
+  for (int k = 0; k < 3; ++k) this->tick();
+  ASSERT_EQ(this->ctrl->ocp().poi(0).count, 1);
+  const auto dropped = this->ctrl->counters().poi_dropped;
+  for (const S offset_s : {S(-0.5), S(0.5)}) {  // 0.5 s old, 0.5 s ahead: beyond the 0.2 s
+    PoiMeasurement<S> poi = this->poi;
+    poi.stamp_s = this->t + offset_s;
+    const RateCommand<S> c = this->ctrl->feedback(this->plant.estimate(this->t), poi, this->t);
+    EXPECT_EQ(c.source, CommandSource::kPampc);
+    EXPECT_TRUE(isUsable(this->ctrl->prepare(this->t)));
+    EXPECT_EQ(this->ctrl->ocp().poi(0).count, 0) << offset_s;
+    this->plant.step(c, this->dt);
+    this->t += this->dt;
+  }
+  EXPECT_EQ(this->ctrl->counters().poi_dropped, dropped + 2);
+  // 0.1 s old is within the limit: used
+  PoiMeasurement<S> recent = this->poi;
+  recent.stamp_s = this->t - S(0.1);
+  (void)this->ctrl->feedback(this->plant.estimate(this->t), recent, this->t);
+  EXPECT_TRUE(isUsable(this->ctrl->prepare(this->t)));
+  EXPECT_EQ(this->ctrl->ocp().poi(0).count, 1);
+  // the key is checked
+  ControllerParams<S> bad;
+  bad.poi_stale_timeout_s = S(0);
+  EXPECT_EQ(validate(bad, &why), Status::kInvalidArgument);
+  EXPECT_NE(std::string(why).find("poi_stale_timeout_s"), std::string::npos) << why;
+}
+
 TYPED_TEST(PampcControllerTest, MovingPointIsPredictedAlongTheHorizon) {
   using S = TypeParam;
   this->poi.velocity_w = Vec3<S>(S(0), S(1), S(0));  // 1 m/s to the left
