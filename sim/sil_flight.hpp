@@ -153,11 +153,12 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
   const char* why = nullptr;
   if (flight->controller().configure(params, &why) != Status::kOk)
     throw ScenarioError(sc.source_file + ": the controller refused its parameters: " + (why ? why : "?"));
+  const VehicleParams<S> vehicle = vehicleParams(sc, world);
   BodyRateGains<S> rate_gains;
   rate_gains.ki_1_s2 = sc.vehicle.rate_ki_1_s2.cast<S>();
-  if (flight->rateLoop().configure(vehicleParams(sc, world), rate_gains) != Status::kOk)
+  if (flight->rateLoop().configure(vehicle, rate_gains) != Status::kOk)
     throw ScenarioError(sc.source_file + ": the body-rate loop refused the vehicle parameters");
-  if (validateThrustChain(params.bounds, vehicleParams(sc, world), &why) != Status::kOk)
+  if (validateThrustChain(params.bounds, vehicle, &why) != Status::kOk)
     throw ScenarioError(sc.source_file + ": thrust chain: " + why + " (vehicle.thrust_to_weight, " +
                         "vehicle.min_motor_thrust_fraction or controller.min_thrust / max_thrust)");
 

@@ -8,13 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "sim/scenario.hpp"
 #include "sim/sil_runner.hpp"
+#include "tests/sil/seeded_flights.hpp"
 
 namespace pampc {
 namespace sim {
@@ -66,33 +65,19 @@ std::vector<Outcome> flyCases(const std::vector<Case>& cases) {
   for (const Case& c : cases)
     for (int seed = 1; seed <= kSeeds; ++seed) jobs.push_back({&c, seed});
   std::vector<Outcome> out(jobs.size());
-  std::mutex m;
-  std::size_t next = 0;
-  auto worker = [&] {
-    for (;;) {
-      std::size_t i;
-      {
-        std::lock_guard<std::mutex> lock(m);
-        if (next >= jobs.size()) return;
-        i = next++;
-      }
-      const Case& c = *jobs[i].c;
-      std::vector<std::string> sets = {"seed=" + std::to_string(jobs[i].seed),
-                                       "faults=[{at_s: " + std::to_string(kFaultAt_s) + ", " + c.fault + "}]"};
-      sets.insert(sets.end(), c.extra_sets.begin(), c.extra_sets.end());
-      try {
-        const RunResult r =
-            runScenario(loadScenario(std::string(PAMPC_SOURCE_DIR) + "/sim/scenarios/circle-2ms.yaml", sets), {});
-        out[i].summary = r.summary;
-        out[i].recovery_s = recoverySeconds(r.rows, kFaultAt_s, kFaultAt_s + c.duration_s);
-      } catch (const std::exception& e) {
-        out[i].error = e.what();
-      }
+  test::onTwoThreads(jobs.size(), [&](std::size_t i) {
+    const Case& c = *jobs[i].c;
+    std::vector<std::string> sets = {"seed=" + std::to_string(jobs[i].seed),
+                                     "faults=[{at_s: " + std::to_string(kFaultAt_s) + ", " + c.fault + "}]"};
+    sets.insert(sets.end(), c.extra_sets.begin(), c.extra_sets.end());
+    try {
+      const RunResult r = runScenario(loadScenario(test::scenarioPath("circle-2ms"), sets), {});
+      out[i].summary = r.summary;
+      out[i].recovery_s = recoverySeconds(r.rows, kFaultAt_s, kFaultAt_s + c.duration_s);
+    } catch (const std::exception& e) {
+      out[i].error = e.what();
     }
-  };
-  std::thread a(worker), b(worker);
-  a.join();
-  b.join();
+  });
   return out;
 }
 

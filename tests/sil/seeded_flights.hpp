@@ -27,10 +27,9 @@ struct Flight {
   std::vector<std::string> sets;
 };
 
-// Flies every flight of the list on two threads; results in list order.
-inline std::vector<Summary> flyAll(const std::vector<Flight>& flights) {
-  std::vector<Summary> out(flights.size());
-  std::vector<std::string> errors(flights.size());
+// Calls job(i) for i in [0, n) on two threads (the machines have two cores), each index once.
+template <class Job>
+void onTwoThreads(std::size_t n, Job job) {
   std::mutex m;
   std::size_t next = 0;
   auto worker = [&] {
@@ -38,21 +37,30 @@ inline std::vector<Summary> flyAll(const std::vector<Flight>& flights) {
       std::size_t i;
       {
         std::lock_guard<std::mutex> lock(m);
-        if (next >= flights.size()) return;
+        if (next >= n) return;
         i = next++;
       }
-      RunOptions opt;
-      opt.mode = flights[i].mode;
-      try {
-        out[i] = runScenario(loadScenario(scenarioPath(flights[i].scenario), flights[i].sets), opt).summary;
-      } catch (const std::exception& e) {
-        errors[i] = e.what();
-      }
+      job(i);
     }
   };
   std::thread a(worker), b(worker);
   a.join();
   b.join();
+}
+
+// Flies every flight of the list on two threads; results in list order.
+inline std::vector<Summary> flyAll(const std::vector<Flight>& flights) {
+  std::vector<Summary> out(flights.size());
+  std::vector<std::string> errors(flights.size());
+  onTwoThreads(flights.size(), [&](std::size_t i) {
+    RunOptions opt;
+    opt.mode = flights[i].mode;
+    try {
+      out[i] = runScenario(loadScenario(scenarioPath(flights[i].scenario), flights[i].sets), opt).summary;
+    } catch (const std::exception& e) {
+      errors[i] = e.what();
+    }
+  });
   for (std::size_t i = 0; i < flights.size(); ++i) EXPECT_EQ(errors[i], "") << flights[i].scenario;
   return out;
 }
