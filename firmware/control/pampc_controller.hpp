@@ -54,9 +54,7 @@
 #include "firmware/ocp/pampc_ocp.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
 #include "firmware/solver/sqp_rti.hpp"
-#if __has_include("firmware/solver/sqp_rti_instances.hpp")
 #include "firmware/solver/sqp_rti_instances.hpp"  // the solver sizes compiled once (extern)
-#endif
 
 namespace pampc {
 
@@ -71,61 +69,11 @@ class PampcController {
 
   // Validates p (controller_params.hpp) and applies it; on any refusal the previous set stays in
   // force and *reason (may be null) names the problem.
-  Status configure(const ControllerParams<S>& p, const char** reason) {
-    const char* dummy = nullptr;
-    const char** why = reason ? reason : &dummy;
-    const Status v = validate(p, N_MAX, why);
-    if (v != Status::kOk) return v;
-    if (std::fabs(p.gravity_m_s2 - ocp_.model().gravity_m_s2) > S(1e-4)) {
-      *why = "gravity_m_s2 must equal the OCP model's gravity";
-      return Status::kInvalidArgument;
-    }
-    const Status a = applyToOcp(p);
-    if (a != Status::kOk) {
-      *why = "the OCP refused the parameters (kept the previous set)";
-      if (configured_) (void)applyToOcp(params_);
-      return a;
-    }
-    params_ = p;
-    references_.setGravity(p.gravity_m_s2);
-    // switched off: the last estimate must not stay in the model and the references
-    if (!p.disturbance_observer) resetDisturbance();
-    camera_can_aim_ = cameraYawOffset(p.camera.q_B_C, camera_yaw_offset_rad_);
-    configured_ = true;
-    return Status::kOk;
-  }
+  Status configure(const ControllerParams<S>& p, const char** reason);
 
   // Forward simulation of hover from the estimate, SQP to convergence, first linearisation.
   // kNonFiniteInput / kInvalidArgument for a bad estimate; the controller then stays idle.
-  Status initialise(const StateEstimate<S>& est) {
-    if (!configured_) {
-      const Status c = configure(params_, nullptr);  // the defaults
-      if (c != Status::kOk) return c;
-    }
-    State x;
-    const Status es = sanitiseEstimate(est, x);
-    if (es != Status::kOk) return es;
-    initialised_ = false;
-    resetDisturbance();
-    const S t0 = est.stamp_s;
-    updateNodes(t0);
-    (void)ocp_.holdFieldOfViewFrom(x);
-    Status s = solver_.initialise(ocp_, x, hoverInput());
-    if (s != Status::kOk) return s;
-    s = solver_.solveToConvergence(ocp_, x, params_.init_max_iterations, params_.init_tolerance);
-    if (!isUsable(s)) return s;
-    storeSolution(t0);
-    // linearise for the first feedback (same tick in the app)
-    updateNodes(t0);
-    (void)ocp_.holdFieldOfViewFrom(solver_.state(0));
-    const Status ps = solver_.prepare(ocp_);
-    if (!isUsable(ps)) return ps;
-    initialised_ = true;
-    needs_reinit_ = false;
-    last_thrust_ = hoverInput()[0];
-    last_rates_.setZero();
-    return Status::kOk;
-  }
+  Status initialise(const StateEstimate<S>& est);
 
   // Hover setpoint (m, rad). free_heading: no yaw cost (yaw_rad ignored, may be NaN). A
   // non-finite setpoint is refused (kNonFiniteInput, counted in reference_refused) and the
@@ -148,26 +96,7 @@ class PampcController {
   // position_w + velocity_w * (t - poi.stamp_s) along the horizon); with K_MAX > 1 and clusters
   // in the measurement, its first K_MAX clusters instead (a count outside [0, kClustersMax]
   // makes the tick's points unusable, as a non-finite point does: the last ones are held).
-  RateCommand<S> feedback(const StateEstimate<S>& est, const PoiMeasurement<S>& poi, S t_now_s) {
-    Poi set;
-    set.count = poi.valid ? 1 : 0;
-    set.position_w[0] = poi.position_w;
-    set.velocity_w[0] = poi.velocity_w;
-    set.weight[0] = S(1);
-    if constexpr (K_MAX > 1) {
-      const int n = poi.cluster_count;
-      if (poi.valid && n != 0) {
-        const bool count_ok = n > 0 && n <= PoiMeasurement<S>::kClustersMax;
-        set.count = count_ok ? (n < K_MAX ? n : K_MAX) : 0;  // 0: unusable (storePoi)
-        for (int k = 0; k < set.count; ++k) {
-          set.position_w[k] = poi.cluster_position_w[k];
-          set.velocity_w[k] = poi.velocity_w;
-          set.weight[k] = poi.cluster_weight[k];
-        }
-      }
-    }
-    return feedbackPoints(est, set, poi.stamp_s, t_now_s);
-  }
+  RateCommand<S> feedback(const StateEstimate<S>& est, const PoiMeasurement<S>& poi, S t_now_s);
 
   // Same, with a deadline overrun flagged by the caller for this tick.
   RateCommand<S> feedback(const StateEstimate<S>& est, const PoiMeasurement<S>& poi, S t_now_s,
@@ -178,88 +107,10 @@ class PampcController {
 
   // The tick's feedback with up to K_MAX weighted points (count 0: no perception this tick).
   RateCommand<S> feedbackPoints(const StateEstimate<S>& est, const Poi& points, S points_stamp_s,
-                                S t_now_s) {
-    RateCommand<S> cmd;
-    cmd.stamp_s = std::isfinite(t_now_s) ? t_now_s : S(0);
-    ++counters_.ticks;
-    storePoi(points, points_stamp_s, t_now_s);
-
-    if (!initialised_) {
-      cmd.thrust_m_s2 = params_.bounds.min_thrust;
-      cmd.bodyrate_rad_s.setZero();
-      cmd.source = CommandSource::kIdle;
-      cmd.solver_status = Status::kNotInitialised;
-      ++counters_.idle_ticks;
-      overrun_pending_ = false;
-      return cmd;
-    }
-
-    std::uint16_t reasons = kFallbackNone;
-    State x_hat;
-    const std::uint16_t est_reasons = checkEstimate(est, t_now_s, x_hat);
-    reasons |= est_reasons;
-    if (reference_fault_) reasons |= kFallbackReferenceNonFinite;
-    if (overrun_pending_) reasons |= kFallbackDeadlineOverrun;
-    if (!std::isfinite(t_now_s)) reasons |= kFallbackEstimateStale;
-    overrun_pending_ = false;
-
-    Status solver_status = Status::kOk;
-    bool have_command = false;
-    if (reasons == kFallbackNone) {
-      if (needs_reinit_) reinitialise(x_hat, t_now_s);
-      x_hat.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
-          x_hat.template segment<4>(sx::kQuat), solver_.state(0).template segment<4>(sx::kQuat));
-      observeDisturbance(x_hat, est.stamp_s);
-      if (params_.latency_compensation_s > S(0)) predictForward(x_hat, params_.latency_compensation_s);
-      solver_status = inject_failure_ ? Status::kNonFiniteResult : solver_.feedback(ocp_, x_hat);
-      if (isUsable(solver_status) && solutionUsable()) {
-        const Input& u0 = solver_.input(0);
-        cmd.thrust_m_s2 = u0[su::kThrust];
-        cmd.bodyrate_rad_s = u0.template segment<3>(su::kRate);
-        if (solver_.horizonNodes() > 1) {
-          cmd.angular_accel_rad_s2 =
-              (solver_.input(1).template segment<3>(su::kRate) - cmd.bodyrate_rad_s) / ocp_.dt();
-        }
-        cmd.source = CommandSource::kPampc;
-        storeSolution(t_now_s);
-        have_command = true;
-      } else {
-        if (isUsable(solver_status)) solver_status = Status::kNonFiniteResult;
-        reasons |= kFallbackSolverFailed;
-        needs_reinit_ = true;
-      }
-    }
-    if (!have_command) {
-      fallbackCommand(est, est_reasons == kFallbackNone, t_now_s, cmd);
-      have_previous_estimate_ = false;  // the next innovation would span commands not our own
-    }
-    cmd.fallback_reasons = reasons;
-    cmd.solver_status = solver_status;
-    outputEdge(cmd);
-    count(cmd);
-    last_thrust_ = cmd.thrust_m_s2;
-    last_rates_ = cmd.bodyrate_rad_s;
-    return cmd;
-  }
+                                S t_now_s);
 
   // Preparation for the next tick (t_now_s: this tick's time, the same as given to feedback).
-  Status prepare(S t_now_s) {
-    if (!initialised_) return Status::kNotInitialised;
-    if (!std::isfinite(t_now_s)) {
-      ++counters_.prepare_failures;
-      return Status::kNonFiniteInput;
-    }
-    const int shifts = static_cast<int>(std::round(params_.control_period_s / params_.dt_s));
-    for (int k = 0; k < shifts && k < solver_.horizonNodes(); ++k) solver_.shift(ocp_);
-    updateNodes(t_now_s + params_.control_period_s);
-    (void)ocp_.holdFieldOfViewFrom(solver_.state(0));
-    const Status s = solver_.prepare(ocp_);
-    if (!isUsable(s)) {
-      ++counters_.prepare_failures;
-      needs_reinit_ = true;
-    }
-    return s;
-  }
+  Status prepare(S t_now_s);
 
   // The app saw the last tick overrun its deadline: the next feedback falls back (replays the
   // last solution without solving) and counts it.
@@ -290,195 +141,35 @@ class PampcController {
     return u;
   }
 
-  Status applyToOcp(const ControllerParams<S>& p) {
-    Status s = ocp_.setWeights(p.weights);
-    if (s != Status::kOk) return s;
-    s = ocp_.setBounds(p.bounds);
-    if (s != Status::kOk) return s;
-    s = ocp_.setCamera(p.camera);
-    if (s != Status::kOk) return s;
-    s = ocp_.setHorizon(::pampc::horizonNodes(p), p.dt_s);
-    if (s != Status::kOk) return s;
-    s = ocp_.setIntegratorSubsteps(p.integrator_substeps);
-    if (s != Status::kOk) return s;
-    s = ocp_.setPerceptionResidual(p.perception_residual == 0 ? PerceptionResidualForm::kImagePlane
-                                                              : PerceptionResidualForm::kBearing);
-    if (s != Status::kOk) return s;
-    s = ocp_.setPerceptionWeightUnit(p.perception_weight_unit == 1 ? PerceptionWeightUnit::kPixel
-                                                                   : PerceptionWeightUnit::kNormalised);
-    if (s != Status::kOk) return s;
-    return ocp_.setPerceptionEnabled(p.perception_enabled);
-  }
+  Status applyToOcp(const ControllerParams<S>& p);
 
   // Finite, normalisable quaternion within tolerance; x gets the normalised state.
-  Status sanitiseEstimate(const StateEstimate<S>& est, State& x) const {
-    if (!est.x.allFinite() || !std::isfinite(est.stamp_s)) return Status::kNonFiniteInput;
-    if (!est.valid) return Status::kInvalidArgument;
-    x = est.x;
-    Vec4<S> q = x.template segment<4>(sx::kQuat);
-    if (std::fabs(q.norm() - S(1)) > params_.estimate_quaternion_norm_tolerance ||
-        !quat::normalise(q)) {
-      return Status::kInvalidArgument;
-    }
-    x.template segment<4>(sx::kQuat) = q;
-    return Status::kOk;
-  }
+  Status sanitiseEstimate(const StateEstimate<S>& est, State& x) const;
 
-  std::uint16_t checkEstimate(const StateEstimate<S>& est, S t_now_s, State& x) const {
-    const Status s = sanitiseEstimate(est, x);
-    if (s == Status::kNonFiniteInput) return kFallbackEstimateNonFinite;
-    if (s != Status::kOk) return kFallbackEstimateInvalid;
-    const S age = t_now_s - est.stamp_s;
-    // older than the timeout, or from the future beyond it (a clock mix-up): not usable
-    if (!(age <= params_.estimate_stale_timeout_s) || age < -params_.estimate_stale_timeout_s)
-      return kFallbackEstimateStale;
-    return kFallbackNone;
-  }
+  std::uint16_t checkEstimate(const StateEstimate<S>& est, S t_now_s, State& x) const;
 
   // The reference policy of setHoverReference / setTrajectoryReference (their comments).
-  Status noteReference(Status s) {
-    if (s == Status::kOk) {
-      have_reference_ = true;
-      reference_fault_ = false;
-    } else if (s == Status::kNonFiniteInput) {
-      ++counters_.reference_refused;
-      reference_fault_ = !have_reference_;
-    }
-    return s;
-  }
+  Status noteReference(Status s);
 
   // The tick's points; when unusable (non-finite, a bad count, or a stamp more than
   // poi_stale_timeout_s from now), the last usable ones while younger than poi_hold_s.
-  void storePoi(const Poi& points, S stamp_s, S t_now_s) {
-    poi_ = points;
-    poi_stamp_s_ = stamp_s;
-    const S poi_age = t_now_s - stamp_s;  // stale, or from the future (a clock mix-up): unusable
-    bool ok = std::isfinite(poi_age) && poi_age <= params_.poi_stale_timeout_s &&
-              poi_age >= -params_.poi_stale_timeout_s && points.count >= 1 && points.count <= K_MAX;
-    for (int k = 0; ok && k < points.count; ++k) {
-      ok = points.position_w[k].allFinite() && points.velocity_w[k].allFinite() &&
-           std::isfinite(points.weight[k]) && points.weight[k] >= S(0);
-    }
-    poi_usable_ = ok;
-    if (ok) {  // the heading policy keeps aiming at the last known point while none arrives
-      aim_poi_ = points;
-      aim_poi_stamp_s_ = stamp_s;
-      have_aim_poi_ = true;
-      return;
-    }
-    if (params_.perception_enabled) ++counters_.poi_dropped;
-    const S age = t_now_s - aim_poi_stamp_s_;
-    if (have_aim_poi_ && age >= S(0) && age <= params_.poi_hold_s) {
-      poi_ = aim_poi_;
-      poi_stamp_s_ = aim_poi_stamp_s_;
-      poi_usable_ = true;
-      if (params_.perception_enabled) ++counters_.poi_held;
-    }
-  }
+  void storePoi(const Poi& points, S stamp_s, S t_now_s);
 
   // Weighted centroid of the last usable points, extrapolated to t_s (two-step heading).
-  bool aimPointAt(S t_s, Vec3<S>& p_w) const {
-    if (!have_aim_poi_) return false;
-    Vec3<S> sum = Vec3<S>::Zero();
-    S w_sum = S(0);
-    for (int k = 0; k < aim_poi_.count; ++k) {
-      const S w = aim_poi_.weight[k];
-      sum += w * (aim_poi_.position_w[k] + aim_poi_.velocity_w[k] * (t_s - aim_poi_stamp_s_));
-      w_sum += w;
-    }
-    if (!(w_sum > S(0))) return false;
-    p_w = sum / w_sum;
-    return p_w.allFinite();
-  }
+  bool aimPointAt(S t_s, Vec3<S>& p_w) const;
 
   // References and points of interest at the node times t0 + latency + i dt.
-  void updateNodes(S t_tick_s) {
-    const int n = ::pampc::horizonNodes(params_);
-    const S dt = params_.dt_s;
-    const S t0 = t_tick_s + params_.latency_compensation_s;
-    const bool have_solution = solver_.isInitialised() && solver_.horizonNodes() >= n;
-    for (int i = 0; i <= n; ++i) {
-      const S t_i = t0 + S(i) * dt;
-      NodeReference<S> ref = references_.sample(t_i);
-      Vec3<S> aim_w;
-      if (params_.heading_to_poi && camera_can_aim_ && aimPointAt(t_i, aim_w))
-        (void)aimHeadingAt(ref, aim_w, params_.camera.q_B_C, camera_yaw_offset_rad_);
-      if (have_solution) {  // keep the reference quaternion in the hemisphere of the prediction
-        ref.x_ref.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
-            ref.x_ref.template segment<4>(sx::kQuat), solver_.state(i).template segment<4>(sx::kQuat));
-      }
-      (void)ocp_.setReference(i, ref);  // finite by construction (references are checked on set)
-      if (i < n) {
-        Poi node_poi;
-        node_poi.count = 0;
-        if (poi_usable_) {
-          node_poi.count = poi_.count;
-          for (int k = 0; k < poi_.count; ++k) {
-            node_poi.position_w[k] = poi_.position_w[k] + poi_.velocity_w[k] * (t_i - poi_stamp_s_);
-            node_poi.velocity_w[k] = poi_.velocity_w[k];
-            node_poi.weight[k] = poi_.weight[k];
-          }
-        }
-        if (ocp_.setPoi(i, node_poi) != Status::kOk) {
-          node_poi.count = 0;
-          (void)ocp_.setPoi(i, node_poi);
-        }
-      }
-    }
-  }
+  void updateNodes(S t_tick_s);
 
-  bool solutionUsable() const {
-    const PampcBounds<S>& b = params_.bounds;
-    const S tol = S(1e-3);
-    const int n = solver_.horizonNodes();
-    for (int i = 0; i < n; ++i) {
-      const Input& u = solver_.input(i);
-      if (!u.allFinite()) return false;
-      if (u[0] < b.min_thrust - S(0.05) * b.max_thrust || u[0] > b.max_thrust * S(1.05)) return false;
-      if (u.template segment<2>(1).cwiseAbs().maxCoeff() > b.max_bodyrate_xy * S(1.05) + tol) return false;
-      if (std::fabs(u[3]) > b.max_bodyrate_z * S(1.05) + tol) return false;
-    }
-    return solver_.state(0).allFinite() && solver_.state(n).allFinite();
-  }
+  bool solutionUsable() const;
 
-  void storeSolution(S t_s) {
-    const int n = solver_.horizonNodes();
-    for (int i = 0; i < n; ++i) solution_u_[i] = solver_.input(i);
-    solution_nodes_ = n;
-    solution_dt_s_ = ocp_.dt();
-    solution_t_s_ = t_s;
-    have_solution_ = true;
-  }
+  void storeSolution(S t_s);
 
   void fallbackCommand(const StateEstimate<S>& est, bool estimate_ok, S t_now_s,
-                       RateCommand<S>& cmd) {
-    const S age = t_now_s - solution_t_s_;
-    if (have_solution_ && age >= S(0) && age < params_.shifted_solution_max_age_s) {
-      int k = static_cast<int>(std::floor(age / solution_dt_s_));
-      if (k >= solution_nodes_) k = solution_nodes_ - 1;
-      const Input& u = solution_u_[k];
-      cmd.thrust_m_s2 = u[su::kThrust];
-      cmd.bodyrate_rad_s = u.template segment<3>(su::kRate);
-      cmd.source = CommandSource::kShiftedSolution;
-      return;
-    }
-    const HoverHoldOutput<S> h = hoverHoldLaw(params_, est.x, estimate_ok);
-    cmd.thrust_m_s2 = h.thrust_m_s2;
-    cmd.bodyrate_rad_s = h.bodyrate_rad_s;
-    cmd.source = CommandSource::kHoverHold;
-    needs_reinit_ = true;  // the solver's trajectory no longer describes the flight
-  }
+                       RateCommand<S>& cmd);
 
   // Forward simulation of hover from x (after a failure or a long fallback), then linearise.
-  void reinitialise(const State& x, S t_now_s) {
-    ++counters_.reinitialisations;
-    resetDisturbance();
-    updateNodes(t_now_s);
-    (void)ocp_.holdFieldOfViewFrom(x);
-    if (solver_.initialise(ocp_, x, hoverInput()) != Status::kOk) return;
-    if (!isUsable(solver_.prepare(ocp_))) return;
-    needs_reinit_ = false;
-  }
+  void reinitialise(const State& x, S t_now_s);
 
   // An estimator reset shows as a position jump this large against the model's prediction (m).
   static constexpr S kEstimatorResetJumpM = S(0.3);
@@ -497,109 +188,16 @@ class PampcController {
 
   // One observer innovation: this estimate against the model's prediction of it from the
   // previous one with the last command held. x is the sanitised estimate, stamp its validity time.
-  void observeDisturbance(const State& x, S stamp_s) {
-    if (!params_.disturbance_observer) return;
-    const S dt = stamp_s - previous_estimate_stamp_s_;
-    if (have_previous_estimate_ && !(dt > S(0))) return;  // the same estimate again: nothing new
-    if (have_previous_estimate_ && dt <= S(0.1)) {
-      State predicted = previous_estimate_;
-      predictForward(predicted, dt);
-      const S jump = (x.template segment<3>(sx::kPos) - predicted.template segment<3>(sx::kPos)).norm();
-      if (jump > kEstimatorResetJumpM) {
-        ++counters_.disturbance_resets;
-        resetDisturbance();
-      } else if (disturbance_.update(x.template segment<3>(sx::kVel), predicted.template segment<3>(sx::kVel),
-                                     dt, params_.disturbance)) {
-        applyDisturbance();
-      }
-    }
-    previous_estimate_ = x;
-    previous_estimate_stamp_s_ = stamp_s;
-    have_previous_estimate_ = true;
-  }
+  void observeDisturbance(const State& x, S stamp_s);
 
   // RK4 of the model over dt_s with the last command held (compute + actuation delay).
-  void predictForward(State& x, S dt_s) const {
-    Input u;
-    u << last_thrust_, last_rates_;
-    const int steps = 1 + static_cast<int>(dt_s / S(0.01));
-    const S h = dt_s / S(steps);
-    const QuadrotorDynamics<S>& f = ocp_.model();
-    State k1, k2, k3, k4;
-    State y = x;
-    for (int i = 0; i < steps; ++i) {
-      f.evaluate(y, u, k1);
-      f.evaluate(State(y + S(0.5) * h * k1), u, k2);
-      f.evaluate(State(y + S(0.5) * h * k2), u, k3);
-      f.evaluate(State(y + h * k3), u, k4);
-      y += (h / S(6)) * (k1 + S(2) * k2 + S(2) * k3 + k4);
-    }
-    Vec4<S> q = y.template segment<4>(sx::kQuat);
-    if (y.allFinite() && quat::normalise(q)) {
-      y.template segment<4>(sx::kQuat) = q;
-      x = y;
-    }
-  }
+  void predictForward(State& x, S dt_s) const;
 
   // Clamp and check at the output edge (PX4 style): nothing non-finite or out of bounds leaves.
   // What it had to do is recorded in cmd.edge_flags and counted before the clamp hides it.
-  void outputEdge(RateCommand<S>& cmd) {
-    const PampcBounds<S>& b = params_.bounds;
-    // beyond rounding: a bound respected by the QP may come out a few ulps outside
-    auto outside = [](S value, S lo, S hi) {
-      const S tol = S(1e-4) * (S(1) + std::fmax(std::fabs(lo), std::fabs(hi)));
-      return value < lo - tol || value > hi + tol;
-    };
-    std::uint8_t flags = kEdgeNone;
-    bool clamped = false;
-    if (!std::isfinite(cmd.thrust_m_s2)) {
-      cmd.thrust_m_s2 = params_.gravity_m_s2;
-      flags |= kEdgeNonFinite;
-    } else if (outside(cmd.thrust_m_s2, b.min_thrust, b.max_thrust)) {
-      flags |= kEdgeOutOfBounds;
-    }
-    const Vec3<S> lim(b.max_bodyrate_xy, b.max_bodyrate_xy, b.max_bodyrate_z);
-    for (int i = 0; i < 3; ++i) {
-      S w = cmd.bodyrate_rad_s[i];
-      if (!std::isfinite(w)) {
-        w = S(0);
-        flags |= kEdgeNonFinite;
-      } else if (outside(w, -lim[i], lim[i])) {
-        flags |= kEdgeOutOfBounds;
-      }
-      const S wc = std::fmin(std::fmax(w, -lim[i]), lim[i]);
-      clamped = clamped || (wc != w);
-      cmd.bodyrate_rad_s[i] = wc;
-      S a = cmd.angular_accel_rad_s2[i];
-      if (!std::isfinite(a)) a = S(0);
-      // |w_dot| no more than the full rate range per shooting interval
-      const S a_lim = S(2) * lim[i] / params_.dt_s;
-      cmd.angular_accel_rad_s2[i] = std::fmin(std::fmax(a, -a_lim), a_lim);
-    }
-    const S tc = std::fmin(std::fmax(cmd.thrust_m_s2, b.min_thrust), b.max_thrust);
-    clamped = clamped || (tc != cmd.thrust_m_s2) || (flags & kEdgeNonFinite) != 0;
-    cmd.thrust_m_s2 = tc;
-    cmd.edge_flags = flags;
-    if (clamped) ++counters_.output_clamped;
-    if (flags & kEdgeNonFinite) ++counters_.pre_clamp_non_finite;
-    if (flags & kEdgeOutOfBounds) ++counters_.pre_clamp_out_of_bounds;
-  }
+  void outputEdge(RateCommand<S>& cmd);
 
-  void count(const RateCommand<S>& cmd) {
-    switch (cmd.source) {
-      case CommandSource::kPampc: ++counters_.pampc_ticks; break;
-      case CommandSource::kShiftedSolution: ++counters_.shifted_solution_ticks; break;
-      case CommandSource::kHoverHold: ++counters_.hover_hold_ticks; break;
-      case CommandSource::kIdle: ++counters_.idle_ticks; break;
-    }
-    const std::uint16_t r = cmd.fallback_reasons;
-    if (r & kFallbackSolverFailed) ++counters_.solver_failures;
-    if (r & kFallbackEstimateNonFinite) ++counters_.estimate_non_finite;
-    if (r & kFallbackEstimateStale) ++counters_.estimate_stale;
-    if (r & kFallbackEstimateInvalid) ++counters_.estimate_invalid;
-    if (r & kFallbackDeadlineOverrun) ++counters_.deadline_overruns;
-    if (r & kFallbackReferenceNonFinite) ++counters_.reference_non_finite;
-  }
+  void count(const RateCommand<S>& cmd);
 
   ControllerParams<S> params_;
   Ocp ocp_;
@@ -638,8 +236,484 @@ class PampcController {
   bool inject_failure_ = false;
 };
 
-// Compiled once in control_instantiations.cpp; other translation units link them.
+// ---- Member definitions ----
+// Outside the class on purpose: GCC instantiates in-class (implicitly inline) members again in
+// every translation unit that calls them, extern template or not, to inline them. Defined here,
+// a user of an instantiated size (the extern declarations at the end) compiles none of this.
+
+template <typename S, int N_MAX, int K_MAX>
+Status PampcController<S, N_MAX, K_MAX>::configure(const ControllerParams<S>& p,
+                                                  const char** reason) {
+  const char* dummy = nullptr;
+  const char** why = reason ? reason : &dummy;
+  const Status v = validate(p, N_MAX, why);
+  if (v != Status::kOk) return v;
+  if (std::fabs(p.gravity_m_s2 - ocp_.model().gravity_m_s2) > S(1e-4)) {
+    *why = "gravity_m_s2 must equal the OCP model's gravity";
+    return Status::kInvalidArgument;
+  }
+  const Status a = applyToOcp(p);
+  if (a != Status::kOk) {
+    *why = "the OCP refused the parameters (kept the previous set)";
+    if (configured_) (void)applyToOcp(params_);
+    return a;
+  }
+  params_ = p;
+  references_.setGravity(p.gravity_m_s2);
+  // switched off: the last estimate must not stay in the model and the references
+  if (!p.disturbance_observer) resetDisturbance();
+  camera_can_aim_ = cameraYawOffset(p.camera.q_B_C, camera_yaw_offset_rad_);
+  configured_ = true;
+  return Status::kOk;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+Status PampcController<S, N_MAX, K_MAX>::initialise(const StateEstimate<S>& est) {
+  if (!configured_) {
+    const Status c = configure(params_, nullptr);  // the defaults
+    if (c != Status::kOk) return c;
+  }
+  State x;
+  const Status es = sanitiseEstimate(est, x);
+  if (es != Status::kOk) return es;
+  initialised_ = false;
+  resetDisturbance();
+  const S t0 = est.stamp_s;
+  updateNodes(t0);
+  (void)ocp_.holdFieldOfViewFrom(x);
+  Status s = solver_.initialise(ocp_, x, hoverInput());
+  if (s != Status::kOk) return s;
+  s = solver_.solveToConvergence(ocp_, x, params_.init_max_iterations, params_.init_tolerance);
+  if (!isUsable(s)) return s;
+  storeSolution(t0);
+  // linearise for the first feedback (same tick in the app)
+  updateNodes(t0);
+  (void)ocp_.holdFieldOfViewFrom(solver_.state(0));
+  const Status ps = solver_.prepare(ocp_);
+  if (!isUsable(ps)) return ps;
+  initialised_ = true;
+  needs_reinit_ = false;
+  last_thrust_ = hoverInput()[0];
+  last_rates_.setZero();
+  return Status::kOk;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+RateCommand<S> PampcController<S, N_MAX, K_MAX>::feedback(const StateEstimate<S>& est,
+                                                         const PoiMeasurement<S>& poi, S t_now_s) {
+  Poi set;
+  set.count = poi.valid ? 1 : 0;
+  set.position_w[0] = poi.position_w;
+  set.velocity_w[0] = poi.velocity_w;
+  set.weight[0] = S(1);
+  if constexpr (K_MAX > 1) {
+    const int n = poi.cluster_count;
+    if (poi.valid && n != 0) {
+      const bool count_ok = n > 0 && n <= PoiMeasurement<S>::kClustersMax;
+      set.count = count_ok ? (n < K_MAX ? n : K_MAX) : 0;  // 0: unusable (storePoi)
+      for (int k = 0; k < set.count; ++k) {
+        set.position_w[k] = poi.cluster_position_w[k];
+        set.velocity_w[k] = poi.velocity_w;
+        set.weight[k] = poi.cluster_weight[k];
+      }
+    }
+  }
+  return feedbackPoints(est, set, poi.stamp_s, t_now_s);
+}
+
+template <typename S, int N_MAX, int K_MAX>
+RateCommand<S> PampcController<S, N_MAX, K_MAX>::feedbackPoints(const StateEstimate<S>& est,
+                                                               const Poi& points, S points_stamp_s,
+                                                               S t_now_s) {
+  RateCommand<S> cmd;
+  cmd.stamp_s = std::isfinite(t_now_s) ? t_now_s : S(0);
+  ++counters_.ticks;
+  storePoi(points, points_stamp_s, t_now_s);
+
+  if (!initialised_) {
+    cmd.thrust_m_s2 = params_.bounds.min_thrust;
+    cmd.bodyrate_rad_s.setZero();
+    cmd.source = CommandSource::kIdle;
+    cmd.solver_status = Status::kNotInitialised;
+    ++counters_.idle_ticks;
+    overrun_pending_ = false;
+    return cmd;
+  }
+
+  std::uint16_t reasons = kFallbackNone;
+  State x_hat;
+  const std::uint16_t est_reasons = checkEstimate(est, t_now_s, x_hat);
+  reasons |= est_reasons;
+  if (reference_fault_) reasons |= kFallbackReferenceNonFinite;
+  if (overrun_pending_) reasons |= kFallbackDeadlineOverrun;
+  if (!std::isfinite(t_now_s)) reasons |= kFallbackEstimateStale;
+  overrun_pending_ = false;
+
+  Status solver_status = Status::kOk;
+  bool have_command = false;
+  if (reasons == kFallbackNone) {
+    if (needs_reinit_) reinitialise(x_hat, t_now_s);
+    x_hat.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
+        x_hat.template segment<4>(sx::kQuat), solver_.state(0).template segment<4>(sx::kQuat));
+    observeDisturbance(x_hat, est.stamp_s);
+    if (params_.latency_compensation_s > S(0)) predictForward(x_hat, params_.latency_compensation_s);
+    solver_status = inject_failure_ ? Status::kNonFiniteResult : solver_.feedback(ocp_, x_hat);
+    if (isUsable(solver_status) && solutionUsable()) {
+      const Input& u0 = solver_.input(0);
+      cmd.thrust_m_s2 = u0[su::kThrust];
+      cmd.bodyrate_rad_s = u0.template segment<3>(su::kRate);
+      if (solver_.horizonNodes() > 1) {
+        cmd.angular_accel_rad_s2 =
+            (solver_.input(1).template segment<3>(su::kRate) - cmd.bodyrate_rad_s) / ocp_.dt();
+      }
+      cmd.source = CommandSource::kPampc;
+      storeSolution(t_now_s);
+      have_command = true;
+    } else {
+      if (isUsable(solver_status)) solver_status = Status::kNonFiniteResult;
+      reasons |= kFallbackSolverFailed;
+      needs_reinit_ = true;
+    }
+  }
+  if (!have_command) {
+    fallbackCommand(est, est_reasons == kFallbackNone, t_now_s, cmd);
+    have_previous_estimate_ = false;  // the next innovation would span commands not our own
+  }
+  cmd.fallback_reasons = reasons;
+  cmd.solver_status = solver_status;
+  outputEdge(cmd);
+  count(cmd);
+  last_thrust_ = cmd.thrust_m_s2;
+  last_rates_ = cmd.bodyrate_rad_s;
+  return cmd;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+Status PampcController<S, N_MAX, K_MAX>::prepare(S t_now_s) {
+  if (!initialised_) return Status::kNotInitialised;
+  if (!std::isfinite(t_now_s)) {
+    ++counters_.prepare_failures;
+    return Status::kNonFiniteInput;
+  }
+  const int shifts = static_cast<int>(std::round(params_.control_period_s / params_.dt_s));
+  for (int k = 0; k < shifts && k < solver_.horizonNodes(); ++k) solver_.shift(ocp_);
+  updateNodes(t_now_s + params_.control_period_s);
+  (void)ocp_.holdFieldOfViewFrom(solver_.state(0));
+  const Status s = solver_.prepare(ocp_);
+  if (!isUsable(s)) {
+    ++counters_.prepare_failures;
+    needs_reinit_ = true;
+  }
+  return s;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+std::uint16_t PampcController<S, N_MAX, K_MAX>::checkEstimate(const StateEstimate<S>& est, S t_now_s,
+                                                             State& x) const {
+  const Status s = sanitiseEstimate(est, x);
+  if (s == Status::kNonFiniteInput) return kFallbackEstimateNonFinite;
+  if (s != Status::kOk) return kFallbackEstimateInvalid;
+  const S age = t_now_s - est.stamp_s;
+  // older than the timeout, or from the future beyond it (a clock mix-up): not usable
+  if (!(age <= params_.estimate_stale_timeout_s) || age < -params_.estimate_stale_timeout_s)
+    return kFallbackEstimateStale;
+  return kFallbackNone;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+Status PampcController<S, N_MAX, K_MAX>::sanitiseEstimate(const StateEstimate<S>& est,
+                                                         State& x) const {
+  if (!est.x.allFinite() || !std::isfinite(est.stamp_s)) return Status::kNonFiniteInput;
+  if (!est.valid) return Status::kInvalidArgument;
+  x = est.x;
+  Vec4<S> q = x.template segment<4>(sx::kQuat);
+  if (std::fabs(q.norm() - S(1)) > params_.estimate_quaternion_norm_tolerance ||
+      !quat::normalise(q)) {
+    return Status::kInvalidArgument;
+  }
+  x.template segment<4>(sx::kQuat) = q;
+  return Status::kOk;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::storePoi(const Poi& points, S stamp_s, S t_now_s) {
+  poi_ = points;
+  poi_stamp_s_ = stamp_s;
+  const S poi_age = t_now_s - stamp_s;  // stale, or from the future (a clock mix-up): unusable
+  bool ok = std::isfinite(poi_age) && poi_age <= params_.poi_stale_timeout_s &&
+            poi_age >= -params_.poi_stale_timeout_s && points.count >= 1 && points.count <= K_MAX;
+  for (int k = 0; ok && k < points.count; ++k) {
+    ok = points.position_w[k].allFinite() && points.velocity_w[k].allFinite() &&
+         std::isfinite(points.weight[k]) && points.weight[k] >= S(0);
+  }
+  poi_usable_ = ok;
+  if (ok) {  // the heading policy keeps aiming at the last known point while none arrives
+    aim_poi_ = points;
+    aim_poi_stamp_s_ = stamp_s;
+    have_aim_poi_ = true;
+    return;
+  }
+  if (params_.perception_enabled) ++counters_.poi_dropped;
+  const S age = t_now_s - aim_poi_stamp_s_;
+  if (have_aim_poi_ && age >= S(0) && age <= params_.poi_hold_s) {
+    poi_ = aim_poi_;
+    poi_stamp_s_ = aim_poi_stamp_s_;
+    poi_usable_ = true;
+    if (params_.perception_enabled) ++counters_.poi_held;
+  }
+}
+
+template <typename S, int N_MAX, int K_MAX>
+bool PampcController<S, N_MAX, K_MAX>::aimPointAt(S t_s, Vec3<S>& p_w) const {
+  if (!have_aim_poi_) return false;
+  Vec3<S> sum = Vec3<S>::Zero();
+  S w_sum = S(0);
+  for (int k = 0; k < aim_poi_.count; ++k) {
+    const S w = aim_poi_.weight[k];
+    sum += w * (aim_poi_.position_w[k] + aim_poi_.velocity_w[k] * (t_s - aim_poi_stamp_s_));
+    w_sum += w;
+  }
+  if (!(w_sum > S(0))) return false;
+  p_w = sum / w_sum;
+  return p_w.allFinite();
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::updateNodes(S t_tick_s) {
+  const int n = ::pampc::horizonNodes(params_);
+  const S dt = params_.dt_s;
+  const S t0 = t_tick_s + params_.latency_compensation_s;
+  const bool have_solution = solver_.isInitialised() && solver_.horizonNodes() >= n;
+  for (int i = 0; i <= n; ++i) {
+    const S t_i = t0 + S(i) * dt;
+    NodeReference<S> ref = references_.sample(t_i);
+    Vec3<S> aim_w;
+    if (params_.heading_to_poi && camera_can_aim_ && aimPointAt(t_i, aim_w))
+      (void)aimHeadingAt(ref, aim_w, params_.camera.q_B_C, camera_yaw_offset_rad_);
+    if (have_solution) {  // keep the reference quaternion in the hemisphere of the prediction
+      ref.x_ref.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
+          ref.x_ref.template segment<4>(sx::kQuat), solver_.state(i).template segment<4>(sx::kQuat));
+    }
+    (void)ocp_.setReference(i, ref);  // finite by construction (references are checked on set)
+    if (i < n) {
+      Poi node_poi;
+      node_poi.count = 0;
+      if (poi_usable_) {
+        node_poi.count = poi_.count;
+        for (int k = 0; k < poi_.count; ++k) {
+          node_poi.position_w[k] = poi_.position_w[k] + poi_.velocity_w[k] * (t_i - poi_stamp_s_);
+          node_poi.velocity_w[k] = poi_.velocity_w[k];
+          node_poi.weight[k] = poi_.weight[k];
+        }
+      }
+      if (ocp_.setPoi(i, node_poi) != Status::kOk) {
+        node_poi.count = 0;
+        (void)ocp_.setPoi(i, node_poi);
+      }
+    }
+  }
+}
+
+template <typename S, int N_MAX, int K_MAX>
+Status PampcController<S, N_MAX, K_MAX>::noteReference(Status s) {
+  if (s == Status::kOk) {
+    have_reference_ = true;
+    reference_fault_ = false;
+  } else if (s == Status::kNonFiniteInput) {
+    ++counters_.reference_refused;
+    reference_fault_ = !have_reference_;
+  }
+  return s;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+Status PampcController<S, N_MAX, K_MAX>::applyToOcp(const ControllerParams<S>& p) {
+  Status s = ocp_.setWeights(p.weights);
+  if (s != Status::kOk) return s;
+  s = ocp_.setBounds(p.bounds);
+  if (s != Status::kOk) return s;
+  s = ocp_.setCamera(p.camera);
+  if (s != Status::kOk) return s;
+  s = ocp_.setHorizon(::pampc::horizonNodes(p), p.dt_s);
+  if (s != Status::kOk) return s;
+  s = ocp_.setIntegratorSubsteps(p.integrator_substeps);
+  if (s != Status::kOk) return s;
+  s = ocp_.setPerceptionResidual(p.perception_residual == 0 ? PerceptionResidualForm::kImagePlane
+                                                            : PerceptionResidualForm::kBearing);
+  if (s != Status::kOk) return s;
+  s = ocp_.setPerceptionWeightUnit(p.perception_weight_unit == 1 ? PerceptionWeightUnit::kPixel
+                                                                 : PerceptionWeightUnit::kNormalised);
+  if (s != Status::kOk) return s;
+  return ocp_.setPerceptionEnabled(p.perception_enabled);
+}
+
+template <typename S, int N_MAX, int K_MAX>
+bool PampcController<S, N_MAX, K_MAX>::solutionUsable() const {
+  const PampcBounds<S>& b = params_.bounds;
+  const S tol = S(1e-3);
+  const int n = solver_.horizonNodes();
+  for (int i = 0; i < n; ++i) {
+    const Input& u = solver_.input(i);
+    if (!u.allFinite()) return false;
+    if (u[0] < b.min_thrust - S(0.05) * b.max_thrust || u[0] > b.max_thrust * S(1.05)) return false;
+    if (u.template segment<2>(1).cwiseAbs().maxCoeff() > b.max_bodyrate_xy * S(1.05) + tol) return false;
+    if (std::fabs(u[3]) > b.max_bodyrate_z * S(1.05) + tol) return false;
+  }
+  return solver_.state(0).allFinite() && solver_.state(n).allFinite();
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::storeSolution(S t_s) {
+  const int n = solver_.horizonNodes();
+  for (int i = 0; i < n; ++i) solution_u_[i] = solver_.input(i);
+  solution_nodes_ = n;
+  solution_dt_s_ = ocp_.dt();
+  solution_t_s_ = t_s;
+  have_solution_ = true;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::fallbackCommand(const StateEstimate<S>& est,
+                                                      bool estimate_ok, S t_now_s,
+                                                      RateCommand<S>& cmd) {
+  const S age = t_now_s - solution_t_s_;
+  if (have_solution_ && age >= S(0) && age < params_.shifted_solution_max_age_s) {
+    int k = static_cast<int>(std::floor(age / solution_dt_s_));
+    if (k >= solution_nodes_) k = solution_nodes_ - 1;
+    const Input& u = solution_u_[k];
+    cmd.thrust_m_s2 = u[su::kThrust];
+    cmd.bodyrate_rad_s = u.template segment<3>(su::kRate);
+    cmd.source = CommandSource::kShiftedSolution;
+    return;
+  }
+  const HoverHoldOutput<S> h = hoverHoldLaw(params_, est.x, estimate_ok);
+  cmd.thrust_m_s2 = h.thrust_m_s2;
+  cmd.bodyrate_rad_s = h.bodyrate_rad_s;
+  cmd.source = CommandSource::kHoverHold;
+  needs_reinit_ = true;  // the solver's trajectory no longer describes the flight
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::reinitialise(const State& x, S t_now_s) {
+  ++counters_.reinitialisations;
+  resetDisturbance();
+  updateNodes(t_now_s);
+  (void)ocp_.holdFieldOfViewFrom(x);
+  if (solver_.initialise(ocp_, x, hoverInput()) != Status::kOk) return;
+  if (!isUsable(solver_.prepare(ocp_))) return;
+  needs_reinit_ = false;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::observeDisturbance(const State& x, S stamp_s) {
+  if (!params_.disturbance_observer) return;
+  const S dt = stamp_s - previous_estimate_stamp_s_;
+  if (have_previous_estimate_ && !(dt > S(0))) return;  // the same estimate again: nothing new
+  if (have_previous_estimate_ && dt <= S(0.1)) {
+    State predicted = previous_estimate_;
+    predictForward(predicted, dt);
+    const S jump = (x.template segment<3>(sx::kPos) - predicted.template segment<3>(sx::kPos)).norm();
+    if (jump > kEstimatorResetJumpM) {
+      ++counters_.disturbance_resets;
+      resetDisturbance();
+    } else if (disturbance_.update(x.template segment<3>(sx::kVel), predicted.template segment<3>(sx::kVel),
+                                   dt, params_.disturbance)) {
+      applyDisturbance();
+    }
+  }
+  previous_estimate_ = x;
+  previous_estimate_stamp_s_ = stamp_s;
+  have_previous_estimate_ = true;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::predictForward(State& x, S dt_s) const {
+  Input u;
+  u << last_thrust_, last_rates_;
+  const int steps = 1 + static_cast<int>(dt_s / S(0.01));
+  const S h = dt_s / S(steps);
+  const QuadrotorDynamics<S>& f = ocp_.model();
+  State k1, k2, k3, k4;
+  State y = x;
+  for (int i = 0; i < steps; ++i) {
+    f.evaluate(y, u, k1);
+    f.evaluate(State(y + S(0.5) * h * k1), u, k2);
+    f.evaluate(State(y + S(0.5) * h * k2), u, k3);
+    f.evaluate(State(y + h * k3), u, k4);
+    y += (h / S(6)) * (k1 + S(2) * k2 + S(2) * k3 + k4);
+  }
+  Vec4<S> q = y.template segment<4>(sx::kQuat);
+  if (y.allFinite() && quat::normalise(q)) {
+    y.template segment<4>(sx::kQuat) = q;
+    x = y;
+  }
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::outputEdge(RateCommand<S>& cmd) {
+  const PampcBounds<S>& b = params_.bounds;
+  // beyond rounding: a bound respected by the QP may come out a few ulps outside
+  auto outside = [](S value, S lo, S hi) {
+    const S tol = S(1e-4) * (S(1) + std::fmax(std::fabs(lo), std::fabs(hi)));
+    return value < lo - tol || value > hi + tol;
+  };
+  std::uint8_t flags = kEdgeNone;
+  bool clamped = false;
+  if (!std::isfinite(cmd.thrust_m_s2)) {
+    cmd.thrust_m_s2 = params_.gravity_m_s2;
+    flags |= kEdgeNonFinite;
+  } else if (outside(cmd.thrust_m_s2, b.min_thrust, b.max_thrust)) {
+    flags |= kEdgeOutOfBounds;
+  }
+  const Vec3<S> lim(b.max_bodyrate_xy, b.max_bodyrate_xy, b.max_bodyrate_z);
+  for (int i = 0; i < 3; ++i) {
+    S w = cmd.bodyrate_rad_s[i];
+    if (!std::isfinite(w)) {
+      w = S(0);
+      flags |= kEdgeNonFinite;
+    } else if (outside(w, -lim[i], lim[i])) {
+      flags |= kEdgeOutOfBounds;
+    }
+    const S wc = std::fmin(std::fmax(w, -lim[i]), lim[i]);
+    clamped = clamped || (wc != w);
+    cmd.bodyrate_rad_s[i] = wc;
+    S a = cmd.angular_accel_rad_s2[i];
+    if (!std::isfinite(a)) a = S(0);
+    // |w_dot| no more than the full rate range per shooting interval
+    const S a_lim = S(2) * lim[i] / params_.dt_s;
+    cmd.angular_accel_rad_s2[i] = std::fmin(std::fmax(a, -a_lim), a_lim);
+  }
+  const S tc = std::fmin(std::fmax(cmd.thrust_m_s2, b.min_thrust), b.max_thrust);
+  clamped = clamped || (tc != cmd.thrust_m_s2) || (flags & kEdgeNonFinite) != 0;
+  cmd.thrust_m_s2 = tc;
+  cmd.edge_flags = flags;
+  if (clamped) ++counters_.output_clamped;
+  if (flags & kEdgeNonFinite) ++counters_.pre_clamp_non_finite;
+  if (flags & kEdgeOutOfBounds) ++counters_.pre_clamp_out_of_bounds;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::count(const RateCommand<S>& cmd) {
+  switch (cmd.source) {
+    case CommandSource::kPampc: ++counters_.pampc_ticks; break;
+    case CommandSource::kShiftedSolution: ++counters_.shifted_solution_ticks; break;
+    case CommandSource::kHoverHold: ++counters_.hover_hold_ticks; break;
+    case CommandSource::kIdle: ++counters_.idle_ticks; break;
+  }
+  const std::uint16_t r = cmd.fallback_reasons;
+  if (r & kFallbackSolverFailed) ++counters_.solver_failures;
+  if (r & kFallbackEstimateNonFinite) ++counters_.estimate_non_finite;
+  if (r & kFallbackEstimateStale) ++counters_.estimate_stale;
+  if (r & kFallbackEstimateInvalid) ++counters_.estimate_invalid;
+  if (r & kFallbackDeadlineOverrun) ++counters_.deadline_overruns;
+  if (r & kFallbackReferenceNonFinite) ++counters_.reference_non_finite;
+}
+
+// Compiled once in control_instantiations.cpp; other translation units link them. K = 2 is the
+// SIL's two-point controller (poi.clusters: 2).
 extern template class PampcController<float, kDefaultHorizonCapacity>;
 extern template class PampcController<double, kDefaultHorizonCapacity>;
+extern template class PampcController<float, kDefaultHorizonCapacity, 2>;
+extern template class PampcController<double, kDefaultHorizonCapacity, 2>;
 
 }  // namespace pampc

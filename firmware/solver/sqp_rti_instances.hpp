@@ -13,4 +13,6 @@ extern template class SqpRti<PampcOcp<float, 40>>;
 extern template class SqpRti<PampcOcp<double, 40>>;
 extern template class SqpRti<PampcOcp<float, 80>>;
 extern template class SqpRti<PampcOcp<double, 80>>;
+extern template class SqpRti<PampcOcp<float, 40, 2>>;  // two points (the SIL's clusters)
+extern template class SqpRti<PampcOcp<double, 40, 2>>;
 }  // namespace pampc

@@ -17,7 +17,7 @@ namespace {
 using S = double;
 using State = Vec<S, kNx>;
 using Controller1 = PampcController<S, 40>;     // K = 1 (compiled in control_instantiations.cpp)
-using Controller2 = PampcController<S, 20, 2>;  // K = 2, instantiated here only
+using Controller2 = PampcController<S, 40, 2>;  // K = 2 (also compiled there, for the SIL)
 
 // Independent forward prediction of x over dt_s with (c, w) held: RK4 at 1 ms steps (the
 // controller uses its own step size), quaternion renormalised at the end.
