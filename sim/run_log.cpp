@@ -175,6 +175,8 @@ std::string summaryJson(const Summary& s) {
     << "  \"commands_out_of_bounds\": " << s.commands_out_of_bounds << ",\n"
     << "  \"output_clamped_ticks\": " << s.output_clamped_ticks << ",\n"
     << "  \"fallback_ticks\": " << s.fallback_ticks << ",\n"
+    << "  \"reinitialisations\": " << s.reinitialisations << ",\n"
+    << "  \"estimator_resets\": " << s.estimator_resets << ",\n"
     << "  \"mean_tracked_features\": " << num(s.mean_tracked_features) << ",\n"
     << "  \"min_tracked_features\": " << s.min_tracked_features << ",\n"
     << "  \"all_landmarks_tracked_fraction\": " << num(s.all_landmarks_tracked_fraction) << ",\n"

@@ -208,7 +208,8 @@ void parseFault(const YAML::Node& n, const std::string& path, FaultSpec& f) {
                                 {"reference_nan", FaultType::kReferenceNan},
                                 {"reference_jump", FaultType::kReferenceJump},
                                 {"motor_weak", FaultType::kMotorWeak},
-                                {"gust", FaultType::kGust}});
+                                {"gust", FaultType::kGust},
+                                {"vio_reset", FaultType::kVioReset}});
   r.read("at_s", f.at_s);
   r.read("duration_s", f.duration_s);
   r.read("magnitude_m", f.magnitude_m);
@@ -502,6 +503,7 @@ const char* toString(FaultType t) {
     case FaultType::kReferenceJump: return "reference_jump";
     case FaultType::kMotorWeak: return "motor_weak";
     case FaultType::kGust: return "gust";
+    case FaultType::kVioReset: return "vio_reset";
   }
   return "unknown";
 }

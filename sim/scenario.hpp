@@ -117,14 +117,15 @@ struct DisturbanceSpec {
 
 enum class FaultType {
   kEstimateNan, kEstimateStale, kEstimateJump, kFeaturesLost, kPoiBehindCamera, kComputeDelay,
-  kReferenceNan, kReferenceJump, kMotorWeak, kGust
+  kReferenceNan, kReferenceJump, kMotorWeak, kGust,
+  kVioReset  // estimate_jump announced: the estimate's reset_counter counts it (MAVLink ODOMETRY)
 };
 
 struct FaultSpec {
   FaultType type = FaultType::kEstimateNan;
   double at_s = 0.0;
   double duration_s = 0.1;
-  double magnitude_m = 0.5;           // estimate_jump, reference_jump
+  double magnitude_m = 0.5;           // estimate_jump, vio_reset, reference_jump
   double magnitude_m_s = 3.0;         // gust
   Eigen::Vector3d direction{1, 0, 0};  // jumps, gust
   double delay_ms = 20.0;             // compute_delay

@@ -207,6 +207,7 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
   double pending_t = 0;
   bool ref_fault_active = false;
   std::vector<char> est_jump_done(sc.faults.size(), 0);
+  std::uint8_t vio_reset_counter = 0;  // the estimate's reset_counter (vio_reset faults)
   bool lost = false, crashed = false;
   double last_progress_wall = 0;
   bool progress_printed = false;
@@ -320,8 +321,10 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
       }
       for (std::size_t i = 0; i < sc.faults.size(); ++i) {
         const FaultSpec& f = sc.faults[i];
-        if (f.type == FaultType::kEstimateJump && f.activeAt(t) && !est_jump_done[i]) {
+        const bool jump = f.type == FaultType::kEstimateJump || f.type == FaultType::kVioReset;
+        if (jump && f.activeAt(t) && !est_jump_done[i]) {
           vio.addJump(f.magnitude_m * f.direction);
+          if (f.type == FaultType::kVioReset) ++vio_reset_counter;  // announced, as ODOMETRY does
           est_jump_done[i] = 1;
         }
       }
@@ -334,6 +337,7 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
         e.x.template segment<3>(sx::kVel) = ve.v_m_s.cast<S>();
         e.bodyrate_rad_s = ve.w_b_rad_s.cast<S>();
         e.valid = ve.valid;
+        e.reset_counter = vio_reset_counter;
         if (anyActive(sc, FaultType::kEstimateNan, t)) e.x.setConstant(static_cast<S>(kNan));
         estimates.latest = e;
       }
@@ -473,7 +477,10 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
   sum.controller_init_failures = static_cast<int>(c.init_failures);
   sum.controller_init_status = sum.controller_initialised ? "ok" : init_status;
   if (c.commands_replaced > 0) sum.commands_non_finite += static_cast<int>(c.commands_replaced);
-  sum.output_clamped_ticks = static_cast<int>(flight->controller().counters().output_clamped);
+  const ControllerCounters& cc = flight->controller().counters();
+  sum.output_clamped_ticks = static_cast<int>(cc.output_clamped);
+  sum.reinitialisations = static_cast<int>(cc.reinitialisations);
+  sum.estimator_resets = static_cast<int>(cc.estimator_resets);
   return result;
 }
 

@@ -18,6 +18,10 @@ struct StateEstimate {
   Vec<S, kNx> x = Vec<S, kNx>::Zero();       // p (m), q (w,x,y,z), v (m/s), world frame
   Vec3<S> bodyrate_rad_s = Vec3<S>::Zero();  // measured body rates (for the rate loop)
   bool valid = false;                        // false: the estimator says it is lost
+  // Counts the estimator's own resets (MAVLink ODOMETRY reset_counter, wrapping at 256): a
+  // change says the estimate jumped on purpose (VIO re-initialised), so the controller
+  // re-initialises from it instead of flying the jump as an error.
+  std::uint8_t reset_counter = 0;
 };
 
 // The point of interest as the perception front end sees it: the world position of the tracked
@@ -102,6 +106,7 @@ struct ControllerCounters {
   std::uint32_t prepare_failures = 0;       // prepare() returned a non-usable status
   std::uint32_t reinitialisations = 0;      // solver re-initialised from the estimate
   std::uint32_t disturbance_resets = 0;     // estimator resets seen by the disturbance observer
+  std::uint32_t estimator_resets = 0;       // reset_counter changes of the estimate (re-initialised)
   std::uint32_t output_clamped = 0;         // output edge had to clamp or replace a command
   // Before the clamp, by the command's source (kPampc and kShiftedSolution: the solver's own):
   std::uint32_t pre_clamp_non_finite = 0;    // commands with a non-finite thrust or rate

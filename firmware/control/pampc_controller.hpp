@@ -28,6 +28,9 @@
 //   validity) and the observer's acceleration goes to the model and the references for the
 //   next preparation. It is held during fallback and reset by (re)initialisation and by an
 //   estimator reset (a jump beyond kEstimatorResetJumpM against the prediction).
+// Estimator reset announced (the estimate's reset_counter changed, e.g. MAVLink ODOMETRY after a
+//   VIO re-initialisation): counted in estimator_resets; the solver is re-initialised from the
+//   new estimate in the same tick and the observer reset, so the jump is not flown as an error.
 //   An unusable point of interest is not a failure: the last usable one stands in for
 //   poi_hold_s (it is a world point: it stays where it was when it left the image), then the
 //   perception terms are dropped.
@@ -193,6 +196,17 @@ class PampcController {
   // RK4 of the model over dt_s with the last command held (compute + actuation delay).
   void predictForward(State& x, S dt_s) const;
 
+  // A reset_counter other than the last usable estimate's: the estimator re-initialised (its
+  // estimate jumped on purpose). Counted; the solver is re-initialised from the new estimate
+  // and the observer reset, this same tick.
+  void notePossibleEstimatorReset(std::uint8_t reset_counter) {
+    if (reset_counter == estimate_reset_counter_) return;
+    estimate_reset_counter_ = reset_counter;
+    ++counters_.estimator_resets;
+    needs_reinit_ = true;
+    resetDisturbance();
+  }
+
   // Clamp and check at the output edge (PX4 style): nothing non-finite or out of bounds leaves.
   // What it had to do is recorded in cmd.edge_flags and counted before the clamp hides it.
   void outputEdge(RateCommand<S>& cmd);
@@ -226,6 +240,7 @@ class PampcController {
   State previous_estimate_ = State::Zero();  // the observer's last estimate and its stamp
   S previous_estimate_stamp_s_ = S(0);
   bool have_previous_estimate_ = false;
+  std::uint8_t estimate_reset_counter_ = 0;  // reset_counter of the last usable estimate
 
   bool configured_ = false;
   bool initialised_ = false;
@@ -278,6 +293,7 @@ Status PampcController<S, N_MAX, K_MAX>::initialise(const StateEstimate<S>& est)
   if (es != Status::kOk) return es;
   initialised_ = false;
   resetDisturbance();
+  estimate_reset_counter_ = est.reset_counter;
   const S t0 = est.stamp_s;
   updateNodes(t0);
   (void)ocp_.holdFieldOfViewFrom(x);
@@ -352,6 +368,7 @@ RateCommand<S> PampcController<S, N_MAX, K_MAX>::feedbackPoints(const StateEstim
   Status solver_status = Status::kOk;
   bool have_command = false;
   if (reasons == kFallbackNone) {
+    notePossibleEstimatorReset(est.reset_counter);
     if (needs_reinit_) reinitialise(x_hat, t_now_s);
     x_hat.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
         x_hat.template segment<4>(sx::kQuat), solver_.state(0).template segment<4>(sx::kQuat));

@@ -18,8 +18,10 @@
 // --io mavlink (the default when built with hal/linux/mavlink): MAVLink v2 over UDP in PX4's
 // offboard convention (hal/linux/mavlink/README.md): ODOMETRY and PAMPC_POI in, SET_ATTITUDE_TARGET
 // and HEARTBEAT out, all from the control loop. --udp-bind defaults to 0.0.0.0:14540 (PX4's
-// offboard-API port on the companion); --udp-peer defaults to none: answer whoever sent the last
-// valid frame. Until an estimate arrives the controller stays idle and no setpoint is sent.
+// offboard-API port on the companion); --udp-peer defaults to none: answer the flight
+// controller's own address (system 1, component 1). Frames of other systems are dropped and
+// counted (udp_board_io.hpp). Until an estimate arrives the controller stays idle and no
+// setpoint is sent.
 // --io standin (hal/linux/standin_io.hpp): no estimator, the estimate is always invalid, the
 // controller never initialises and commands idle; commands are discarded and counted.
 // Everything else is what will fly: the loop, the privileges, the log.
@@ -101,7 +103,7 @@ struct Options {
   IoKind io = PAMPC_BOARD_HAS_MAVLINK ? IoKind::kMavlink : IoKind::kStandIn;
   char bind_host[64] = "0.0.0.0";
   std::uint16_t bind_port = 14540;
-  char peer_host[64] = "";  // empty: reply to the sender of the last valid frame
+  char peer_host[64] = "";  // empty: reply to the flight controller's own address
   std::uint16_t peer_port = 14580;
   const char* params_path = nullptr;
   std::vector<std::string> sets;  // --set NAME=VALUE, applied after the file, in order
@@ -121,7 +123,7 @@ void usage() {
                "                   [--cpu N] [--no-mlock] [--log FILE|-|none]\n"
                "                   [--io standin|mavlink (default %s)]\n"
                "                   [--udp-bind HOST:PORT (default 0.0.0.0:14540)]\n"
-               "                   [--udp-peer HOST:PORT (default: sender of the last valid frame)]\n",
+               "                   [--udp-peer HOST:PORT (default: the flight controller's address)]\n",
                PAMPC_BOARD_HAS_MAVLINK ? "mavlink" : "standin");
 }
 
@@ -293,7 +295,7 @@ int main(int argc, char** argv) {
     io.estimates = &g_udp;
     io.pois = &g_udp;
     io.commands = &g_udp;
-    char peer[80] = "the sender of the last valid frame";
+    char peer[80] = "the flight controller's (system 1, component 1) address";
     if (opt.peer_host[0] != '\0')
       std::snprintf(peer, sizeof peer, "%s:%u", opt.peer_host, static_cast<unsigned>(opt.peer_port));
     std::snprintf(io_line, sizeof io_line, "MAVLink/UDP bound %s:%u, peer %s", opt.bind_host,
@@ -393,9 +395,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "pampc-board: MAVLink: %u datagrams in, %u odometry (%u rejected), %u poi, %u "
                  "setpoints sent, %u heartbeats, %u idle commands withheld, %u withheld on "
-                 "timeout, %u send errors%s\n",
+                 "timeout, %u send errors; dropped: %u frames of another system, %u of another "
+                 "component, %u datagrams of another host%s\n",
                  u.datagrams_in, u.odometry_in, u.odometry_rejected, u.poi_in, u.setpoints_out,
                  u.heartbeats_out, u.idle_withheld, u.commands_withheld, u.send_errors,
+                 u.frames_wrong_system, u.frames_wrong_component, u.datagrams_wrong_address,
                  u.odometry_in == 0 ? "; NO ESTIMATE ARRIVED: controller stayed idle, no setpoints"
                                     : "");
     g_udp.close();

@@ -50,6 +50,8 @@ FAULTS = {
     "estimate_stale": lambda r: {"duration_s": round(r.uniform(0.05, 0.45), 3)},
     "estimate_jump": lambda r: {"duration_s": 0.01, "magnitude_m": round(r.uniform(0.1, 0.5), 3),
                                 "direction": unit(r)},
+    "vio_reset": lambda r: {"duration_s": 0.01, "magnitude_m": round(r.uniform(0.1, 0.5), 3),
+                            "direction": unit(r)},
     "features_lost": lambda r: {"duration_s": round(r.uniform(0.1, 0.4), 3)},
     "poi_behind_camera": lambda r: {"duration_s": round(r.uniform(0.05, 0.5), 3)},
     "compute_delay": lambda r: {"duration_s": round(r.uniform(0.02, 0.2), 3),

@@ -20,6 +20,15 @@ struct Flight {
   PoiMeasurement<double> poi;
   double t = 50.0;
   const Vec3<double> setpoint{0.0, 0.0, 1.0};
+  double estimate_offset_x_m = 0.0;  // the estimator's frame against the truth (after a reset)
+  std::uint8_t reset_counter = 0;    // the estimate's reset_counter
+
+  StateEstimate<double> estimate() const {
+    StateEstimate<double> e = plant.estimate(t);
+    e.x[sx::kPos] += estimate_offset_x_m;
+    e.reset_counter = reset_counter;
+    return e;
+  }
 
   explicit Flight(bool observer) {
     ControllerParams<double> p;
@@ -37,7 +46,7 @@ struct Flight {
     double worst_last_second = 0.0;
     for (int k = 0; k < ticks; ++k) {
       poi.stamp_s = t;
-      const RateCommand<double> c = ctrl->feedback(plant.estimate(t), poi, t);
+      const RateCommand<double> c = ctrl->feedback(estimate(), poi, t);
       EXPECT_EQ(c.source, CommandSource::kPampc) << "tick " << k;
       (void)ctrl->prepare(t);
       plant.step(c, 0.01);
@@ -106,6 +115,32 @@ TEST(OffsetFreeTracking, AnEstimatorJumpResetsTheObserver) {
   (void)with.ctrl->feedback(e, with.poi, with.t);
   EXPECT_EQ(with.ctrl->counters().disturbance_resets, 1u);
   EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
+}
+
+// The same jump announced by the estimator (ODOMETRY reset_counter): the controller re-initialises
+// from the new estimate in the same tick and keeps flying PAMPC; the observer starts afresh
+// instead of taking the jump for a force, and the vehicle settles in the estimator's new frame.
+TEST(OffsetFreeTracking, AnAnnouncedEstimatorResetReinitialisesInTheSameTickAndSettlesAgain) {
+  Flight with(true);
+  with.plant.thrust_scale = 1.0 / 1.2;
+  with.fly(2.0);
+  const ControllerCounters before = with.ctrl->counters();
+  with.estimate_offset_x_m = 1.0;  // the VIO re-anchored its frame 1 m away
+  with.reset_counter = 1;
+  const RateCommand<double> c = with.ctrl->feedback(with.estimate(), with.poi, with.t);
+  EXPECT_EQ(c.source, CommandSource::kPampc);
+  EXPECT_EQ(c.fallback_reasons, kFallbackNone);
+  EXPECT_EQ(with.ctrl->counters().estimator_resets, before.estimator_resets + 1);
+  EXPECT_EQ(with.ctrl->counters().reinitialisations, before.reinitialisations + 1);
+  EXPECT_EQ(with.ctrl->counters().disturbance_resets, before.disturbance_resets);  // not a force
+  (void)with.ctrl->prepare(with.t);
+  with.plant.step(c, 0.01);
+  with.t += 0.01;
+  with.fly(4.0);  // every tick PAMPC (fly() checks)
+  EXPECT_EQ(with.ctrl->counters().estimator_resets, before.estimator_resets + 1);  // once only
+  const Vec3<double> in_new_frame =
+      with.plant.x.segment<3>(sx::kPos) + Vec3<double>(with.estimate_offset_x_m, 0.0, 0.0);
+  EXPECT_LT((in_new_frame - with.setpoint).norm(), 0.05);
 }
 
 }  // namespace

@@ -191,7 +191,7 @@ TYPED_TEST(Px4Adapter, RejectsNonFiniteInputsForeignFramesAndFlagsFailedQuality)
   m.q[0] = 0.5f;  // not a unit quaternion
   EXPECT_EQ(odometryToEstimate(m, S(0), est), Status::kNonFiniteInput);
   m = levelOdometry<S>();
-  m.frame_id = 20;  // MAV_FRAME_LOCAL_FRD: not converted
+  m.frame_id = 8;  // MAV_FRAME_BODY_NED: not converted (LOCAL_FRD, 20, is: UdpBoardIo tests)
   EXPECT_EQ(odometryToEstimate(m, S(0), est), Status::kInvalidArgument);
   EXPECT_EQ(est.stamp_s, S(-7));  // untouched on error
   m = levelOdometry<S>();
@@ -251,6 +251,24 @@ TYPED_TEST(Px4Adapter, AttitudeTargetAsksForBodyRatesAndThrustOnly) {
 
   cmd.bodyrate_rad_s[1] = S(NAN);
   EXPECT_EQ(rateCommandToAttitudeTarget(cmd, map, 0, 1, 1, sp), Status::kNonFiniteInput);
+}
+
+// Regression (fuzz_mavlink): a SET_ATTITUDE_TARGET thrust far outside [0, 1] read as is gave an
+// infinite thrust in float with status kOk. PX4 clamps it; its stand-in now does too.
+TYPED_TEST(Px4Adapter, AttitudeTargetThrustOutsideZeroToOneIsClampedAsPx4Does) {
+  using S = TypeParam;
+  Px4ThrustMap<S> map;
+  map.hover_thrust_normalised = S(0.5);
+  SetAttitudeTarget sp;
+  sp.type_mask = 128;
+  RateCommand<S> back;
+  sp.thrust = 3e38f;
+  ASSERT_EQ(attitudeTargetToRateCommand(sp, map, S(0), back), Status::kOk);
+  EXPECT_TRUE(std::isfinite(back.thrust_m_s2));
+  EXPECT_NEAR(back.thrust_m_s2, S(2 * 9.81), S(1e-4));  // full thrust: 1 / 0.5 x g
+  sp.thrust = -2.0f;
+  ASSERT_EQ(attitudeTargetToRateCommand(sp, map, S(0), back), Status::kOk);
+  EXPECT_EQ(back.thrust_m_s2, S(0));
 }
 
 TYPED_TEST(Px4Adapter, ThrustMapIsLinearThroughHoverAndClamped) {

@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <vector>
 
 #include "hal/linux/mavlink/udp_board_io.hpp"
@@ -23,10 +24,11 @@ class ManualClock final : public hal::Clock {
   std::int64_t t_ns = 1000000000;
 };
 
-// The estimator / flight controller side: a plain UDP socket speaking our codec.
+// The estimator / flight controller side: a plain UDP socket speaking our codec, by default as
+// PX4 itself (system 1, component 1).
 class Peer {
  public:
-  Peer() {
+  explicit Peer(std::uint8_t sysid = 1, std::uint8_t compid = 1) : enc_(sysid, compid) {
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK, 0);
     sockaddr_in a{};
     a.sin_family = AF_INET;
@@ -39,11 +41,18 @@ class Peer {
   void send(const Msg& m, std::uint16_t port) {
     std::uint8_t buf[kMaxFrameLength];
     const std::size_t n = enc_.encode(m, buf, sizeof buf);
+    sendRaw(buf, n, port);
+  }
+  void sendRaw(const std::uint8_t* data, std::size_t n, std::uint16_t port) {
     sockaddr_in to{};
     to.sin_family = AF_INET;
     to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     to.sin_port = htons(port);
-    ASSERT_EQ(::sendto(fd_, buf, n, 0, reinterpret_cast<sockaddr*>(&to), sizeof to), ssize_t(n));
+    ASSERT_EQ(::sendto(fd_, data, n, 0, reinterpret_cast<sockaddr*>(&to), sizeof to), ssize_t(n));
+  }
+  template <class Msg>
+  std::size_t encode(const Msg& m, std::uint8_t* buf) {
+    return enc_.encode(m, buf, kMaxFrameLength);
   }
   // Everything received so far.
   std::vector<Frame> drain() {
@@ -64,7 +73,7 @@ class Peer {
 
  private:
   int fd_ = -1;
-  Encoder enc_{1, 1};
+  Encoder enc_;
   Parser parser_;
 };
 
@@ -256,6 +265,196 @@ TEST(UdpBoardIo, LoopCallsAllocateNothing) {
   }
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_GT(io.counters().setpoints_out, 0u);
+}
+
+Odometry odometryAt(float x_ned, float y_ned, float z_ned) {
+  Odometry m = hoverOdometry();
+  m.x = x_ned;
+  m.y = y_ned;
+  m.z = z_ned;
+  return m;
+}
+
+RateCommand<double> pampcCommand() {
+  RateCommand<double> cmd;
+  cmd.source = CommandSource::kPampc;
+  cmd.thrust_m_s2 = 9.81;
+  return cmd;
+}
+
+// Issue 15: 100 ODOMETRY frames of system 42 placed 100 m away used to be accepted.
+TEST(UdpBoardIo, FramesOfAnotherSystemAreDroppedAndCounted) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  ASSERT_EQ(io.open(loopbackParams()), Status::kOk);
+  Peer intruder(42, 1);
+  for (int k = 0; k < 100; ++k) intruder.send(odometryAt(100.0f, 0.0f, -1.0f), io.boundPort());
+  settle();
+  EXPECT_FALSE(io.latestEstimate().valid);
+  (void)io.latestEstimate();  // more than one poll's worth: drain it all
+  EXPECT_EQ(io.counters().frames_wrong_system, 100u);
+  EXPECT_EQ(io.counters().odometry_in, 0u);
+  Peer px4;
+  px4.send(hoverOdometry(), io.boundPort());
+  intruder.send(odometryAt(100.0f, 0.0f, -1.0f), io.boundPort());  // right after the genuine one
+  settle();
+  const StateEstimate<double> est = io.latestEstimate();
+  ASSERT_TRUE(est.valid);
+  EXPECT_NEAR(est.x[0], 1.0, 1e-6);  // the genuine estimate, not the forged one behind it
+  EXPECT_EQ(io.counters().frames_wrong_system, 101u);
+
+  // a bench set-up may take any system, and says so
+  UdpLinkParams<double> bench = loopbackParams();
+  bench.accept_any_system = true;
+  UdpBoardIo<double> open_io(clock);
+  ASSERT_EQ(open_io.open(bench), Status::kOk);
+  intruder.send(odometryAt(100.0f, 0.0f, -1.0f), open_io.boundPort());
+  settle();
+  EXPECT_NEAR(open_io.latestEstimate().x[1], 100.0, 1e-4);  // NED x is ENU y
+}
+
+// Issue 15: a ground station's heartbeats from another port diverted the setpoints, and a VIO on
+// another port than PX4 left PX4 with 1 Hz of setpoints.
+TEST(UdpBoardIo, SetpointsGoToTheFlightControllerAndToNoOtherSender) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  ASSERT_EQ(io.open(loopbackParams()), Status::kOk);
+  Peer px4(1, 1), vio(1, 197), ground(255, 190);
+  px4.send(Heartbeat{}, io.boundPort());
+  for (int k = 0; k < 10; ++k) {
+    vio.send(hoverOdometry(), io.boundPort());  // the estimate comes from the VIO's port
+    ground.send(Heartbeat{}, io.boundPort());
+    settle();
+    EXPECT_EQ(io.sendCommand(pampcCommand()), Status::kOk);
+    clock.advance(0.01);
+  }
+  settle();
+  EXPECT_EQ(Peer::count(px4.drain(), 82), 10);
+  EXPECT_EQ(Peer::count(vio.drain(), 82), 0);
+  EXPECT_EQ(Peer::count(ground.drain(), 82), 0);
+  EXPECT_EQ(io.counters().frames_wrong_system, 10u);
+}
+
+TEST(UdpBoardIo, EstimatesAndPointsOnlyFromTheirConfiguredComponents) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  UdpLinkParams<double> p = loopbackParams();
+  p.estimate_compid = 197;  // MAV_COMP_ID_VISUAL_INERTIAL_ODOMETRY
+  p.poi_compid = 100;       // MAV_COMP_ID_CAMERA
+  ASSERT_EQ(io.open(p), Status::kOk);
+  Peer px4(1, 1), vio(1, 197), camera(1, 100);
+  px4.send(odometryAt(50.0f, 0.0f, -1.0f), io.boundPort());
+  settle();
+  EXPECT_FALSE(io.latestEstimate().valid);
+  EXPECT_EQ(io.counters().frames_wrong_component, 1u);
+  vio.send(hoverOdometry(), io.boundPort());
+  PampcPoi poi;
+  poi.flags = kPoiFlagValid;
+  poi.x = 2.0f;
+  px4.send(poi, io.boundPort());
+  settle();
+  EXPECT_TRUE(io.latestEstimate().valid);
+  EXPECT_FALSE(io.latestPoi().valid);  // from PX4, not the camera
+  EXPECT_EQ(io.counters().frames_wrong_component, 2u);
+  camera.send(poi, io.boundPort());
+  settle();
+  EXPECT_TRUE(io.latestPoi().valid);
+}
+
+TEST(UdpBoardIo, DatagramsFromAnotherHostThanTheConfiguredOneAreDropped) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  UdpLinkParams<double> p = loopbackParams();
+  p.accept_address = "127.0.0.2";  // the peers below send from 127.0.0.1
+  ASSERT_EQ(io.open(p), Status::kOk);
+  Peer px4;
+  px4.send(hoverOdometry(), io.boundPort());
+  settle();
+  EXPECT_FALSE(io.latestEstimate().valid);
+  EXPECT_EQ(io.counters().datagrams_wrong_address, 1u);
+  p.accept_address = "127.0.0.1";
+  ASSERT_EQ(io.open(p), Status::kOk);
+  px4.send(hoverOdometry(), io.boundPort());
+  settle();
+  EXPECT_TRUE(io.latestEstimate().valid);
+  p.accept_address = "not-an-address";
+  EXPECT_EQ(io.open(p), Status::kInvalidArgument);
+}
+
+// PX4 accepts LOCAL_FRD for external vision (a VIO without a compass); it used to be refused.
+TEST(UdpBoardIo, LocalFrdOdometryIsConvertedAsNedAndItsResetCounterPassedOn) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  ASSERT_EQ(io.open(loopbackParams()), Status::kOk);
+  Peer px4;
+  Odometry odo = odometryAt(1.0f, 2.0f, -3.0f);
+  odo.frame_id = kMavFrameLocalFrd;
+  odo.reset_counter = 7;
+  px4.send(odo, io.boundPort());
+  settle();
+  const StateEstimate<double> est = io.latestEstimate();
+  ASSERT_TRUE(est.valid);
+  EXPECT_NEAR(est.x[0], 2.0, 1e-6);  // forward-right-down -> its FLU twin, as NED -> ENU
+  EXPECT_NEAR(est.x[1], 1.0, 1e-6);
+  EXPECT_NEAR(est.x[2], 3.0, 1e-6);
+  EXPECT_EQ(est.reset_counter, 7);
+  odo.frame_id = 8;  // MAV_FRAME_BODY_NED: not a frame we convert
+  px4.send(odo, io.boundPort());
+  settle();
+  (void)io.latestEstimate();
+  EXPECT_EQ(io.counters().odometry_rejected, 1u);
+}
+
+// A flood of garbage, truncated frames and forged systems between genuine estimates: every
+// tick's estimate is the genuine one, no poll does more than its bounded work, and the setpoint
+// stream to PX4 does not change.
+TEST(UdpBoardIo, AFloodOfGarbageTruncatedAndForgedFramesLeavesTheGenuineEstimate) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  UdpLinkParams<double> p = loopbackParams();
+  ASSERT_EQ(io.open(p), Status::kOk);
+  Peer px4, intruder(42, 1), noise(1, 1);
+  std::uint32_t rng = 12345;
+  auto next = [&rng]() {
+    rng = rng * 1664525u + 1013904223u;
+    return rng >> 24;
+  };
+  int ticks_ok = 0;
+  for (int tick = 0; tick < 50; ++tick) {
+    px4.send(hoverOdometry(), io.boundPort());
+    for (int k = 0; k < 10; ++k) {
+      std::uint8_t buf[kMaxFrameLength];
+      switch (k % 3) {
+        case 0: {  // random bytes, some starting with the STX
+          const std::size_t n = 1 + next() % 200;
+          for (std::size_t i = 0; i < n; ++i) buf[i] = static_cast<std::uint8_t>(next());
+          if (k % 2 == 0) buf[0] = kStxV2;
+          noise.sendRaw(buf, n, io.boundPort());
+          break;
+        }
+        case 1: {  // a genuine-looking frame cut short
+          const std::size_t n = noise.encode(odometryAt(100.0f, 0.0f, -1.0f), buf);
+          noise.sendRaw(buf, 1 + next() % (n - 1), io.boundPort());
+          break;
+        }
+        default:  // a valid frame of another system
+          intruder.send(odometryAt(100.0f, 0.0f, -1.0f), io.boundPort());
+      }
+    }
+    settle();
+    const std::uint32_t before = io.counters().datagrams_in;
+    const StateEstimate<double> est = io.latestEstimate();
+    EXPECT_LE(io.counters().datagrams_in - before, std::uint32_t(p.max_datagrams_per_poll));
+    if (est.valid && std::fabs(est.x[0] - 1.0) < 1e-6 && std::fabs(est.x[1] - 2.0) < 1e-6) ++ticks_ok;
+    EXPECT_EQ(io.sendCommand(pampcCommand()), Status::kOk);
+    clock.advance(0.01);
+  }
+  EXPECT_EQ(ticks_ok, 50);
+  settle();
+  EXPECT_EQ(Peer::count(px4.drain(), 82), 50);
+  EXPECT_EQ(Peer::count(intruder.drain(), 82), 0);
+  EXPECT_GT(io.counters().frames_wrong_system, 0u);
+  EXPECT_EQ(io.counters().odometry_in, 50u);  // the genuine ones, nothing else
 }
 
 TEST(UdpBoardIo, RefusesBadParameters) {

@@ -87,6 +87,9 @@ TEST(FaultCampaign, EveryFaultTypeIsSurvivedWithinBoundsAndRecoveredInTime) {
       {"estimate_stale", "type: estimate_stale, duration_s: 0.25", 0.25, 1.0, {}},
       {"estimate_jump", "type: estimate_jump, duration_s: 0.01, magnitude_m: 0.3, direction: [0.6, 0.8, 0]",
        0.01, 2.0, {}},
+      // the same jump announced by reset_counter: re-initialised at once, no fallback
+      {"vio_reset", "type: vio_reset, duration_s: 0.01, magnitude_m: 0.3, direction: [0.6, 0.8, 0]",
+       0.01, 2.0, {}},
       {"features_lost", "type: features_lost, duration_s: 0.25", 0.25, 1.0, {}},
       {"poi_behind_camera", "type: poi_behind_camera, duration_s: 0.3", 0.3, 1.0, {}},
       {"compute_delay", "type: compute_delay, duration_s: 0.1, delay_ms: 20", 0.1, 1.0, {}},

@@ -123,6 +123,11 @@ constexpr MessageDef<10> kSetAttitudeTargetDef{"SET_ATTITUDE_TARGET", 82, {
 // ---- ODOMETRY (331), common.xml -------------------------------------------------------------
 constexpr std::uint8_t kMavFrameLocalNed = 1;
 constexpr std::uint8_t kMavFrameBodyFrd = 12;
+// A local frame whose x axis is the vehicle's heading at the estimator's start (forward, right,
+// down): what a VIO without a compass gives, and what PX4 accepts for external vision. It is
+// converted as LOCAL_NED is (both are right-handed and z down); our world frame is then its FLU
+// twin, and setpoints and the point of interest must be in the same frame.
+constexpr std::uint8_t kMavFrameLocalFrd = 20;
 
 struct Odometry {
   std::uint64_t time_usec = 0;                 // us, sender's clock

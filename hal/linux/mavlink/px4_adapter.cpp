@@ -84,8 +84,10 @@ Status odometryToEstimate(const Odometry& msg, S stamp_s, StateEstimate<S>& out)
       !std::isfinite(q_ned.sum())) {
     return Status::kNonFiniteInput;
   }
-  if (msg.frame_id != kMavFrameLocalNed) return Status::kInvalidArgument;
-  if (msg.child_frame_id != kMavFrameBodyFrd && msg.child_frame_id != kMavFrameLocalNed) {
+  if (msg.frame_id != kMavFrameLocalNed && msg.frame_id != kMavFrameLocalFrd) {
+    return Status::kInvalidArgument;
+  }
+  if (msg.child_frame_id != kMavFrameBodyFrd && msg.child_frame_id != msg.frame_id) {
     return Status::kInvalidArgument;
   }
   // A float-encoded unit quaternion is within ~1e-6 of norm 1; far off means a broken sender.
@@ -106,6 +108,7 @@ Status odometryToEstimate(const Odometry& msg, S stamp_s, StateEstimate<S>& out)
   out.x.template segment<3>(sx::kVel) = v_enu;
   out.bodyrate_rad_s = frames::frdToFlu(w_frd);
   out.valid = msg.quality >= 0;
+  out.reset_counter = msg.reset_counter;
   return Status::kOk;
 }
 
@@ -137,6 +140,7 @@ Odometry estimateToOdometry(const StateEstimate<S>& est, std::uint64_t time_usec
   m.child_frame_id = kMavFrameBodyFrd;
   m.estimator_type = 3;  // MAV_ESTIMATOR_TYPE_VIO
   m.quality = est.valid ? 100 : -1;
+  m.reset_counter = est.reset_counter;
   return m;
 }
 
@@ -145,7 +149,9 @@ Status poiToMeasurement(const PampcPoi& msg, S stamp_s, PoiMeasurement<S>& out) 
   const Vec3<S> p_ned(S(msg.x), S(msg.y), S(msg.z));
   const Vec3<S> v_ned(S(msg.vx), S(msg.vy), S(msg.vz));
   if (!finite3(p_ned) || !finite3(v_ned) || !std::isfinite(stamp_s)) return Status::kNonFiniteInput;
-  if (msg.frame_id != kMavFrameLocalNed) return Status::kInvalidArgument;
+  if (msg.frame_id != kMavFrameLocalNed && msg.frame_id != kMavFrameLocalFrd) {
+    return Status::kInvalidArgument;
+  }
   out.stamp_s = stamp_s;
   out.position_w = frames::nedToEnu(p_ned);
   out.velocity_w = frames::nedToEnu(v_ned);
@@ -206,7 +212,9 @@ Status attitudeTargetToRateCommand(const SetAttitudeTarget& msg, const Px4Thrust
   const Vec3<S> w_frd(S(msg.body_roll_rate), S(msg.body_pitch_rate), S(msg.body_yaw_rate));
   if (!finite3(w_frd) || !std::isfinite(msg.thrust)) return Status::kNonFiniteInput;
   out.stamp_s = stamp_s;
-  out.thrust_m_s2 = map.toMassNormalised(S(msg.thrust));
+  // PX4 clamps the normalised thrust to [0, 1]; so does its stand-in (a thrust of 3e38 read as
+  // is overflowed to Inf: found by fuzz_mavlink).
+  out.thrust_m_s2 = map.toMassNormalised(clamp01(S(msg.thrust)));
   out.bodyrate_rad_s = frames::frdToFlu(w_frd);
   return Status::kOk;
 }

@@ -53,9 +53,10 @@ template <typename S> Vec4<S> attitudeNedFrdToEnuFlu(const Vec4<S>& q_ned_frd);
 template <typename S> Vec4<S> attitudeEnuFluToNedFrd(const Vec4<S>& q_enu_flu);
 }  // namespace frames
 
-// ODOMETRY (frame_id LOCAL_NED; child_frame_id BODY_FRD or LOCAL_NED for the velocity) ->
-// StateEstimate. stamp_s is the HAL clock time to stamp it with (the sender's time_usec is on
-// another clock). valid = quality >= 0 (PX4/MAVLink: -1 = estimator failed).
+// ODOMETRY (frame_id LOCAL_NED or LOCAL_FRD; child_frame_id BODY_FRD, or frame_id for the
+// velocity) -> StateEstimate. stamp_s is the HAL clock time to stamp it with (the sender's
+// time_usec is on another clock). valid = quality >= 0 (PX4/MAVLink: -1 = estimator failed);
+// reset_counter is passed on (the controller re-initialises when it changes).
 // Errors: kNonFiniteInput (any NaN/Inf, or a quaternion far from unit norm),
 // kInvalidArgument (a frame we do not convert). out is untouched on error.
 template <typename S>
@@ -66,7 +67,7 @@ Status odometryToEstimate(const Odometry& msg, S stamp_s, StateEstimate<S>& out)
 template <typename S>
 Odometry estimateToOdometry(const StateEstimate<S>& est, std::uint64_t time_usec);
 
-// PAMPC_POI (frame_id LOCAL_NED) -> PoiMeasurement. valid = flags & kPoiFlagValid.
+// PAMPC_POI (frame_id LOCAL_NED or LOCAL_FRD, as the odometry's) -> PoiMeasurement. valid = flags & kPoiFlagValid.
 template <typename S>
 Status poiToMeasurement(const PampcPoi& msg, S stamp_s, PoiMeasurement<S>& out);
 template <typename S>
@@ -80,7 +81,8 @@ Status rateCommandToAttitudeTarget(const RateCommand<S>& cmd, const Px4ThrustMap
                                    std::uint8_t target_component, SetAttitudeTarget& out);
 
 // The flight controller's reading of SET_ATTITUDE_TARGET (fake flight controller, tests):
-// kInvalidArgument when the mask does not ask for body rates + thrust.
+// kInvalidArgument when the mask does not ask for body rates + thrust; the thrust is clamped to
+// [0, 1] first, as PX4 does.
 template <typename S>
 Status attitudeTargetToRateCommand(const SetAttitudeTarget& msg, const Px4ThrustMap<S>& map,
                                    S stamp_s, RateCommand<S>& out);

@@ -28,7 +28,11 @@ Status UdpBoardIo<S>::open(const UdpLinkParams<S>& params) {
   close();
   if (!params.thrust_map.isValid() || !(params.estimate_timeout_s > 0.0) ||
       !(params.command_timeout_s > 0.0) || !(params.heartbeat_period_s > 0.0) ||
-      params.max_datagrams_per_poll <= 0) {
+      params.max_datagrams_per_poll <= 0 || params.receive_buffer_bytes < 0) {
+    return Status::kInvalidArgument;
+  }
+  filter_address_ = params.accept_address != nullptr;
+  if (filter_address_ && !parseAddress(params.accept_address, 0, accept_from_)) {
     return Status::kInvalidArgument;
   }
   sockaddr_in local{};
@@ -43,6 +47,14 @@ Status UdpBoardIo<S>::open(const UdpLinkParams<S>& params) {
   if (fd < 0) {
     last_errno_ = errno;
     return Status::kInvalidArgument;
+  }
+  if (params.receive_buffer_bytes > 0) {
+    (void)::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &params.receive_buffer_bytes,
+                       sizeof params.receive_buffer_bytes);
+  }
+  socklen_t opt_len = sizeof receive_buffer_bytes_;
+  if (::getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &receive_buffer_bytes_, &opt_len) != 0) {
+    receive_buffer_bytes_ = 0;
   }
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
     last_errno_ = errno;
@@ -84,6 +96,13 @@ void UdpBoardIo<S>::poll() {
       return;
     }
     ++counters_.datagrams_in;
+    if (filter_address_ && from.sin_addr.s_addr != accept_from_.sin_addr.s_addr) {
+      ++counters_.datagrams_wrong_address;
+      continue;
+    }
+    // A datagram holds whole frames: a frame cut short at its end is dropped here, never
+    // completed with the bytes of the next datagram (which may come from another sender).
+    parser_.reset();
     parser_.parse(datagram, static_cast<std::size_t>(n),
                   [&](const Frame& frame) { handleFrame(frame, from); });
   }
@@ -91,13 +110,25 @@ void UdpBoardIo<S>::poll() {
 
 template <typename S>
 void UdpBoardIo<S>::handleFrame(const Frame& frame, const sockaddr_in& from) {
-  if (!fixed_remote_) {  // answer the peer that speaks valid MAVLink to us
+  if (!params_.accept_any_system && frame.sysid != params_.target_system) {
+    ++counters_.frames_wrong_system;
+    return;
+  }
+  const bool from_flight_controller = frame.compid == params_.target_component;
+  if (!fixed_remote_ && from_flight_controller) {  // answer the flight controller, no one else
     remote_ = from;
     have_remote_ = true;
   }
   const double now_s = clock_.now_s();
   Odometry odo;
   PampcPoi poi;
+  const bool is_odometry = frame.msgid == MessageTraits<Odometry>::def.id;
+  const bool is_poi = frame.msgid == MessageTraits<PampcPoi>::def.id;
+  if ((is_odometry && params_.estimate_compid != 0 && frame.compid != params_.estimate_compid) ||
+      (is_poi && params_.poi_compid != 0 && frame.compid != params_.poi_compid)) {
+    ++counters_.frames_wrong_component;
+    return;
+  }
   if (decode(frame, odo)) {
     StateEstimate<S> est;
     if (odometryToEstimate(odo, static_cast<S>(now_s), est) == Status::kOk) {

@@ -21,6 +21,18 @@
 // sent either: streaming them would let PX4 enter offboard and drop the vehicle; without a
 // setpoint stream PX4 refuses the switch to offboard and keeps its own mode.
 // PX4 wants offboard setpoints faster than 2 Hz; the 100 Hz control loop gives 100 Hz.
+//
+// Who is listened to and who is answered (issue 15; before, any host and system id was
+// accepted and setpoints went to whoever sent the last valid frame: 3 forged ODOMETRY frames
+// from system 42 reaching a tick gave full-scale commands, and a ground station's heartbeats
+// diverted the setpoint stream):
+//   - frames of another system than target_system (the vehicle) are dropped and counted,
+//     unless accept_any_system (a bench set-up only);
+//   - ODOMETRY only from estimate_compid, PAMPC_POI only from poi_compid (0: any component of
+//     the vehicle); other frames of the vehicle (heartbeats, setpoint echoes) are ignored;
+//   - with accept_address, datagrams from any other host are dropped and counted;
+//   - setpoints go to remote_address when given, else to the address of the flight controller
+//     itself (the last frame from target_system / target_component), never to another sender.
 #pragma once
 
 #include <cstdint>
@@ -42,7 +54,7 @@ template <typename S>
 struct UdpLinkParams {
   const char* bind_address = "0.0.0.0";  // IPv4 dotted quad
   std::uint16_t bind_port = 14540;       // PX4's default offboard-API port on the companion
-  const char* remote_address = nullptr;  // nullptr: answer whoever sent the last valid frame
+  const char* remote_address = nullptr;  // nullptr: answer the flight controller's own address
   std::uint16_t remote_port = 14580;     // used with remote_address
   std::uint8_t sysid = 1;                // our MAVLink system id (same system as the vehicle)
   std::uint8_t compid = 191;             // MAV_COMP_ID_ONBOARD_COMPUTER
@@ -52,6 +64,13 @@ struct UdpLinkParams {
   double command_timeout_s = 0.5;        // < COM_OF_LOSS_T (1 s): we stop before PX4 gives up
   double heartbeat_period_s = 1.0;
   int max_datagrams_per_poll = 64;       // bounds the work of one poll
+  bool accept_any_system = false;        // true: frames of every system id (bench only)
+  std::uint8_t estimate_compid = 0;      // ODOMETRY only from this component (0: any)
+  std::uint8_t poi_compid = 0;           // PAMPC_POI only from this component (0: any)
+  const char* accept_address = nullptr;  // IPv4: only datagrams from this host (nullptr: any)
+  // SO_RCVBUF asked for (the kernel caps it at net.core.rmem_max; receiveBufferBytes() says
+  // what it gave): the default ~200 kB dropped ~700 of a burst of 1000 datagrams.
+  int receive_buffer_bytes = 1 << 20;
   Px4ThrustMap<S> thrust_map{};
 };
 
@@ -67,6 +86,9 @@ struct UdpLinkCounters {
   std::uint32_t idle_withheld = 0;        // kIdle commands (controller not initialised): not sent
   std::uint32_t commands_rejected = 0;    // non-finite command refused
   std::uint32_t send_errors = 0;          // sendto failed / would block / no peer yet
+  std::uint32_t frames_wrong_system = 0;     // dropped: another system id than the vehicle's
+  std::uint32_t frames_wrong_component = 0;  // dropped: ODOMETRY / PAMPC_POI from another component
+  std::uint32_t datagrams_wrong_address = 0; // dropped: not from accept_address
 };
 
 template <typename S>
@@ -86,6 +108,7 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   bool isOpen() const { return fd_ >= 0; }
   int lastErrno() const { return last_errno_; }
   std::uint16_t boundPort() const { return bound_port_; }
+  int receiveBufferBytes() const { return receive_buffer_bytes_; }  // as the kernel set it
 
   // Drains the socket (non-blocking, bounded). latestEstimate() and latestPoi() call it.
   void poll();
@@ -109,6 +132,9 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   int fd_ = -1;
   int last_errno_ = 0;
   std::uint16_t bound_port_ = 0;
+  int receive_buffer_bytes_ = 0;
+  sockaddr_in accept_from_{};
+  bool filter_address_ = false;
   sockaddr_in remote_{};
   bool have_remote_ = false;
   bool fixed_remote_ = false;
