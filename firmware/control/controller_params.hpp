@@ -266,13 +266,14 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
     return Status::kInvalidArgument;
   }
 
-  // 5. Horizon and timing.
-  if (!(p.dt_s > S(0))) {
-    *why = "dt_s must be > 0 s";
+  // 5. Horizon and timing. Upper bounds too: a stale timeout of 1e30 s passed and switched the
+  // stale-estimate check off; a control period of hours shifted the warm start past its end.
+  if (!(p.dt_s >= S(0.005)) || p.dt_s > S(1)) {
+    *why = "dt_s must lie in [0.005, 1] s";
     return Status::kInvalidArgument;
   }
-  if (!(p.horizon_s > S(0))) {
-    *why = "horizon_s must be > 0 s";
+  if (!(p.horizon_s > S(0)) || p.horizon_s > S(20)) {
+    *why = "horizon_s must lie in (0, 20] s";
     return Status::kInvalidArgument;
   }
   const int nodes = horizonNodes(p);
@@ -284,8 +285,8 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
     *why = "horizon_s / dt_s nodes must lie in [1, N_MAX]";
     return Status::kInvalidArgument;
   }
-  if (!(p.control_period_s > S(0))) {
-    *why = "control_period_s must be > 0 s";
+  if (!(p.control_period_s >= S(0.001)) || p.control_period_s > S(1)) {
+    *why = "control_period_s must lie in [0.001, 1] s";
     return Status::kInvalidArgument;
   }
   if (!(p.gravity_m_s2 > S(0))) {
@@ -300,12 +301,12 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
     *why = "poi_hold_s must lie in [0, 10] s";
     return Status::kInvalidArgument;
   }
-  if (!(p.poi_stale_timeout_s > S(0))) {
-    *why = "poi_stale_timeout_s must be > 0 s";
+  if (!(p.poi_stale_timeout_s > S(0)) || p.poi_stale_timeout_s > S(10)) {
+    *why = "poi_stale_timeout_s must lie in (0, 10] s";
     return Status::kInvalidArgument;
   }
-  if (!(p.estimate_stale_timeout_s > S(0))) {
-    *why = "estimate_stale_timeout_s must be > 0 s";
+  if (!(p.estimate_stale_timeout_s > S(0)) || p.estimate_stale_timeout_s > S(1)) {
+    *why = "estimate_stale_timeout_s must lie in (0, 1] s";
     return Status::kInvalidArgument;
   }
   if (p.shifted_solution_max_age_s < S(0) || p.shifted_solution_max_age_s > p.horizon_s) {

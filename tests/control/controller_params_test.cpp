@@ -92,12 +92,12 @@ TYPED_TEST(ControllerParamsTest, RefusesNonPositiveIntervalAndBadHorizons) {
   {
     ControllerParams<S> p;
     p.dt_s = S(0);
-    expectRefused(p, Status::kInvalidArgument, "dt_s must be > 0");
+    expectRefused(p, Status::kInvalidArgument, "dt_s must lie in [0.005, 1] s");
   }
   {
     ControllerParams<S> p;
     p.dt_s = S(-0.1);
-    expectRefused(p, Status::kInvalidArgument, "dt_s must be > 0");
+    expectRefused(p, Status::kInvalidArgument, "dt_s must lie in [0.005, 1] s");
   }
   {
     ControllerParams<S> p;
@@ -231,6 +231,39 @@ TYPED_TEST(ControllerParamsTest, RefusesBadTimingAndFallbackSettings) {
     ControllerParams<S> p;
     p.estimate_stale_timeout_s = S(0);
     expectRefused(p, Status::kInvalidArgument, "estimate_stale_timeout_s");
+  }
+  // upper bounds of the time parameters (a stale timeout of 1e30 s switched the check off)
+  {
+    ControllerParams<S> p;
+    p.estimate_stale_timeout_s = S(1e30);
+    expectRefused(p, Status::kInvalidArgument, "estimate_stale_timeout_s");
+  }
+  {
+    ControllerParams<S> p;
+    p.poi_stale_timeout_s = S(11);
+    expectRefused(p, Status::kInvalidArgument, "poi_stale_timeout_s");
+  }
+  {
+    ControllerParams<S> p;
+    p.control_period_s = S(3600);
+    expectRefused(p, Status::kInvalidArgument, "control_period_s");
+  }
+  {
+    ControllerParams<S> p;
+    p.control_period_s = S(1e-4);
+    expectRefused(p, Status::kInvalidArgument, "control_period_s");
+  }
+  {
+    ControllerParams<S> p;
+    p.dt_s = S(2);
+    p.horizon_s = S(4);
+    expectRefused(p, Status::kInvalidArgument, "dt_s");
+  }
+  {
+    ControllerParams<S> p;
+    p.horizon_s = S(30);
+    p.dt_s = S(1);
+    expectRefused(p, Status::kInvalidArgument, "horizon_s");
   }
   {
     ControllerParams<S> p;
