@@ -28,6 +28,29 @@ if(PAMPC_NATIVE AND NOT CMAKE_CROSSCOMPILING)
     # idiom): keep it a warning in this build instead of an error.
     -Wno-error=maybe-uninitialized)
 endif()
+# Sanitizer build (preset host-sanitize, clang): AddressSanitizer + UndefinedBehaviorSanitizer on
+# every target, the first report aborts (so a test fails). PAMPC_BUILD_FUZZ adds the libFuzzer
+# targets of tests/fuzz and compiles everything with coverage for them (fuzzer-no-link).
+option(PAMPC_SANITIZE "Compile and link everything with -fsanitize=address,undefined" OFF)
+option(PAMPC_BUILD_FUZZ "Build the libFuzzer targets (clang only, with PAMPC_SANITIZE)" OFF)
+if(PAMPC_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
+  # vptr and function off: both are RTTI-based. The firmware is compiled without RTTI, so the
+  # dynamic-type check reports every call from host code into a firmware object with virtual
+  # functions (seen on the parameter store: "invalid vptr"), and the function-type check emits
+  # typeinfo for every function into the firmware library (the RTTI symbol check then fails).
+  # C++ only: the one C target, the qemu instruction-count plugin, is loaded by an uninstrumented
+  # qemu (and is not built in this configuration).
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-fsanitize=address,undefined;-fno-sanitize=vptr,function>"
+                      "$<$<COMPILE_LANGUAGE:CXX>:-fno-sanitize-recover=all;-fno-omit-frame-pointer>")
+  add_link_options("$<$<LINK_LANGUAGE:CXX>:-fsanitize=address,undefined>")
+endif()
+if(PAMPC_BUILD_FUZZ AND NOT CMAKE_CROSSCOMPILING)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang" OR NOT PAMPC_SANITIZE)
+    message(FATAL_ERROR "PAMPC_BUILD_FUZZ needs clang (libFuzzer) and PAMPC_SANITIZE=ON: use the "
+                        "host-sanitize preset")
+  endif()
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-fsanitize=fuzzer-no-link>")
+endif()
 # A cross build (toolchain/armhf-snapdragon.cmake, toolchain/aarch64.cmake) builds the firmware
 # library and its unit suites only: the Bullet SIL, the benchmarks and the Ipopt cross-checks
 # need host libraries that the cross sysroots do not have.
@@ -52,6 +75,11 @@ target_compile_definitions(pampc_firmware_rules INTERFACE EIGEN_NO_MALLOC EIGEN_
   # symbol check found malloc/free in the armhf build of the QP), and our matrices are far
   # below the sizes where blocking pays off.
   EIGEN_CACHEFRIENDLY_PRODUCT_THRESHOLD=1000000)
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # GoogleTest's TYPED_TEST_SUITE(Suite, Types) passes nothing to its variadic '...': clang's
+  # -Wpedantic calls that a GNU extension (GCC does not warn).
+  target_compile_options(pampc_firmware_rules INTERFACE -Wno-gnu-zero-variadic-macro-arguments)
+endif()
 target_include_directories(pampc_firmware_rules INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(pampc_firmware_rules INTERFACE Eigen3::Eigen)
 

@@ -5,12 +5,26 @@
 
 namespace pampc {
 namespace sim {
+
+namespace {
+// Three draws in a fixed order. The order of a call's arguments is unspecified: with the draws
+// written as Vector3d(normal(), normal(), normal()) GCC drew z first and clang x first, so the
+// same seed flew differently with the two compilers (the sanitizer build, clang, found it).
+// This keeps GCC's order, so every seeded figure made so far stands.
+Eigen::Vector3d draw3(std::normal_distribution<double>& normal, std::mt19937_64& rng, double z_scale = 1.0) {
+  const double z = normal(rng);
+  const double y = normal(rng);
+  const double x = normal(rng);
+  return Eigen::Vector3d(x, y, z_scale * z);
+}
+}  // namespace
+
 namespace {
 constexpr double kDriftDirectionTime_s = 2.0;  // the drift direction wanders on this time scale
 }
 
 VioModel::VioModel(const VioSpec& spec, unsigned seed) : spec_(spec), rng_(seed * 2654435761ULL + 5ULL) {
-  drift_dir_ = Eigen::Vector3d(normal_(rng_), normal_(rng_), 0.3 * normal_(rng_)).normalized();
+  drift_dir_ = draw3(normal_, rng_, 0.3).normalized();
   yaw_dir_ = normal_(rng_) >= 0 ? 1.0 : -1.0;
 }
 
@@ -36,7 +50,7 @@ void VioModel::update(double t_s, int n, double dt_s) {
   }
   // the direction performs a slow random walk on the unit sphere
   const double a = dt_s / kDriftDirectionTime_s;
-  drift_dir_ += std::sqrt(2 * a) * Eigen::Vector3d(normal_(rng_), normal_(rng_), 0.3 * normal_(rng_));
+  drift_dir_ += std::sqrt(2 * a) * draw3(normal_, rng_, 0.3);
   drift_dir_.normalize();
   const double rate = driftRate_m_s(n);
   drift_m_ += rate * dt_s * drift_dir_;
@@ -52,19 +66,19 @@ VioEstimate VioModel::estimate(double t_s) {
   for (const TrueState& h : history_)
     if (h.t_s <= t_valid + 1e-9) x = &h;
   const Eigen::Quaterniond q_yaw(Eigen::AngleAxisd(yaw_drift_rad_, Eigen::Vector3d::UnitZ()));
-  const Eigen::Vector3d rot_noise = spec_.attitude_noise_rad * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
+  const Eigen::Vector3d rot_noise = spec_.attitude_noise_rad * draw3(normal_, rng_);
   const Eigen::Quaterniond q_noise(Eigen::AngleAxisd(rot_noise.norm(), rot_noise.norm() > 0 ? rot_noise.normalized() : Eigen::Vector3d::UnitZ()));
   e.stamp_s = x->t_s;
-  e.p_m = x->p_m + drift_m() + spec_.position_noise_m * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
+  e.p_m = x->p_m + drift_m() + spec_.position_noise_m * draw3(normal_, rng_);
   e.q = (q_yaw * x->q * q_noise).normalized();
-  e.v_m_s = q_yaw * x->v_m_s + spec_.velocity_noise_m_s * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
+  e.v_m_s = q_yaw * x->v_m_s + spec_.velocity_noise_m_s * draw3(normal_, rng_);
   e.w_b_rad_s = x->w_b_rad_s;
   e.valid = !lost_;
   return e;
 }
 
 Eigen::Vector3d VioModel::gyro(const TrueState& x) {
-  return x.w_b_rad_s + spec_.gyro_noise_rad_s * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
+  return x.w_b_rad_s + spec_.gyro_noise_rad_s * draw3(normal_, rng_);
 }
 
 }  // namespace sim

@@ -1,15 +1,22 @@
 #!/usr/bin/env bash
 # The README's test command: everything a change must pass.
 #   1. toolchain/setup-host.sh           (installs missing Debian packages; silent otherwise)
-#   2. host Release: configure, build, ctest      -> build/
+#   2. host Release: configure, build, ctest (with one SIL flight under valgrind memcheck)
+#                                                                      -> build/
 #   3. armhf (Snapdragon Flight) cross build, ctest under qemu-arm     -> build-armhf/
-#   4. aarch64 cross build, ctest under qemu-aarch64                   -> build-aarch64/
+#   4. sanitize: clang, AddressSanitizer + UndefinedBehaviorSanitizer build of the unit and SIL
+#      suites, ctest, with each libFuzzer target for a bounded number of runs
+#                                                                      -> build-sanitize/
+#   (aarch64 cross build, ctest under qemu-aarch64 -> build-aarch64/: on demand, see below)
 # Stops at the first failing step with a message naming it; prints one summary line at the end.
 #
 # Environment (all optional):
 #   PAMPC_JOBS=2            parallel build/test jobs (the reference machine has 2 cores)
-#   PAMPC_BUILD_PREFIX=build  build dirs are <prefix>, <prefix>-armhf, <prefix>-aarch64
-#   PAMPC_TARGETS="host armhf aarch64"  which of the three builds to run
+#   PAMPC_BUILD_PREFIX=build  build dirs are <prefix>, <prefix>-armhf, <prefix>-sanitize, ...
+#   PAMPC_TARGETS="host armhf sanitize"  which builds to run; add aarch64 for the 64-bit ARM
+#     build. It is out of the default run since issue 14: the board is ARMv7 (armhf, run by
+#     default), aarch64 is no product target, and its clean build plus suites took 11 of the
+#     37 minutes of CI (docs/building.md).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -17,8 +24,11 @@ cd "${root}"
 
 jobs="${PAMPC_JOBS:-2}"
 prefix="${PAMPC_BUILD_PREFIX:-build}"
-targets="${PAMPC_TARGETS:-host armhf aarch64}"
+targets="${PAMPC_TARGETS:-host armhf sanitize}"
 t_start=$(date +%s)
+# The sanitizer build's tests: the first report fails the test (halt), leaks included.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 summary=()
 
 elapsed() {  # seconds since $1, as 3m07s
@@ -84,6 +94,7 @@ for t in ${targets}; do
   case "${t}" in
     host) build_and_test "host" host-release "${prefix}" ;;
     armhf) build_and_test "armhf" armhf "${prefix}-armhf" ;;
+    sanitize) build_and_test "sanitize" host-sanitize "${prefix}-sanitize" ;;
     aarch64) build_and_test "aarch64" aarch64 "${prefix}-aarch64" ;;
     *) fail "argument check: unknown target '${t}' in PAMPC_TARGETS" 2 ;;
   esac

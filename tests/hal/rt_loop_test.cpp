@@ -170,10 +170,25 @@ int countContaining(const std::vector<std::string>& lines, const char* what) {
   return n;
 }
 
+// AddressSanitizer (clang: __has_feature, GCC: __SANITIZE_ADDRESS__).
+#if defined(__SANITIZE_ADDRESS__)
+#define PAMPC_TEST_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define PAMPC_TEST_UNDER_ASAN 1
+#endif
+#endif
+#ifndef PAMPC_TEST_UNDER_ASAN
+#define PAMPC_TEST_UNDER_ASAN 0
+#endif
+
 // Child exit codes.
 constexpr int kChildOk = 0, kChildCouldNotDrop = 10, kChildWrongGrant = 11, kChildWrongTicks = 12;
 
 TEST(RealTimePrivileges, WithoutThemEachRefusalLogsOneLineAndTheLoopStillRuns) {
+#if PAMPC_TEST_UNDER_ASAN
+  GTEST_SKIP() << "AddressSanitizer intercepts mlockall as a no-op that reports success";
+#endif
   const ChildResult r = runInChild([] {
     if (!dropRealTimePrivileges()) return kChildCouldNotDrop;
     const RtGranted g = acquireRealTime(RtRequest{50, 0, true});

@@ -6,6 +6,11 @@ if(NOT TARGET pampc_sim_core)
   return()
 endif()
 
+# The seeded evidence suites (perception, disturbed vehicle: many seeds each) fly the same SIL
+# runner as the flight test and the fault campaign; the sanitizer build leaves them out
+# (PAMPC_SIL_EVIDENCE_SUITES=OFF), where they would only repeat those code paths slowly.
+option(PAMPC_SIL_EVIDENCE_SUITES "Build the seeded SIL evidence suites (perception, disturbed vehicle)" ON)
+
 # Open-loop physics, camera, VIO model, scenarios: fast, no controller.
 add_executable(sil_physics_test physics_test.cpp camera_vio_test.cpp scenario_test.cpp)
 target_link_libraries(sil_physics_test PRIVATE pampc_sim_core GTest::gtest_main)
@@ -21,7 +26,8 @@ if(PAMPC_SIL_CLOSED_LOOP AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/flight_test.cpp)
   # process per test and fly the shared scenarios again in each.
   add_test(NAME SilFlight.AllScenarios COMMAND sil_flight_test)
   set_tests_properties(SilFlight.AllScenarios PROPERTIES TIMEOUT 900)
-
+endif()
+if(PAMPC_SIL_CLOSED_LOOP AND PAMPC_SIL_EVIDENCE_SUITES)
   # Seeded perception evidence (PAMPC against the two-step baseline, a point far off the axis):
   # each test flies its own seeds, so the tests are discovered one by one.
   add_executable(sil_perception_test perception_test.cpp)
@@ -38,17 +44,34 @@ if(PAMPC_SIL_CLOSED_LOOP AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/flight_test.cpp)
   target_compile_definitions(sil_disturbed_vehicle_float_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(sil_disturbed_vehicle_float_test DISCOVERY_MODE PRE_TEST TEST_PREFIX "Float."
                        PROPERTIES TIMEOUT 600)
-
+endif()
+if(PAMPC_SIL_CLOSED_LOOP)
   # Every fault type over a few seeds (sim/eval/faults.py flies the 100-seed campaign; issue 15).
   add_executable(sil_fault_campaign_test fault_campaign_test.cpp)
   target_link_libraries(sil_fault_campaign_test PRIVATE pampc_sil_runner GTest::gtest_main)
   target_compile_definitions(sil_fault_campaign_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(sil_fault_campaign_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
-
+endif()
+if(PAMPC_SIL_CLOSED_LOOP AND PAMPC_SIL_EVIDENCE_SUITES)
   # the same claims with the firmware in float, the board's scalar
   add_executable(sil_perception_float_test perception_test.cpp)
   target_link_libraries(sil_perception_float_test PRIVATE pampc_sil_runner_float GTest::gtest_main)
   target_compile_definitions(sil_perception_float_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(sil_perception_float_test DISCOVERY_MODE PRE_TEST TEST_PREFIX "Float."
                        PROPERTIES TIMEOUT 600)
+endif()
+
+# valgrind memcheck of one SIL flight with the firmware in float (the board's build), through
+# the first faults of circle-2ms-faults (estimate NaN at 5 s): no memory error and no leak, or
+# the test fails (issue 15). Not in the sanitizer build: ASan and valgrind do not mix.
+find_program(PAMPC_VALGRIND valgrind)
+if(PAMPC_VALGRIND AND NOT PAMPC_SANITIZE AND TARGET pampc-sil-float)
+  add_test(NAME Memcheck.OneSilFlightInFloatHasNoMemoryErrorAndNoLeak
+           COMMAND ${PAMPC_VALGRIND} --quiet --error-exitcode=3 --leak-check=full
+                   --errors-for-leak-kinds=definite,indirect --show-leak-kinds=definite,indirect
+                   $<TARGET_FILE:pampc-sil-float>
+                   --scenario ${PROJECT_SOURCE_DIR}/sim/scenarios/circle-2ms-faults.yaml
+                   --set duration_s=5.5 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/memcheck-flight)
+  set_tests_properties(Memcheck.OneSilFlightInFloatHasNoMemoryErrorAndNoLeak
+                       PROPERTIES LABELS "memcheck" TIMEOUT 900)
 endif()

@@ -4,7 +4,15 @@
 #include <cstdlib>
 #include <new>
 
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+// GCC says a sanitizer is on by __SANITIZE_*__, clang by __has_feature (clang 14 defines neither
+// macro): with either, the sanitizer owns malloc and only operator new is counted.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define PAMPC_SANITIZER_OWNS_MALLOC 1
+#endif
+#endif
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__) && \
+    !defined(PAMPC_SANITIZER_OWNS_MALLOC)
 #define PAMPC_COUNT_MALLOC 1
 #else
 #define PAMPC_COUNT_MALLOC 0

@@ -8,7 +8,7 @@ target_compile_definitions(pampc-timing PRIVATE PAMPC_STRINGIFY_SCALAR="${PAMPC_
 
 # The qemu-user instruction-counting plugin (a host library loaded by qemu-arm), used by
 # instructions-armhf.sh to count the cross-built pampc-timing. Host builds only.
-if(NOT CMAKE_CROSSCOMPILING)
+if(NOT CMAKE_CROSSCOMPILING AND NOT PAMPC_SANITIZE)
   add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../qemu-plugin ${CMAKE_CURRENT_BINARY_DIR}/qemu-plugin)
 endif()
 
@@ -40,7 +40,8 @@ if(NOT CMAKE_CROSSCOMPILING)
   endif()
 
   # Instruction counts per phase (instructions-armhf.sh): well-formed, positive, total = prepare
-  # + feedback exactly, identical in two runs. The host binary under qemu-x86_64 with our plugin
+  # + feedback exactly, identical in two runs (not in the sanitizer build: its counts mean
+  # nothing and its shadow memory does not run under qemu-user). The host binary under qemu-x86_64 with our plugin
   # always; the armhf one too when PAMPC_TIMING_ARMHF_BINARY names a cross-built pampc-timing.
   set(PAMPC_TIMING_ARMHF_BINARY "" CACHE FILEPATH
       "Cross-built (armhf) pampc-timing for the instruction-count test (optional)")
@@ -51,12 +52,14 @@ if(NOT CMAKE_CROSSCOMPILING)
     set(_insn_arm_args --arm-binary ${PAMPC_TIMING_ARMHF_BINARY})
   endif()
   string(REPLACE ";" "," _insn_columns "${_insn_columns}")
-  add_test(NAME PampcTiming.InstructionCountsPerPhaseArePositiveAdditiveAndDeterministic
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_instructions.py
-                   ${CMAKE_CURRENT_SOURCE_DIR}/instructions-armhf.sh
-                   --host-binary $<TARGET_FILE:pampc-timing>
-                   --plugin $<TARGET_FILE:pampc_insn_count> ${_insn_arm_args}
-                   --iterations 3 --columns ${_insn_columns})
+  if(NOT PAMPC_SANITIZE)
+    add_test(NAME PampcTiming.InstructionCountsPerPhaseArePositiveAdditiveAndDeterministic
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_instructions.py
+                     ${CMAKE_CURRENT_SOURCE_DIR}/instructions-armhf.sh
+                     --host-binary $<TARGET_FILE:pampc-timing>
+                     --plugin $<TARGET_FILE:pampc_insn_count> ${_insn_arm_args}
+                     --iterations 3 --columns ${_insn_columns})
+  endif()
 endif()
 
 # Cross builds: their tests run under the emulator (CMAKE_CROSSCOMPILING_EMULATOR, qemu-arm /
