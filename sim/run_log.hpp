@@ -89,7 +89,7 @@ struct Summary {
   // before the output clamp (a figure that can fail); the ticks the clamp acted on
   int commands_non_finite = 0, commands_out_of_bounds = 0, fallback_ticks = 0;
   int output_clamped_ticks = 0;
-  // the controller re-initialised from the estimate; of those, for an announced estimator reset
+  // the controller re-initialised from the estimate; estimator resets it was told of
   int reinitialisations = 0, estimator_resets = 0;
   double real_time_factor = 0;
   double mean_tracked_features = 0;

@@ -19,8 +19,8 @@ struct StateEstimate {
   Vec3<S> bodyrate_rad_s = Vec3<S>::Zero();  // measured body rates (for the rate loop)
   bool valid = false;                        // false: the estimator says it is lost
   // Counts the estimator's own resets (MAVLink ODOMETRY reset_counter, wrapping at 256): a
-  // change says the estimate jumped on purpose (VIO re-initialised), so the controller
-  // re-initialises from it instead of flying the jump as an error.
+  // change says the estimate jumped on purpose (VIO re-initialised), so the controller's
+  // disturbance observer does not take the jump for a force.
   std::uint8_t reset_counter = 0;
 };
 

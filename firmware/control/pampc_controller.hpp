@@ -29,8 +29,8 @@
 //   next preparation. It is held during fallback and reset by (re)initialisation and by an
 //   estimator reset (a jump beyond kEstimatorResetJumpM against the prediction).
 // Estimator reset announced (the estimate's reset_counter changed, e.g. MAVLink ODOMETRY after a
-//   VIO re-initialisation): counted in estimator_resets; the solver is re-initialised from the
-//   new estimate in the same tick and the observer reset, so the jump is not flown as an error.
+//   VIO re-initialisation): counted in estimator_resets; the observer keeps its force and skips
+//   the innovation across the jump (an unannounced jump beyond kEstimatorResetJumpM resets it).
 //   An unusable point of interest is not a failure: the last usable one stands in for
 //   poi_hold_s (it is a world point: it stays where it was when it left the image), then the
 //   perception terms are dropped.
@@ -197,14 +197,17 @@ class PampcController {
   void predictForward(State& x, S dt_s) const;
 
   // A reset_counter other than the last usable estimate's: the estimator re-initialised (its
-  // estimate jumped on purpose). Counted; the solver is re-initialised from the new estimate
-  // and the observer reset, this same tick.
+  // estimate jumped on purpose, the frame moved, not the vehicle). Counted. The observer keeps
+  // what it learnt (the force did not change) and skips the innovation across the jump, which
+  // an unannounced jump beyond kEstimatorResetJumpM would have reset it for. The solver flies
+  // on from its warm start (node 0 takes the new estimate, as on every tick): re-initialising
+  // it cold from the new estimate was measured worse (91 against 95 of 100 campaign runs back
+  // on track within 1 s, docs/faults.md).
   void notePossibleEstimatorReset(std::uint8_t reset_counter) {
     if (reset_counter == estimate_reset_counter_) return;
     estimate_reset_counter_ = reset_counter;
     ++counters_.estimator_resets;
-    needs_reinit_ = true;
-    resetDisturbance();
+    have_previous_estimate_ = false;
   }
 
   // Clamp and check at the output edge (PX4 style): nothing non-finite or out of bounds leaves.

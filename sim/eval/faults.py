@@ -67,7 +67,9 @@ FAULTS = {
 
 
 def fault_of(kind, seed):
-    rng = random.Random("%s:%d" % (kind, seed))  # a string seed: the same draw on every run
+    # a string seed: the same draw on every run; vio_reset draws what estimate_jump draws (the
+    # same jump, announced), so the two rows pair seed by seed
+    rng = random.Random("%s:%d" % ("estimate_jump" if kind == "vio_reset" else kind, seed))
     f = {"type": kind, "at_s": round(rng.uniform(6.0, 12.0), 3)}
     f.update(FAULTS[kind](rng))
     return f

@@ -117,27 +117,30 @@ TEST(OffsetFreeTracking, AnEstimatorJumpResetsTheObserver) {
   EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
 }
 
-// The same jump announced by the estimator (ODOMETRY reset_counter): the controller re-initialises
-// from the new estimate in the same tick and keeps flying PAMPC; the observer starts afresh
-// instead of taking the jump for a force, and the vehicle settles in the estimator's new frame.
-TEST(OffsetFreeTracking, AnAnnouncedEstimatorResetReinitialisesInTheSameTickAndSettlesAgain) {
+// The same jump announced by the estimator (ODOMETRY reset_counter): counted, PAMPC flies on,
+// and the observer keeps the force it learnt (it neither resets nor takes the jump for a force);
+// the vehicle settles in the estimator's new frame.
+TEST(OffsetFreeTracking, AnAnnouncedEstimatorResetKeepsTheObserverAndSettlesInTheNewFrame) {
   Flight with(true);
   with.plant.thrust_scale = 1.0 / 1.2;
   with.fly(2.0);
   const ControllerCounters before = with.ctrl->counters();
+  const Vec3<double> learnt = with.ctrl->disturbanceAccelerationW();
+  ASSERT_GT(learnt.norm(), 0.5);
   with.estimate_offset_x_m = 1.0;  // the VIO re-anchored its frame 1 m away
   with.reset_counter = 1;
   const RateCommand<double> c = with.ctrl->feedback(with.estimate(), with.poi, with.t);
   EXPECT_EQ(c.source, CommandSource::kPampc);
   EXPECT_EQ(c.fallback_reasons, kFallbackNone);
   EXPECT_EQ(with.ctrl->counters().estimator_resets, before.estimator_resets + 1);
-  EXPECT_EQ(with.ctrl->counters().reinitialisations, before.reinitialisations + 1);
-  EXPECT_EQ(with.ctrl->counters().disturbance_resets, before.disturbance_resets);  // not a force
+  EXPECT_EQ(with.ctrl->counters().disturbance_resets, before.disturbance_resets);
+  EXPECT_LT((with.ctrl->disturbanceAccelerationW() - learnt).norm(), 1e-9);  // kept, unchanged
   (void)with.ctrl->prepare(with.t);
   with.plant.step(c, 0.01);
   with.t += 0.01;
   with.fly(4.0);  // every tick PAMPC (fly() checks)
   EXPECT_EQ(with.ctrl->counters().estimator_resets, before.estimator_resets + 1);  // once only
+  EXPECT_EQ(with.ctrl->counters().disturbance_resets, before.disturbance_resets);
   const Vec3<double> in_new_frame =
       with.plant.x.segment<3>(sx::kPos) + Vec3<double>(with.estimate_offset_x_m, 0.0, 0.0);
   EXPECT_LT((in_new_frame - with.setpoint).norm(), 0.05);

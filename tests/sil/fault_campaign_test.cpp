@@ -87,7 +87,7 @@ TEST(FaultCampaign, EveryFaultTypeIsSurvivedWithinBoundsAndRecoveredInTime) {
       {"estimate_stale", "type: estimate_stale, duration_s: 0.25", 0.25, 1.0, {}},
       {"estimate_jump", "type: estimate_jump, duration_s: 0.01, magnitude_m: 0.3, direction: [0.6, 0.8, 0]",
        0.01, 2.0, {}},
-      // the same jump announced by reset_counter: re-initialised at once, no fallback
+      // the same jump announced by reset_counter (the observer keeps its force)
       {"vio_reset", "type: vio_reset, duration_s: 0.01, magnitude_m: 0.3, direction: [0.6, 0.8, 0]",
        0.01, 2.0, {}},
       {"features_lost", "type: features_lost, duration_s: 0.25", 0.25, 1.0, {}},

@@ -56,7 +56,7 @@ template <typename S> Vec4<S> attitudeEnuFluToNedFrd(const Vec4<S>& q_enu_flu);
 // ODOMETRY (frame_id LOCAL_NED or LOCAL_FRD; child_frame_id BODY_FRD, or frame_id for the
 // velocity) -> StateEstimate. stamp_s is the HAL clock time to stamp it with (the sender's
 // time_usec is on another clock). valid = quality >= 0 (PX4/MAVLink: -1 = estimator failed);
-// reset_counter is passed on (the controller re-initialises when it changes).
+// reset_counter is passed on (the controller's observer skips the jump when it changes).
 // Errors: kNonFiniteInput (any NaN/Inf, or a quaternion far from unit norm),
 // kInvalidArgument (a frame we do not convert). out is untouched on error.
 template <typename S>
