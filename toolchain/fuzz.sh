@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs one libFuzzer target of the sanitizer build for longer than the test command does.
-#   bash toolchain/fuzz.sh TARGET [SECONDS=600]
+#   bash toolchain/fuzz.sh TARGET [SECONDS=600] [RUNS]   (RUNS: stop after that many executions)
 #   TARGET: fuzz_board_params | fuzz_scenario | fuzz_mavlink | fuzz_controller
 # Configures and builds build-sanitize (preset host-sanitize) for that target if needed. The
 # corpus grows in build-sanitize/fuzz-corpus/TARGET across runs (the committed seeds are read
@@ -10,6 +10,8 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 target="${1:?usage: toolchain/fuzz.sh TARGET [SECONDS]}"
 seconds="${2:-600}"
+runs_arg=()
+[[ -n "${3:-}" ]] && runs_arg=(-runs="$3")
 case "${target}" in
   fuzz_board_params) seeds="${root}/toolchain/board" ;;
   fuzz_scenario) seeds="${root}/sim/scenarios" ;;
@@ -26,7 +28,7 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 t0=$(date +%s)
 rc=0
-"${build}/tests/fuzz/${target}" -max_total_time="${seconds}" -max_len=4096 -print_final_stats=1 \
+"${build}/tests/fuzz/${target}" -max_total_time="${seconds}" "${runs_arg[@]}" -max_len=4096 -print_final_stats=1 \
   -artifact_prefix="${build}/fuzz-artifacts/${target}-" "${corpus}" "${seeds}" \
   2> "${build}/fuzz-artifacts/${target}.log" || rc=$?
 runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "${build}/fuzz-artifacts/${target}.log" | tail -n 1)

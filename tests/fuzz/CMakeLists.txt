@@ -26,4 +26,5 @@ pampc_fuzz_target(fuzz_board_params 30000 ${PROJECT_SOURCE_DIR}/toolchain/board
                   pampc_board_params pampc_firmware)
 pampc_fuzz_target(fuzz_scenario 20000 ${PROJECT_SOURCE_DIR}/sim/scenarios pampc_sim_core)
 pampc_fuzz_target(fuzz_mavlink 100000 ${_seeds}/mavlink pampc_mavlink)
-pampc_fuzz_target(fuzz_controller 5000 ${_seeds}/controller pampc_firmware)
+# ~40 executions/s in this build (4 controller ticks each, every comparison instrumented)
+pampc_fuzz_target(fuzz_controller 600 ${_seeds}/controller pampc_firmware)

@@ -22,6 +22,7 @@
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/rt_privileges.hpp"
 #include "hal/linux/stop_signal.hpp"
+#include "tests/support/sanitizer.hpp"
 
 namespace {
 
@@ -169,18 +170,6 @@ int countContaining(const std::vector<std::string>& lines, const char* what) {
     if (l.find(what) != std::string::npos) ++n;
   return n;
 }
-
-// AddressSanitizer (clang: __has_feature, GCC: __SANITIZE_ADDRESS__).
-#if defined(__SANITIZE_ADDRESS__)
-#define PAMPC_TEST_UNDER_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define PAMPC_TEST_UNDER_ASAN 1
-#endif
-#endif
-#ifndef PAMPC_TEST_UNDER_ASAN
-#define PAMPC_TEST_UNDER_ASAN 0
-#endif
 
 // Child exit codes.
 constexpr int kChildOk = 0, kChildCouldNotDrop = 10, kChildWrongGrant = 11, kChildWrongTicks = 12;

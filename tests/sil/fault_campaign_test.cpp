@@ -14,12 +14,14 @@
 #include "sim/scenario.hpp"
 #include "sim/sil_runner.hpp"
 #include "tests/sil/seeded_flights.hpp"
+#include "tests/support/sanitizer.hpp"
 
 namespace pampc {
 namespace sim {
 namespace {
 
-constexpr int kSeeds = 3;
+// The sanitizer build flies one seed per type: it is there for the code paths, not the figures.
+constexpr int kSeeds = PAMPC_TEST_UNDER_ASAN ? 1 : 3;
 constexpr double kFaultAt_s = 9.0;
 
 struct Case {
