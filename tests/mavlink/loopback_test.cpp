@@ -25,6 +25,7 @@
 #include "hal/linux/mavlink/udp_board_io.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/rt_loop.hpp"
+#include "tests/support/sanitizer.hpp"
 
 extern char** environ;
 
@@ -199,6 +200,12 @@ const LoopbackFlight& flight() {
 // at 23:50 UTC on 2026-12-12 it did not (initialise() returned not_positive_definite), at 00:05
 // after the QP fix it did, and both tests passed.
 TEST(MavlinkLoopback, AppFliesToTheHoverSetpointThroughUdp) {
+#if PAMPC_TEST_UNDER_ASAN
+  // The 100 Hz loop runs in real time: the sanitized controller (~6 ms a tick at -O1) overran 25
+  // times on a loaded machine and the tick-count check failed. The UDP paths are covered in
+  // that build by udp_board_io_test; the Release and armhf builds run this.
+  GTEST_SKIP() << "real-time loop: too slow under the sanitizers";
+#endif
   const LoopbackFlight& f = flight();
   ASSERT_TRUE(f.failure.empty()) << f.failure;
   // Truth from the other process, just before its estimator stream is stopped (6 s).
@@ -211,6 +218,12 @@ TEST(MavlinkLoopback, AppFliesToTheHoverSetpointThroughUdp) {
 }
 
 TEST(MavlinkLoopback, EstimatorLossMakesTheAppFallBackAndStopCommandingWithinItsTimeout) {
+#if PAMPC_TEST_UNDER_ASAN
+  // The 100 Hz loop runs in real time: the sanitized controller (~6 ms a tick at -O1) overran 25
+  // times on a loaded machine and the tick-count check failed. The UDP paths are covered in
+  // that build by udp_board_io_test; the Release and armhf builds run this.
+  GTEST_SKIP() << "real-time loop: too slow under the sanitizers";
+#endif
   const LoopbackFlight& f = flight();
   ASSERT_TRUE(f.failure.empty()) << f.failure;
   EXPECT_GT(f.fc_setpoints, 500);  // the loop was closed before the loss
