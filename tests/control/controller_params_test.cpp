@@ -232,38 +232,27 @@ TYPED_TEST(ControllerParamsTest, RefusesBadTimingAndFallbackSettings) {
     p.estimate_stale_timeout_s = S(0);
     expectRefused(p, Status::kInvalidArgument, "estimate_stale_timeout_s");
   }
-  // upper bounds of the time parameters (a stale timeout of 1e30 s switched the check off)
-  {
+  // Upper bounds of the time parameters (a stale timeout of 1e30 s switched the check off): each
+  // row sets its keys on the defaults, and the set must be refused naming the first key.
+  struct Bad {
+    const char* key;
+    double value;
+    const char* other_key;  // nullptr: none
+    double other_value;
+  };
+  const Bad bad[] = {{"estimate_stale_timeout_s", 1e30, nullptr, 0.0},
+                     {"poi_stale_timeout_s", 11.0, nullptr, 0.0},
+                     {"control_period_s", 3600.0, nullptr, 0.0},
+                     {"control_period_s", 1e-4, nullptr, 0.0},
+                     {"dt_s", 2.0, "horizon_s", 4.0},
+                     {"horizon_s", 30.0, "dt_s", 1.0}};
+  for (const Bad& b : bad) {
     ControllerParams<S> p;
-    p.estimate_stale_timeout_s = S(1e30);
-    expectRefused(p, Status::kInvalidArgument, "estimate_stale_timeout_s");
-  }
-  {
-    ControllerParams<S> p;
-    p.poi_stale_timeout_s = S(11);
-    expectRefused(p, Status::kInvalidArgument, "poi_stale_timeout_s");
-  }
-  {
-    ControllerParams<S> p;
-    p.control_period_s = S(3600);
-    expectRefused(p, Status::kInvalidArgument, "control_period_s");
-  }
-  {
-    ControllerParams<S> p;
-    p.control_period_s = S(1e-4);
-    expectRefused(p, Status::kInvalidArgument, "control_period_s");
-  }
-  {
-    ControllerParams<S> p;
-    p.dt_s = S(2);
-    p.horizon_s = S(4);
-    expectRefused(p, Status::kInvalidArgument, "dt_s");
-  }
-  {
-    ControllerParams<S> p;
-    p.horizon_s = S(30);
-    p.dt_s = S(1);
-    expectRefused(p, Status::kInvalidArgument, "horizon_s");
+    ASSERT_EQ(setParameter(p, b.key, b.value), Status::kOk) << b.key;
+    if (b.other_key) {
+      ASSERT_EQ(setParameter(p, b.other_key, b.other_value), Status::kOk);
+    }
+    expectRefused(p, Status::kInvalidArgument, b.key);
   }
   {
     ControllerParams<S> p;
