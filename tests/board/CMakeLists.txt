@@ -36,6 +36,14 @@ if(NOT CMAKE_CROSSCOMPILING)
                      $<TARGET_FILE:mavlink_fake_vehicle>)
     set_tests_properties(PampcBoard.FliesToTheParameterFilesHoverSetpointWithItsPx4HoverThrust
                          PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
+    # It flies in real time at 100 Hz. The sanitized controller overran its period on 457 of
+    # 600 ticks (up to 36 ms a tick), fell back to hover-hold and the vehicle fell (CI at
+    # 59cfc9a). Under ASan/UBSan the board's code paths are the fuzz targets' and the udp
+    # suite's; the flight is the release builds' test.
+    if(PAMPC_SANITIZE)
+      set_tests_properties(PampcBoard.FliesToTheParameterFilesHoverSetpointWithItsPx4HoverThrust
+                           PROPERTIES DISABLED TRUE)
+    endif()
   endif()
   return()
 endif()

@@ -1,3 +1,3 @@
 add_executable(ocp_tests pampc_ocp_test.cpp pampc_gauss_newton_test.cpp)
-target_link_libraries(ocp_tests PRIVATE pampc_firmware_rules pampc_alloc_counter GTest::gtest_main)
+target_link_libraries(ocp_tests PRIVATE pampc_firmware pampc_alloc_counter GTest::gtest_main)
 gtest_discover_tests(ocp_tests DISCOVERY_MODE PRE_TEST)

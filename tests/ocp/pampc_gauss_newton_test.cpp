@@ -16,7 +16,7 @@ namespace {
 
 template <typename S, int K>
 struct Case {
-  using Ocp = PampcOcp<S, 10, K>;
+  using Ocp = PampcOcp<S, 40, K>;  // the library's capacities (K = 1, 2)
   static constexpr int kNy = Ocp::kNy;
   using State = Vec<S, kNx>;
   using Input = Vec<S, kNu>;
@@ -141,14 +141,14 @@ TEST(PampcGaussNewton, DirectBlocksEqualDenseJtWJWithOnePointInDouble) {
   EXPECT_LT((worstMismatch<double, 1>(12, false, 100)), 1e-13);
 }
 
-TEST(PampcGaussNewton, DirectBlocksEqualDenseJtWJWithFourPointsInDouble) {
-  EXPECT_LT((worstMismatch<double, 4>(13, true, 400)), 1e-13);
+TEST(PampcGaussNewton, DirectBlocksEqualDenseJtWJWithTwoPointsInDouble) {
+  EXPECT_LT((worstMismatch<double, 2>(13, true, 400)), 1e-13);
 }
 
 TEST(PampcGaussNewton, DirectBlocksEqualDenseJtWJInFloatToFloatRounding) {
   // Both sides from the same float Jacobians; only the summation differs.
   EXPECT_LT((worstMismatch<float, 1>(14, true, 400)), 1e-5);
-  EXPECT_LT((worstMismatch<float, 4>(15, true, 200)), 1e-5);
+  EXPECT_LT((worstMismatch<float, 2>(15, true, 200)), 1e-5);
 }
 
 }  // namespace

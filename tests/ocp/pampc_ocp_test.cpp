@@ -12,8 +12,8 @@
 namespace pampc {
 namespace {
 
-using Ocp = PampcOcp<double, 10, 2>;
-using OcpF = PampcOcp<float, 10, 2>;
+using Ocp = PampcOcp<double, 40, 2>;  // the library's capacity (compiled once there)
+using OcpF = PampcOcp<float, 40, 2>;
 using State = Vec<double, kNx>;
 using Input = Vec<double, kNu>;
 
