@@ -30,6 +30,12 @@ else()
 endif()
 include(GoogleTest)
 
+# Tests run by an emulator (qemu-user, ten times slower or more): soak loops run a tenth of
+# their iterations there (tests/support/sanitizer.hpp, soakIterations).
+if(CMAKE_CROSSCOMPILING)
+  add_compile_definitions(PAMPC_TEST_EMULATED=1)
+endif()
+
 add_subdirectory(support)
 # Each suite lives in its own folder with its own CMakeLists.txt (one level only). Host-only
 # suites (Ipopt, Bullet, sockets, threads/timing) start with

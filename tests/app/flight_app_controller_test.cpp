@@ -18,6 +18,7 @@
 #include "hal/linux/standin_io.hpp"
 #include "tests/app/fake_hal.hpp"
 #include "tests/support/allocation_counter.hpp"
+#include "tests/support/sanitizer.hpp"
 
 namespace {
 
@@ -103,20 +104,21 @@ void tenThousandTicks() {
   auto rig = std::make_unique<ControllerRig<S>>();  // everything built before counting
   rig->period(0);                                   // the initialisation tick
   ASSERT_TRUE(rig->app.controllerInitialised());
+  const int ticks = test::soakIterations(10000);
   AllocationScope scope;
-  for (int i = 1; i < 10000; ++i) rig->period(i);
+  for (int i = 1; i < ticks; ++i) rig->period(i);
   EXPECT_EQ(scope.allocations(), 0u);
-  EXPECT_EQ(rig->cmd.count, 10000u);
+  EXPECT_EQ(rig->cmd.count, static_cast<unsigned>(ticks));
   EXPECT_EQ(rig->cmd.non_finite, 0u);
   EXPECT_EQ(rig->out_of_bounds, 0u);
-  EXPECT_EQ(rig->log.count, 10000u);
+  EXPECT_EQ(rig->log.count, static_cast<unsigned>(ticks));
   EXPECT_EQ(rig->app.counters().commands_replaced, 0u);
-  EXPECT_EQ(rig->motors.count, 50000u);
+  EXPECT_EQ(rig->motors.count, 5u * static_cast<unsigned>(ticks));
   // The loop is closed through the app: the plant reached the hover setpoint.
   const Vec3<S> p = rig->plant.x.template segment<3>(sx::kPos);
   EXPECT_LT((p - Vec3<S>(S(1), S(0), S(1.5))).norm(), S(0.1));
-  std::printf("[ info ] %d fallback ticks of 10000, final position error %.4f m\n",
-              static_cast<int>(rig->fallback_commands),
+  std::printf("[ info ] %d fallback ticks of %d, final position error %.4f m\n",
+              static_cast<int>(rig->fallback_commands), ticks,
               static_cast<double>((p - Vec3<S>(S(1), S(0), S(1.5))).norm()));
 }
 

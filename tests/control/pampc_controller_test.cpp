@@ -11,6 +11,7 @@
 #include "firmware/control/pampc_controller.hpp"
 #include "tests/control/controller_test_support.hpp"
 #include "tests/support/allocation_counter.hpp"
+#include "tests/support/sanitizer.hpp"
 
 namespace pampc {
 namespace {
@@ -448,8 +449,9 @@ TEST(PampcControllerHeap, TenThousandTicksAllocateNothing) {
   poi.position_w = Vec3<S>(4, 0, 0);
   S t = 0;
   ASSERT_EQ(ctrl.initialise(plant.estimate(t)), Status::kOk);
+  const int ticks = test::soakIterations(10000);
   test::AllocationScope scope;
-  for (int k = 0; k < 10000; ++k) {
+  for (int k = 0; k < ticks; ++k) {
     if (k % 2000 == 1000) ctrl.setHoverReference(Vec3<S>((k / 1000) % 2, 0, 1), 0, false);
     StateEstimate<S> e = plant.estimate(t);
     if (k % 997 == 500) e.x[0] = std::nan("");  // exercise the fallback path too
@@ -459,7 +461,7 @@ TEST(PampcControllerHeap, TenThousandTicksAllocateNothing) {
     t += 0.01;
   }
   EXPECT_EQ(scope.allocations(), 0u);
-  EXPECT_GT(ctrl.counters().pampc_ticks, 9900u);
+  EXPECT_GT(ctrl.counters().pampc_ticks, static_cast<unsigned>(ticks - ticks / 100));
   EXPECT_GT(ctrl.counters().estimate_non_finite, 0u);
 }
 

@@ -6,12 +6,13 @@
 
 #include "firmware/solver/riccati_qp_instances.hpp"
 #include "tests/support/allocation_counter.hpp"
+#include "tests/support/sanitizer.hpp"
 
 namespace pampc {
 namespace {
 
 template <typename S>
-void fillQp(OcpQpData<S, 10, 4, 3, 20>& qp, std::mt19937& rng) {
+void fillQp(OcpQpData<S, 10, 4, 3, 40>& qp, std::mt19937& rng) {
   std::uniform_real_distribution<double> ud(-1.0, 1.0);
   qp.horizon_nodes = 20;
   for (int i = 0; i <= 20; ++i) {
@@ -37,9 +38,9 @@ void fillQp(OcpQpData<S, 10, 4, 3, 20>& qp, std::mt19937& rng) {
 
 template <typename S>
 void expectNoAllocations(QpMethod method, int calls) {
-  auto qp = std::make_unique<OcpQpData<S, 10, 4, 3, 20>>();
-  auto solver = std::make_unique<RiccatiQpSolver<S, 10, 4, 3, 20>>();
-  auto sol = std::make_unique<OcpQpSolution<S, 10, 4, 20>>();
+  auto qp = std::make_unique<OcpQpData<S, 10, 4, 3, 40>>();
+  auto solver = std::make_unique<RiccatiQpSolver<S, 10, 4, 3, 40>>();
+  auto sol = std::make_unique<OcpQpSolution<S, 10, 4, 40>>();
   std::mt19937 rng(1);
   fillQp(*qp, rng);
   solver->settings.method = method;
@@ -57,12 +58,12 @@ void expectNoAllocations(QpMethod method, int calls) {
 }
 
 TEST(RiccatiQpHeap, TenThousandActiveSetPrepareAndSolveCallsAllocateNothing) {
-  expectNoAllocations<double>(QpMethod::kActiveSet, 5000);  // 10^4 calls
-  expectNoAllocations<float>(QpMethod::kActiveSet, 500);
+  expectNoAllocations<double>(QpMethod::kActiveSet, test::soakIterations(5000));  // 10^4 calls
+  expectNoAllocations<float>(QpMethod::kActiveSet, test::soakIterations(500));
 }
 
 TEST(RiccatiQpHeap, InteriorPointSolvesAllocateNothing) {
-  expectNoAllocations<double>(QpMethod::kInteriorPoint, 200);
+  expectNoAllocations<double>(QpMethod::kInteriorPoint, test::soakIterations(200));
 }
 
 }  // namespace

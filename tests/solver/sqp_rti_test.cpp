@@ -9,6 +9,7 @@
 #include "firmware/solver/sqp_rti_instances.hpp"
 #include "tests/support/allocation_counter.hpp"
 #include "toolchain/timing/synthetic_scenario.hpp"
+#include "tests/support/sanitizer.hpp"
 
 namespace pampc {
 namespace {
@@ -120,7 +121,7 @@ TEST(SqpRtiPampc, TenThousandPrepareAndFeedbackCallsAllocateNothing) {
   ASSERT_EQ(sqp->initialise(*ocp, x, sc.referenceInput()), Status::kOk);
   int failures = 0;
   test::AllocationScope scope;
-  for (int k = 0; k < 5000; ++k) {
+  for (int k = 0; k < test::soakIterations(5000); ++k) {
     sc.setReferences(*ocp, k * 0.1);
     if (!isUsable(sqp->prepare(*ocp))) ++failures;
     if (!isUsable(sqp->feedback(*ocp, x))) ++failures;

@@ -13,3 +13,17 @@
 #ifndef PAMPC_TEST_UNDER_ASAN
 #define PAMPC_TEST_UNDER_ASAN 0
 #endif
+
+#ifndef PAMPC_TEST_EMULATED
+#define PAMPC_TEST_EMULATED 0  // 1 in cross builds, whose tests run under qemu-user (tests/CMakeLists.txt)
+#endif
+
+namespace pampc {
+namespace test {
+// Iterations of a long soak loop (the heap-free checks over thousands of ticks): all of them in
+// the native release build, whose claim the test's name states; a tenth under ASan or under an
+// emulator, which run the same code paths (for memory errors; on the target's instructions) ten
+// to twenty times slower.
+constexpr int soakIterations(int n) { return (PAMPC_TEST_UNDER_ASAN || PAMPC_TEST_EMULATED) ? n / 10 : n; }
+}  // namespace test
+}  // namespace pampc
