@@ -37,13 +37,7 @@
 #include "firmware/solver/qp_riccati_stage.hpp"
 #include "firmware/solver/rk4_integrator.hpp"
 
-#if __has_include("firmware/solver/riccati_qp_instances.hpp")
 #include "firmware/solver/riccati_qp_instances.hpp"  // riccati_qp.hpp + its extern instances
-#define PAMPC_HAVE_RICCATI_QP 1
-#elif __has_include("firmware/solver/riccati_qp.hpp")
-#include "firmware/solver/riccati_qp.hpp"
-#define PAMPC_HAVE_RICCATI_QP 1
-#endif
 
 namespace pampc {
 
@@ -53,20 +47,12 @@ static_assert(qp_detail::QuadrotorLayout::kNx == kNx && qp_detail::QuadrotorLayo
                   qp_detail::QuadrotorLayout::kVel == sx::kVel,
               "the QP's quadrotor pattern must use the model's state layout");
 
-#ifdef PAMPC_HAVE_RICCATI_QP
+// The default QP: the structured Riccati solver. Sizes other than the library's (20, 40, 80
+// nodes) need firmware/solver/riccati_qp_impl.hpp in the translation unit that uses them.
 template <class Ocp>
 using DefaultQpFor = RiccatiQpSolver<typename Ocp::Scalar, Ocp::kNx, Ocp::kNu, Ocp::kNsb, Ocp::kNmax>;
-#endif
 
-template <class Ocp
-#ifdef PAMPC_HAVE_RICCATI_QP
-          ,
-          class Qp = DefaultQpFor<Ocp>
-#else
-          ,
-          class Qp
-#endif
-          >
+template <class Ocp, class Qp = DefaultQpFor<Ocp>>
 class SqpRti {
   static_assert(OcpDimensionsAreValid<Ocp>::value, "invalid OCP dimensions");
 

@@ -8,7 +8,8 @@
 #include <cstdio>
 #include <memory>
 
-#include "firmware/ocp/pampc_ocp_impl.hpp"  // capacity 30: not a library instance
+#include "firmware/ocp/pampc_ocp_impl.hpp"      // capacity 30: not a library instance
+#include "firmware/solver/riccati_qp_impl.hpp"  // (nor of the QP)
 #include "firmware/solver/sqp_rti.hpp"
 #include "tests/solver_ipopt/multiple_shooting_nlp.hpp"
 #include "toolchain/timing/synthetic_scenario.hpp"
