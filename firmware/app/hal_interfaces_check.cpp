@@ -7,7 +7,6 @@
 #include "hal/interfaces/clock.hpp"
 #include "hal/interfaces/command_sink.hpp"
 #include "hal/interfaces/estimate_source.hpp"
-#include "hal/interfaces/fixed_parameter_table.hpp"
 #include "hal/interfaces/gyro_source.hpp"
 #include "hal/interfaces/log_record.hpp"
 #include "hal/interfaces/log_sink.hpp"
@@ -23,7 +22,6 @@ template class SpscRing<LogRecord<float>, 64>;
 template class SpscRing<LogRecord<double>, 64>;
 template class RingLogSink<float, 64>;
 template class RingLogSink<double, 64>;
-template class FixedParameterTable<8>;
 }  // namespace hal
 namespace app {
 template class ControllerParameterStore<float>;

@@ -11,11 +11,11 @@
 // QP and applies the full step (x, u) += (dx, du).
 //
 // Quaternion norm: the NLP's map F is the plain RK4 map, which does not keep |q| = 1 exactly
-// (about 1e-5 per 0.1 s step at 6 rad/s). Projecting every node after each step
-// (settings.normalise_nodes) keeps |q| = 1 but then the iteration cannot converge below that
-// drift, because projection and dynamics disagree; by default only the initial state is
-// normalised and the nodes follow F, so solveToConvergence reaches the NLP's KKT point (the one
-// Ipopt finds). x_0 is re-anchored to the estimate every tick, so the drift stays bounded.
+// (about 1e-5 per 0.1 s step at 6 rad/s). The nodes are not projected after a step: projection
+// and dynamics would disagree and the iteration could not converge below that drift. Only the
+// initial state is normalised and the nodes follow F, so solveToConvergence reaches the NLP's
+// KKT point (the one Ipopt finds). x_0 is re-anchored to the estimate every tick, so the drift
+// stays bounded.
 //
 // Failure semantics: the step is written into a second buffer and becomes the active one only
 // when it is finite, so after any failure the previous valid trajectories stay readable through
@@ -71,11 +71,6 @@ class SqpRti {
   using QpSolution = OcpQpSolution<S, NX, NU, NMAX>;
   using Integrator = Rk4Integrator<Ocp>;
 
-  struct Settings {
-    bool normalise_nodes = false;  // project every node after each step (see header comment)
-  };
-  Settings settings;
-
   // Forward simulation of a constant (hover) input from x0; the QP starts cold.
   Status initialise(const Ocp& ocp, const State& x0, const Input& u_hover);
 
@@ -98,7 +93,6 @@ class SqpRti {
   const Input& input(int i) const { return traj_[active_].u[i]; }
   int horizonNodes() const { return n_; }
   bool isInitialised() const { return initialised_; }
-  S lastStepNorm() const { return step_norm_; }  // max |dx|, |du| of the last applied step
   int lastQpIterations() const { return qp_iterations_; }
   int lastSqpIterations() const { return sqp_iterations_; }
   const QpData& qpData() const { return qp_data_; }
@@ -327,7 +321,7 @@ Status SqpRti<Ocp, Qp>::linearise(const Ocp& ocp) {
 }
 
 template <class Ocp, class Qp>
-Status SqpRti<Ocp, Qp>::feedback(const Ocp& ocp, const State& x_hat) {
+Status SqpRti<Ocp, Qp>::feedback(const Ocp& /*ocp: the step needs only the prepared QP*/, const State& x_hat) {
   if (!initialised_) return Status::kNotInitialised;
   if (!x_hat.allFinite()) return Status::kNonFiniteInput;  // prepared QP stays valid
   if (!prepared_) return isUsable(prepare_status_) ? Status::kNotInitialised : prepare_status_;
@@ -344,7 +338,6 @@ Status SqpRti<Ocp, Qp>::feedback(const Ocp& ocp, const State& x_hat) {
   S check = S(0), step = S(0);
   for (int i = 0; i <= n; ++i) {
     c.x[i] = t.x[i] + sol_.dx[i];
-    if (settings.normalise_nodes) ocp.normaliseState(c.x[i]);
     check += c.x[i].sum();
     step = std::max(step, sol_.dx[i].cwiseAbs().maxCoeff());
   }

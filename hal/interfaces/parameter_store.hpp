@@ -2,9 +2,10 @@
 // Names follow DESIGN.md (Q_pos_xy, max_thrust, ...); a vector element is named with its index
 // after a dot (p_B_C.0, q_B_C.3). Values are double whatever the firmware scalar is.
 //
-// Threading: get/set from the loop thread only (the board's MAVLink handler and the SIL call
-// them between ticks). The app re-applies parameters when generation() changed, at a point of
-// its own choosing (between ticks), through the controller's validated configure().
+// Threading: get/set from the loop thread only, between ticks. A store does not apply what is
+// set: its owner applies the complete set between ticks through the controller's validated
+// configure() (the board once, after reading its parameter file). generation() tells an owner
+// that polls it whether anything was set since it last looked.
 #pragma once
 
 #include <cstdint>

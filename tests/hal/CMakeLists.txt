@@ -1,6 +1,6 @@
-# HAL tests. The interface tests (ring, parameter table, CSV) are plain; the linux loop /
+# HAL tests. The interface tests (ring, CSV) are plain; the linux loop /
 # thread / timing tests are host-only.
-add_executable(hal_interface_tests spsc_ring_test.cpp parameter_table_test.cpp)
+add_executable(hal_interface_tests spsc_ring_test.cpp)
 target_link_libraries(hal_interface_tests PRIVATE pampc_hal_interfaces pampc_host_rules GTest::gtest_main)
 find_package(Threads REQUIRED)
 target_link_libraries(hal_interface_tests PRIVATE Threads::Threads)

@@ -66,9 +66,32 @@ void randomise(O& ocp, Rng& rng, bool free_heading_all = false) {
   }
 }
 
+// The field-of-view rows are zero inside the image (less its margin) and grow outside it: a
+// kink at the border (and at the edge of their reach). True if a central-difference step of h in
+// any coordinate crosses it (a row zero on one side, not on the other).
+bool stepCrossesFieldOfViewBorder(const Ocp& ocp, int i, const State& x, const Input& u, double h) {
+  Vec<double, Ocp::kNy> rp, rm;
+  Mat<double, Ocp::kNy, kNx> jx;
+  Mat<double, Ocp::kNy, kNu> ju;
+  for (int j = 0; j < kNx + kNu; ++j) {
+    State xp = x, xm = x;
+    Input up = u, um = u;
+    if (j < kNx) { xp[j] += h; xm[j] -= h; }
+    else { up[j - kNx] += h; um[j - kNx] -= h; }
+    ocp.stageResidual(i, xp, up, rp, jx, ju);
+    ocp.stageResidual(i, xm, um, rm, jx, ju);
+    for (int k = 0; k < Ocp::kPoiMax; ++k)
+      for (int row = Ocp::rowPoiFov(k); row < Ocp::rowPoiFov(k) + Ocp::kPoiFovRows; ++row)
+        if ((rp[row] == 0.0) != (rm[row] == 0.0)) return true;
+  }
+  return false;
+}
+
 // The stage residual rows of the two attitude modes and of the point's image are smooth except
-// where the hemisphere switches (q_ref . q = 0) or the depth crosses a kink of the depth floor.
+// where the hemisphere switches (q_ref . q = 0), the depth crosses a kink of the depth floor, or
+// the point crosses the border of the field-of-view rows.
 bool nearNonSmoothPoint(const Ocp& ocp, int i, const State& x, const Input& u) {
+  if (stepCrossesFieldOfViewBorder(ocp, i, x, u, 1e-6)) return true;
   const NodeReference<double>& ref = ocp.reference(i);
   if (!ref.free_heading &&
       std::abs(ref.x_ref.segment<4>(sx::kQuat).dot(x.segment<4>(sx::kQuat))) < 1e-3)
