@@ -2,7 +2,7 @@
 # log.csv replay), see pampc_timing.cpp; instruction counts: instructions.sh (host, callgrind),
 # instructions-armhf.sh (armhf under qemu-arm with toolchain/qemu-plugin, and host).
 find_package(Threads REQUIRED)
-add_executable(pampc-timing pampc_timing.cpp replay_log.cpp)
+add_executable(pampc-timing pampc_timing.cpp replay_log.cpp adversarial_set.cpp)
 target_link_libraries(pampc-timing PRIVATE pampc_firmware pampc_host_rules Threads::Threads)
 target_compile_definitions(pampc-timing PRIVATE PAMPC_STRINGIFY_SCALAR="${PAMPC_SCALAR}")
 
@@ -21,6 +21,13 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME PampcTiming.RunsWithOneMemoryBoundLoadWorker
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_timing_json.py
                    $<TARGET_FILE:pampc-timing> --load 1 --load-kind memory --iterations 100 --json)
+  # The feedback phase's worst case (issue 15): caps held and a defined answer on every case of
+  # the adversarial set, in both scalars (docs/worst-case.md has the figures).
+  foreach(_scalar double float)
+    add_test(NAME PampcTiming.AdversarialSetHoldsTheQpCapsWithDefinedAnswersIn_${_scalar}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_adversarial.py
+                     $<TARGET_FILE:pampc-timing> --seeds 10 --scalar ${_scalar})
+  endforeach()
   add_test(NAME PampcTiming.RunsWithMemoryLoadAndHistogramInTextOutput
            COMMAND $<TARGET_FILE:pampc-timing> --load 1 --load-kind memory --iterations 100)
   set_tests_properties(PampcTiming.RunsWithMemoryLoadAndHistogramInTextOutput PROPERTIES

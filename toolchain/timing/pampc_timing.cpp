@@ -8,6 +8,15 @@
 //                [--deadline-us D] [--scalar float|double] [--json]
 //                [--callgrind-phase prepare|feedback|total]
 //                [--shadow-phase none|prepare|feedback|total] [--replay LOG.csv]
+//                [--adversarial [--seeds S] | --adversarial-case FAMILY:SEED]
+//
+// --adversarial: the feedback phase's worst case over an adversarial QP set (adversarial_set.hpp:
+// estimates far from the prediction, input bounds tight around hover, a near-singular perception
+// Hessian), S seeds per family (default 50): per family the median and maximum feedback time,
+// the most working-set changes and interior-point iterations, fallbacks, statuses (unusable: the
+// controller falls back) and whether every command of a usable status was finite and within the
+// input bounds. Exit 3 if a cap was exceeded or such a command was not finite or out of bounds. --adversarial-case runs one case once (with --callgrind-phase
+// feedback: its instructions).
 //
 // --replay LOG.csv: instead of the synthetic sequence, one tick per row of a pampc-sil log.csv
 // (replay_log.hpp): PampcController (default ControllerParams, --horizon-nodes, --perception)
@@ -61,6 +70,7 @@
 
 #include "firmware/control/pampc_controller.hpp"
 #include "firmware/solver/sqp_rti_instances.hpp"
+#include "toolchain/timing/adversarial_set.hpp"
 #include "toolchain/timing/replay_log.hpp"
 #include "toolchain/timing/synthetic_scenario.hpp"
 
@@ -84,6 +94,12 @@ struct Options {
   std::string callgrind_phase;  // empty: none
   std::string shadow_phase;     // empty: off; none|prepare|feedback|total
   std::string replay_path;      // empty: synthetic sequence
+  bool adversarial = false;      // --adversarial or --adversarial-case
+  int seeds = 50;                // --seeds: adversarial cases per family
+  bool adversarial_single = false;
+  pampc::timing::AdversarialFamily adversarial_family = pampc::timing::AdversarialFamily::kNominal;
+  int adversarial_seed = 0;
+  bool adversarial_feedback = true;  // FAMILY:SEED:0 runs the case without its feedback
 };
 
 struct Stats {
@@ -150,7 +166,9 @@ void usage() {
                "  [--load N busy workers] [--load-kind cpu|memory (default cpu)] [--pin CPU]\n"
                "  [--fifo (SCHED_FIFO where permitted)] [--deadline-us D (default 10000)]\n"
                "  [--scalar float|double] [--json] [--callgrind-phase prepare|feedback|total]\n"
-               "  [--shadow-phase none|prepare|feedback|total] [--replay LOG.csv]\n",
+               "  [--shadow-phase none|prepare|feedback|total] [--replay LOG.csv]\n"
+               "  [--adversarial [--seeds S (default 50)] | --adversarial-case FAMILY:SEED[:0]]\n"
+               "  (families: nominal, estimate-jump, tight-bounds, ill-conditioned)\n",
                kCap);
 }
 
@@ -167,6 +185,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.json = true;
     } else if (a == "--fifo") {
       o.fifo = true;
+    } else if (a == "--adversarial") {
+      o.adversarial = true;
     } else if (a == "--help" || a == "-h") {
       usage();
       std::exit(0);
@@ -216,6 +236,23 @@ bool parse(int argc, char** argv, Options& o) {
     } else if (a == "--replay") {
       o.replay_path = v;
       if (o.replay_path.empty()) return false;
+    } else if (a == "--seeds") {
+      o.seeds = std::atoi(v);
+      if (o.seeds < 1 || o.seeds > 100000) return false;
+    } else if (a == "--adversarial-case") {
+      const std::string c = v;
+      const std::size_t colon = c.find(':');
+      if (colon == std::string::npos ||
+          !pampc::timing::parseFamily(c.substr(0, colon), &o.adversarial_family))
+        return false;
+      o.adversarial_seed = std::atoi(c.c_str() + colon + 1);
+      if (o.adversarial_seed < 0) return false;
+      const std::size_t colon2 = c.find(':', colon + 1);  // FAMILY:SEED:0 = without the feedback
+      if (colon2 != std::string::npos) {
+        if (c.substr(colon2 + 1) != "0" && c.substr(colon2 + 1) != "1") return false;
+        o.adversarial_feedback = c.substr(colon2 + 1) == "1";
+      }
+      o.adversarial = o.adversarial_single = true;
     } else {
       std::fprintf(stderr, "pampc-timing: unknown option %s\n", a.c_str());
       return false;
@@ -462,6 +499,129 @@ bool requestFifo(int& err) {
   return err == 0;
 }
 
+void toggleCollect() { PAMPC_TOGGLE_COLLECT(); }
+
+// --adversarial / --adversarial-case (see the header comment). Returns the exit code.
+int runAdversarial(const Options& o, bool emulated) {
+  namespace tm = pampc::timing;
+  tm::AdversarialOptions ao;
+  ao.horizon_nodes = o.horizon_nodes;
+  ao.seeds = o.seeds;
+  ao.single = o.adversarial_single;
+  ao.single_family = o.adversarial_family;
+  ao.single_seed = o.adversarial_seed;
+  ao.single_feedback = o.adversarial_feedback;
+  if (o.callgrind_phase == "feedback") ao.toggle_collect = toggleCollect;
+  std::vector<tm::AdversarialCase> cases;
+  tm::AdversarialCaps caps;
+  std::string err;
+  if (!tm::runAdversarialSet(o.scalar == "float", ao, &cases, &caps, &err)) {
+    std::fprintf(stderr, "pampc-timing: %s\n", err.c_str());
+    return 1;
+  }
+  auto capsHeld = [&caps](const tm::AdversarialCase& c) {
+    return c.active_set_iterations <= caps.active_set_iterations &&
+           c.ipm_iterations <= caps.ipm_iterations;
+  };
+  if (ao.single && !ao.single_feedback) {  // the baseline of an instruction difference
+    std::printf("pampc-timing: adversarial case %s:%d without its feedback (baseline)\n",
+                tm::familyName(ao.single_family), ao.single_seed);
+    return 0;
+  }
+  if (ao.single) {
+    const tm::AdversarialCase& c = cases.front();
+    std::printf("pampc-timing: adversarial case %s:%d, N = %d, %s: feedback %.2f us, %d working-set "
+                "changes, %d interior-point iterations, fallback %s, status %s, command %s\n",
+                tm::familyName(c.family), c.seed, o.horizon_nodes, o.scalar.c_str(), c.feedback_us,
+                c.active_set_iterations, c.ipm_iterations, c.fallback ? "yes" : "no",
+                pampc::toString(c.status),
+                c.command_within_bounds ? "finite, within bounds" : "NOT finite or out of bounds");
+    return (capsHeld(c) && (!pampc::isUsable(c.status) || c.command_within_bounds)) ? 0 : 3;
+  }
+  struct FamilySummary {
+    int cases = 0, max_as = 0, max_ipm = 0, fallbacks = 0, max_iterations = 0, unusable = 0;
+    int bad_commands = 0, caps_exceeded = 0, worst_seed = 0;
+    double p50_us = 0, max_us = 0;
+  };
+  FamilySummary fam[tm::kAdversarialFamilies];
+  double worst_us = 0;
+  const tm::AdversarialCase* worst = nullptr;
+  for (int f = 0; f < tm::kAdversarialFamilies; ++f) {
+    std::vector<double> us;
+    FamilySummary& s = fam[f];
+    for (const tm::AdversarialCase& c : cases) {
+      if (static_cast<int>(c.family) != f) continue;
+      ++s.cases;
+      us.push_back(c.feedback_us);
+      s.max_as = std::max(s.max_as, c.active_set_iterations);
+      s.max_ipm = std::max(s.max_ipm, c.ipm_iterations);
+      s.fallbacks += c.fallback;
+      s.max_iterations += (c.status == pampc::Status::kMaxIterations);
+      s.unusable += !pampc::isUsable(c.status);
+      // a usable status must come with a finite command within the bounds; an unusable one is an
+      // answer of its own (the controller falls back and keeps the old plan out of the output)
+      s.bad_commands += pampc::isUsable(c.status) && !c.command_within_bounds;
+      s.caps_exceeded += !capsHeld(c);
+      if (c.feedback_us >= s.max_us) {
+        s.max_us = c.feedback_us;
+        s.worst_seed = c.seed;
+      }
+      if (c.feedback_us >= worst_us) {
+        worst_us = c.feedback_us;
+        worst = &c;
+      }
+    }
+    s.p50_us = statsOf(us).p50;
+  }
+  int bad = 0, exceeded = 0;
+  for (const FamilySummary& s : fam) {
+    bad += s.bad_commands;
+    exceeded += s.caps_exceeded;
+  }
+  if (o.json) {
+    std::printf("{\n  \"adversarial\": true,\n  \"scalar\": \"%s\",\n  \"horizon_nodes\": %d,\n"
+                "  \"seeds\": %d,\n  \"emulated\": %s,\n"
+                "  \"caps\": {\"active_set_iterations\": %d, \"ipm_iterations\": %d, "
+                "\"polish_rounds\": %d},\n  \"families\": [\n",
+                o.scalar.c_str(), o.horizon_nodes, o.seeds, emulated ? "true" : "false",
+                caps.active_set_iterations, caps.ipm_iterations, caps.polish_rounds);
+    for (int f = 0; f < tm::kAdversarialFamilies; ++f) {
+      const FamilySummary& s = fam[f];
+      std::printf("    {\"family\": \"%s\", \"cases\": %d, \"feedback_p50_us\": %.3f, "
+                  "\"feedback_max_us\": %.3f, \"worst_seed\": %d, \"max_active_set_iterations\": %d, "
+                  "\"max_ipm_iterations\": %d, \"fallbacks\": %d, \"max_iterations_status\": %d, "
+                  "\"unusable\": %d, \"bad_commands\": %d, \"caps_exceeded\": %d}%s\n",
+                  tm::familyName(static_cast<tm::AdversarialFamily>(f)), s.cases, s.p50_us, s.max_us,
+                  s.worst_seed, s.max_as, s.max_ipm, s.fallbacks, s.max_iterations, s.unusable,
+                  s.bad_commands, s.caps_exceeded, f + 1 < tm::kAdversarialFamilies ? "," : "");
+    }
+    std::printf("  ],\n  \"worst_feedback_us\": %.3f,\n  \"worst_case\": \"%s:%d\",\n"
+                "  \"caps_held\": %s,\n  \"commands_ok\": %s\n}\n",
+                worst_us, worst ? tm::familyName(worst->family) : "", worst ? worst->seed : 0,
+                exceeded == 0 ? "true" : "false", bad == 0 ? "true" : "false");
+  } else {
+    std::printf("pampc-timing: adversarial feedback set, N = %d, %s, %d seeds per family, feedback "
+                "time = minimum of %d runs per case%s\n", o.horizon_nodes, o.scalar.c_str(),
+                o.seeds, ao.repeats, emulated ? ", EMULATED (times are the emulator's)" : "");
+    std::printf("caps: %d working-set changes, %d interior-point iterations, %d polish rounds\n",
+                caps.active_set_iterations, caps.ipm_iterations, caps.polish_rounds);
+    std::printf("%-16s %5s %8s %8s %5s %6s %6s %9s %8s %8s %7s\n", "family", "cases", "p50_us",
+                "max_us", "worst", "ws_max", "ipm_max", "fallbacks", "max_iter", "unusable",
+                "bad_cmd");
+    for (int f = 0; f < tm::kAdversarialFamilies; ++f) {
+      const FamilySummary& s = fam[f];
+      std::printf("%-16s %5d %8.2f %8.2f %5d %6d %6d %9d %8d %8d %7d\n",
+                  tm::familyName(static_cast<tm::AdversarialFamily>(f)), s.cases, s.p50_us, s.max_us,
+                  s.worst_seed, s.max_as, s.max_ipm, s.fallbacks, s.max_iterations, s.unusable,
+                  s.bad_commands);
+    }
+    std::printf("worst feedback %.2f us (%s:%d); caps held: %s; every usable command finite and "
+                "within bounds: %s\n", worst_us, worst ? tm::familyName(worst->family) : "?",
+                worst ? worst->seed : 0, exceeded == 0 ? "yes" : "NO", bad == 0 ? "yes" : "NO");
+  }
+  return (exceeded == 0 && bad == 0) ? 0 : 3;
+}
+
 // The whole tool; main() only fixes the stack's alignment first.
 __attribute__((noinline)) int timingMain(int argc, char** argv) {
   Options o;
@@ -472,6 +632,18 @@ __attribute__((noinline)) int timingMain(int argc, char** argv) {
   const std::string emulation = emulationEvidence();
   const bool emulated = !emulation.empty();
   const bool replay = !o.replay_path.empty();
+  if (o.adversarial) {
+    if (replay || !o.shadow_phase.empty() || o.load > 0 ||
+        (!o.callgrind_phase.empty() && o.callgrind_phase != "feedback")) {
+      std::fprintf(stderr, "pampc-timing: --adversarial takes neither --replay, --shadow-phase nor "
+                           "--load; its --callgrind-phase is feedback\n");
+      return 2;
+    }
+    if (emulated)
+      std::fprintf(stderr, "pampc-timing: EMULATED (%s): wall times are the emulator's, not the "
+                           "target's\n", emulation.c_str());
+    return runAdversarial(o, emulated);
+  }
   std::vector<pampc::timing::ReplayRow> rows;
   bool replay_measured_poi = false;
   if (replay) {
