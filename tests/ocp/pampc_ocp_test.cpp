@@ -66,20 +66,28 @@ void randomise(O& ocp, Rng& rng, bool free_heading_all = false) {
   }
 }
 
-// The field-of-view rows are zero inside the image (less its margin) and grow outside it: a
-// kink at the border (and at the edge of their reach). True if a central-difference step of h in
-// any coordinate crosses it (a row zero on one side, not on the other).
-bool stepCrossesFieldOfViewBorder(const Ocp& ocp, int i, const State& x, const Input& u, double h) {
-  Vec<double, Ocp::kNy> rp, rm;
+constexpr double kDifferenceStep = 1e-6;  // of the central differences below
+
+// The stage residual at x, u moved by +h and by -h in coordinate j (state, then input).
+void residualsAroundCoordinate(const Ocp& ocp, int i, const State& x, const Input& u, int j,
+                               double h, Vec<double, Ocp::kNy>& rp, Vec<double, Ocp::kNy>& rm) {
   Mat<double, Ocp::kNy, kNx> jx;
   Mat<double, Ocp::kNy, kNu> ju;
+  State xp = x, xm = x;
+  Input up = u, um = u;
+  if (j < kNx) { xp[j] += h; xm[j] -= h; }
+  else { up[j - kNx] += h; um[j - kNx] -= h; }
+  ocp.stageResidual(i, xp, up, rp, jx, ju);
+  ocp.stageResidual(i, xm, um, rm, jx, ju);
+}
+
+// The field-of-view rows are zero inside the image (less its margin) and grow outside it: a
+// kink at the border (and at the edge of their reach). True if a central-difference step in
+// any coordinate crosses it (a row zero on one side, not on the other).
+bool stepCrossesFieldOfViewBorder(const Ocp& ocp, int i, const State& x, const Input& u) {
+  Vec<double, Ocp::kNy> rp, rm;
   for (int j = 0; j < kNx + kNu; ++j) {
-    State xp = x, xm = x;
-    Input up = u, um = u;
-    if (j < kNx) { xp[j] += h; xm[j] -= h; }
-    else { up[j - kNx] += h; um[j - kNx] -= h; }
-    ocp.stageResidual(i, xp, up, rp, jx, ju);
-    ocp.stageResidual(i, xm, um, rm, jx, ju);
+    residualsAroundCoordinate(ocp, i, x, u, j, kDifferenceStep, rp, rm);
     for (int k = 0; k < Ocp::kPoiMax; ++k)
       for (int row = Ocp::rowPoiFov(k); row < Ocp::rowPoiFov(k) + Ocp::kPoiFovRows; ++row)
         if ((rp[row] == 0.0) != (rm[row] == 0.0)) return true;
@@ -91,7 +99,7 @@ bool stepCrossesFieldOfViewBorder(const Ocp& ocp, int i, const State& x, const I
 // where the hemisphere switches (q_ref . q = 0), the depth crosses a kink of the depth floor, or
 // the point crosses the border of the field-of-view rows.
 bool nearNonSmoothPoint(const Ocp& ocp, int i, const State& x, const Input& u) {
-  if (stepCrossesFieldOfViewBorder(ocp, i, x, u, 1e-6)) return true;
+  if (stepCrossesFieldOfViewBorder(ocp, i, x, u)) return true;
   const NodeReference<double>& ref = ocp.reference(i);
   if (!ref.free_heading &&
       std::abs(ref.x_ref.segment<4>(sx::kQuat).dot(x.segment<4>(sx::kQuat))) < 1e-3)
@@ -108,19 +116,11 @@ bool nearNonSmoothPoint(const Ocp& ocp, int i, const State& x, const Input& u) {
 
 Mat<double, Ocp::kNy, kNx + kNu> stageDifferences(const Ocp& ocp, int i, const State& x,
                                                   const Input& u) {
-  const double h = 1e-6;
   Mat<double, Ocp::kNy, kNx + kNu> fd;
   Vec<double, Ocp::kNy> rp, rm;
-  Mat<double, Ocp::kNy, kNx> jx;
-  Mat<double, Ocp::kNy, kNu> ju;
   for (int j = 0; j < kNx + kNu; ++j) {
-    State xp = x, xm = x;
-    Input up = u, um = u;
-    if (j < kNx) { xp[j] += h; xm[j] -= h; }
-    else { up[j - kNx] += h; um[j - kNx] -= h; }
-    ocp.stageResidual(i, xp, up, rp, jx, ju);
-    ocp.stageResidual(i, xm, um, rm, jx, ju);
-    fd.col(j) = (rp - rm) / (2 * h);
+    residualsAroundCoordinate(ocp, i, x, u, j, kDifferenceStep, rp, rm);
+    fd.col(j) = (rp - rm) / (2 * kDifferenceStep);
   }
   return fd;
 }

@@ -54,11 +54,8 @@ class AdversarialBench {
       return false;
     }
     (void)base_ocp_->setPerceptionEnabled(true);
-    x_ = scenario_.initialState();
     scenario_.setReferences(*base_ocp_, 0.0);
-    Status s = base_sqp_->initialise(*base_ocp_, x_, scenario_.referenceInput());
-    if (s == Status::kOk) s = base_sqp_->solveToConvergence(*base_ocp_, x_, 50, S(1e-4));
-    if (isUsable(s)) s = base_sqp_->prepare(*base_ocp_);
+    const Status s = scenario_.startConverged(*base_ocp_, *base_sqp_, x_);
     if (s != Status::kOk) {
       *error = std::string("initialisation failed: ") + toString(s);
       return false;

@@ -294,11 +294,9 @@ Result run(const Options& o) {
     return res;
   }
   (void)ocp->setPerceptionEnabled(o.perception);
-  pampc::Vec<S, pampc::kNx> x = sc.initialState();
+  pampc::Vec<S, pampc::kNx> x;
   sc.setReferences(*ocp, 0.0);
-  pampc::Status s0 = sqp->initialise(*ocp, x, sc.referenceInput());
-  if (s0 == pampc::Status::kOk) s0 = sqp->solveToConvergence(*ocp, x, 50, S(1e-4));
-  if (pampc::isUsable(s0)) s0 = sqp->prepare(*ocp);
+  const pampc::Status s0 = sc.startConverged(*ocp, *sqp, x);
   if (s0 != pampc::Status::kOk) {
     res.error = std::string("initialisation failed: ") + pampc::toString(s0);
     return res;

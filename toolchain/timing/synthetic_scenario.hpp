@@ -92,6 +92,18 @@ struct SyntheticScenario {
     }
   }
 
+  // The sequence's start (pampc-timing's measured ticks, the adversarial set): references at
+  // t = 0, the solver initialised at the reference input from initialState() and converged (50
+  // SQP iterations at most), the first QP prepared. kOk, or the status that stopped it.
+  template <class Solver>
+  Status startConverged(const Ocp& ocp, Solver& sqp, State& x) const {
+    x = initialState();
+    Status s = sqp.initialise(ocp, x, referenceInput());
+    if (s == Status::kOk) s = sqp.solveToConvergence(ocp, x, 50, S(1e-4));
+    if (isUsable(s)) s = sqp.prepare(ocp);
+    return s;
+  }
+
   // The plant: the model integrated with 10 RK4 substeps over one tick.
   static void simulatePlant(const Ocp& ocp, State& x, const Input& u, S tick_s) {
     State xn;
