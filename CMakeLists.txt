@@ -49,7 +49,12 @@ if(PAMPC_BUILD_FUZZ AND NOT CMAKE_CROSSCOMPILING)
     message(FATAL_ERROR "PAMPC_BUILD_FUZZ needs clang (libFuzzer) and PAMPC_SANITIZE=ON: use the "
                         "host-sanitize preset")
   endif()
-  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-fsanitize=fuzzer-no-link>")
+  # The coverage libFuzzer steers by. The default instruments every comparison as well
+  # (trace-cmp): thorough, but in the flattened kernels it is most of fuzz_controller's time.
+  # The host-fuzz preset keeps edge counters only (docs/reliability.md, "Long runs").
+  set(PAMPC_FUZZ_COVERAGE "-fsanitize=fuzzer-no-link" CACHE STRING
+      "Coverage flags of every target in a PAMPC_BUILD_FUZZ build (a ;-list)")
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${PAMPC_FUZZ_COVERAGE}>")
 endif()
 # A cross build (toolchain/armhf-snapdragon.cmake, toolchain/aarch64.cmake) builds the firmware
 # library and its unit suites only: the Bullet SIL, the benchmarks and the Ipopt cross-checks
