@@ -51,7 +51,13 @@ std::vector<Feature> generateFeatures(const Scenario& s) {
 CameraModel::CameraModel(const Scenario& s)
     : spec_(s.camera), features_(generateFeatures(s)), rng_(s.seed * 15485863ULL + 11ULL) {
   const Eigen::Vector4d q = s.camera.q_B_C;
-  r_b_c_ = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  const Eigen::Quaterniond q_b_c = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+  r_b_c_ = q_b_c.toRotationMatrix();
+  const Status extrinsics = geometry_.setExtrinsics(
+      spec_.p_B_C, Eigen::Vector4d(q_b_c.w(), q_b_c.x(), q_b_c.y(), q_b_c.z()));
+  const Status focal = geometry_.setFocalLengths(spec_.fx, spec_.fy);
+  if (extrinsics != Status::kOk || focal != Status::kOk)
+    throw ScenarioError(s.source_file + ": camera: p_B_C must be finite, q_B_C a quaternion, fx and fy > 0");
 }
 
 CameraPose CameraModel::pose(const TrueState& x) const {
@@ -59,14 +65,14 @@ CameraPose CameraModel::pose(const TrueState& x) const {
   return {x.p_m + r_w_b * spec_.p_B_C, r_w_b * r_b_c_};
 }
 
-Projection CameraModel::project(const CameraPose& cam, const Eigen::Vector3d& p_w) const {
+Projection CameraModel::project(const TrueState& x, const Eigen::Vector3d& p_w) const {
   Projection pr;
-  const Eigen::Vector3d p_c = cam.r_w_c.transpose() * (p_w - cam.p_w_m);
-  pr.depth_m = p_c.z();
-  pr.in_front = p_c.z() > spec_.min_depth_m;
+  const pampc::CameraView<double> seen = geometry_.view(x.q.toRotationMatrix(), x.p_m, p_w, spec_.min_depth_m);
+  pr.depth_m = seen.p_c.z();
+  pr.in_front = seen.in_front;
   if (!pr.in_front) return pr;
-  pr.u_px = spec_.fx * p_c.x() / p_c.z() + spec_.cx;
-  pr.v_px = spec_.fy * p_c.y() / p_c.z() + spec_.cy;
+  pr.u_px = seen.s[0] + spec_.cx;
+  pr.v_px = seen.s[1] + spec_.cy;
   pr.in_image = pr.u_px >= 0 && pr.u_px < spec_.width && pr.v_px >= 0 && pr.v_px < spec_.height;
   return pr;
 }
@@ -77,7 +83,7 @@ CameraFrame CameraModel::observe(const TrueState& x, const VehicleWorld& world) 
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int i = 0; i < static_cast<int>(features_.size()); ++i) {
     const Eigen::Vector3d& p = features_[i].p_w;
-    Projection pr = project(cam, p);
+    Projection pr = project(x, p);
     // noise is drawn for every candidate so the random stream does not depend on visibility
     const double nu = spec_.pixel_noise_px * normal_(rng_), nv = spec_.pixel_noise_px * normal_(rng_);
     if (!pr.in_front) continue;

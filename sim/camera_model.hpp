@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "firmware/model/camera_projection.hpp"
 #include "sim/scenario.hpp"
 #include "sim/vehicle_world.hpp"
 
@@ -63,7 +64,9 @@ class CameraModel {
   explicit CameraModel(const Scenario& s);
 
   CameraPose pose(const TrueState& x) const;
-  Projection project(const CameraPose& cam, const Eigen::Vector3d& p_w) const;
+  // Where the camera on a vehicle in state x sees p_w: the firmware's pinhole
+  // (pampc::CameraModel::view), shifted to the image's top-left origin.
+  Projection project(const TrueState& x, const Eigen::Vector3d& p_w) const;
   // Tracks the features seen from the vehicle state x; occlusion through world's ray test.
   CameraFrame observe(const TrueState& x, const VehicleWorld& world);
 
@@ -73,6 +76,7 @@ class CameraModel {
  private:
   CameraSpec spec_;
   Eigen::Matrix3d r_b_c_;
+  pampc::CameraModel<double> geometry_;  // extrinsics and focal lengths of spec_
   std::vector<Feature> features_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};

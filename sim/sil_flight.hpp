@@ -146,12 +146,11 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
   hal::sim::SimLog<S> log;
   app::FlightAppHal<S> hal{&clock, &estimates, &pois, &commands, &motors, &gyro, &log};
   app::FlightAppConfig<S> cfg;
-  cfg.camera = params.camera;
   cfg.hover_at_first_estimate = false;
   cfg.compute_budget_s = static_cast<S>(kHostBudget_s);
   auto flight = std::make_unique<App>(hal, cfg);  // the controller's workspace is large: heap (host)
   const char* why = nullptr;
-  if (flight->controller().configure(params, &why) != Status::kOk)
+  if (flight->configure(params, &why) != Status::kOk)
     throw ScenarioError(sc.source_file + ": the controller refused its parameters: " + (why ? why : "?"));
   const VehicleParams<S> vehicle = vehicleParams(sc, world);
   BodyRateGains<S> rate_gains;
@@ -198,8 +197,8 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
   for (const LandmarkSpec& lm : sc.landmarks) landmarks_with_features += lm.features > 0 ? 1 : 0;
 
   vio.recordTruth(world.state());
-  CameraPose prev_pose = camera.pose(world.state());
-  bool have_prev_pose = false;
+  TrueState prev_state = world.state();  // the vehicle at the last control tick
+  bool have_prev_state = false;
   CameraFrame frame;
   Eigen::Vector3d metric_poi = Eigen::Vector3d::Zero();
   bool metric_poi_exists = false;
@@ -265,23 +264,23 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
     const CameraPose pose = camera.pose(x);
     row.cam_axis_w = pose.r_w_c.col(2);
     if (metric_poi_exists) {
-      const Projection pr = camera.project(pose, metric_poi);
+      const Projection pr = camera.project(x, metric_poi);
       row.poi_u_px = pr.u_px;
       row.poi_v_px = pr.v_px;
       row.poi_depth_m = pr.depth_m;
       row.poi_visible = pr.in_image;
       row.poi_reprojection_px = std::hypot(pr.u_px - sc.camera.cx, pr.v_px - sc.camera.cy);
-      if (have_prev_pose && pr.in_image) {
+      if (have_prev_state && pr.in_image) {
         // image speed of this point from the camera's motion (not from the centroid's jumps)
-        const Projection pp = camera.project(prev_pose, metric_poi);
+        const Projection pp = camera.project(prev_state, metric_poi);
         if (pp.in_front) {
           row.poi_image_speed_px_s = std::hypot(pr.u_px - pp.u_px, pr.v_px - pp.v_px) / ctrl_dt;
           row.poi_speed_valid = true;
         }
       }
     }
-    prev_pose = pose;
-    have_prev_pose = true;
+    prev_state = x;
+    have_prev_state = true;
     row.tracked_features = static_cast<int>(frame.tracked.size());
     row.landmarks_tracked = static_cast<int>(frame.clusters.size());
     row.landmarks_total = landmarks_with_features;

@@ -47,9 +47,6 @@ struct FlightAppConfig {
   S compute_budget_s = S(0.008);
   // Hover at the first valid estimate (position, yaw) unless setHoverReference() was called.
   bool hover_at_first_estimate = true;
-  // Camera model of the logged image position of the point of interest (log only: the
-  // controller's own camera parameters drive the control). Keep equal to the controller's.
-  PampcCamera<S> camera{};
 };
 
 // What the HAL gives the app. clock, estimates, pois and commands are required; motors may be
@@ -93,7 +90,9 @@ template <typename S, class Controller, class RateLoop>
 class FlightAppT {
  public:
   FlightAppT(const FlightAppHal<S>& hal, const FlightAppConfig<S>& config = FlightAppConfig<S>())
-      : hal_(hal), config_(config) {}
+      : hal_(hal), config_(config) {
+    (void)logCameraFrom(PampcCamera<S>{}, log_camera_);  // the defaults are valid
+  }
 
   // Configure these before the first tick (their own validated configure()).
   Controller& controller() { return controller_; }
@@ -101,12 +100,15 @@ class FlightAppT {
 
   // Applies a complete controller parameter set through the controller's validated
   // configure() (the old set stays in force on refusal, with the reason). Call between ticks.
-  // On success the logged point-of-interest projection follows the new camera.
+  // On success the logged point-of-interest projection follows the new camera; configure the
+  // controller through here, not through controller(), or the log keeps the old camera.
   template <class Params>
   Status configure(const Params& params, const char** reason) {
     const Status s = controller_.configure(params, reason);
     if (s == Status::kOk) {
-      config_.camera = params.camera;
+      // The OCP took this camera through the same CameraModel setters, so they pass here too.
+      CameraModel<S> camera;
+      if (logCameraFrom(params.camera, camera) == Status::kOk) log_camera_ = camera;
       replacement_bounds_ = params.bounds;
       replacement_hover_thrust_ = params.gravity_m_s2;
     }
@@ -165,7 +167,7 @@ class FlightAppT {
     // The record is pushed after the preparation so that it carries the tick's full timing.
     fillEstimate(rec, est);
     fillCommand(rec, cmd);
-    fillPoi(rec, est, poi, config_.camera);
+    fillPoi(rec, est, poi, log_camera_);
     rec.prepare_status = static_cast<std::uint8_t>(prep);
     rec.feedback_us = static_cast<float>(t1_ns - t0_ns) * 1e-3f;
     rec.prepare_us = static_cast<float>(t2_ns - t1_ns) * 1e-3f;
@@ -220,6 +222,7 @@ class FlightAppT {
   const RateCommand<S>& lastCommand() const { return last_command_; }
   const FlightAppCounters& counters() const { return counters_; }
   const FlightAppConfig<S>& config() const { return config_; }
+  const CameraModel<S>& logCamera() const { return log_camera_; }
 
  private:
   void initialiseController(const StateEstimate<S>& est) {
@@ -261,6 +264,7 @@ class FlightAppT {
 
   FlightAppHal<S> hal_;
   FlightAppConfig<S> config_;
+  CameraModel<S> log_camera_;  // of the logged point-of-interest image position
   PampcBounds<S> replacement_bounds_{};  // thrust / rate bounds of the safe replacement command
   S replacement_hover_thrust_ = S(9.81);
   Controller controller_{};

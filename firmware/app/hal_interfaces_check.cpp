@@ -26,7 +26,7 @@ template class RingLogSink<double, 64>;
 namespace app {
 template class ControllerParameterStore<float>;
 template class ControllerParameterStore<double>;
-template PoiInImage<float> projectPoi(const Vec<float, kNx>&, const Vec3<float>&, const PampcCamera<float>&);
-template PoiInImage<double> projectPoi(const Vec<double, kNx>&, const Vec3<double>&, const PampcCamera<double>&);
+template PoiInImage<float> projectPoi(const Vec<float, kNx>&, const Vec3<float>&, const CameraModel<float>&);
+template PoiInImage<double> projectPoi(const Vec<double, kNx>&, const Vec3<double>&, const CameraModel<double>&);
 }  // namespace app
 }  // namespace pampc

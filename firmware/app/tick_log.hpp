@@ -1,11 +1,13 @@
 // Helpers of the app's per-tick log record: the point of interest projected into the image
-// (for the log only; the controller does its own projection inside the OCP) and the record fill.
+// (for the log only; the controller's OCP projects it with the same CameraModel) and the record fill.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 
+#include "firmware/common/status.hpp"
 #include "firmware/control/controller_io.hpp"
+#include "firmware/model/camera_projection.hpp"
 #include "firmware/model/quaternion.hpp"
 #include "firmware/model/state_layout.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
@@ -22,22 +24,35 @@ struct PoiInImage {
   bool valid = false;
 };
 
-// p_c = (q q_BC)^-1 (p_f - (q p_BC + p))   (DESIGN.md, paper Eq. 4), u = fx x/z, v = fy y/z.
-// Invalid when the inputs are not finite or the point is at (or behind) the camera plane; the
-// depth is still reported for a point behind the camera.
+// The camera of the logged image position: the controller's extrinsics and focal lengths (px).
+// kOk or the CameraModel setter's status (a set the controller accepted always passes).
 template <typename S>
-PoiInImage<S> projectPoi(const Vec<S, kNx>& x, const Vec3<S>& p_f_w, const PampcCamera<S>& cam) {
+Status logCameraFrom(const PampcCamera<S>& c, CameraModel<S>& cam) {
+  Status st = cam.setExtrinsics(c.p_B_C, c.q_B_C);
+  if (st == Status::kOk) st = cam.setFocalLengths(c.fx, c.fy);
+  if (st == Status::kOk) st = cam.setMinDepth(c.min_depth_m);
+  return st;
+}
+
+// A point this close to the camera plane (m) is not logged as seen in the image.
+template <typename S>
+constexpr S kLogMinDepth_m = S(1e-6);
+
+// The point of interest as the camera sees it from the estimate (CameraModel::view: DESIGN.md,
+// paper Eq. 4-5). Invalid when the inputs are not finite, the attitude is no quaternion, or the
+// point is at or behind the camera plane; the depth is still reported behind the camera.
+template <typename S>
+PoiInImage<S> projectPoi(const Vec<S, kNx>& x, const Vec3<S>& p_f_w, const CameraModel<S>& cam) {
   PoiInImage<S> out;
   if (!x.allFinite() || !p_f_w.allFinite()) return out;
-  const Vec3<S> p = x.template segment<3>(sx::kPos);
   Vec4<S> q = x.template segment<4>(sx::kQuat);
   if (!quat::normalise(q)) return out;
-  const Vec4<S> q_w_c = quat::multiply(q, cam.q_B_C);
-  const Vec3<S> p_c = quat::rotate(quat::conjugate(q_w_c), Vec3<S>(p_f_w - (quat::rotate(q, cam.p_B_C) + p)));
-  out.depth_m = p_c[2];
-  if (!(p_c[2] > S(1e-6))) return out;
-  out.u_px = cam.fx * p_c[0] / p_c[2];
-  out.v_px = cam.fy * p_c[1] / p_c[2];
+  const CameraView<S> seen = cam.view(quat::toRotationMatrix(q), x.template segment<3>(sx::kPos),
+                                      p_f_w, kLogMinDepth_m<S>);
+  out.depth_m = seen.p_c[2];
+  if (!seen.in_front) return out;
+  out.u_px = seen.s[0];
+  out.v_px = seen.s[1];
   out.valid = std::isfinite(out.u_px) && std::isfinite(out.v_px);
   return out;
 }
@@ -71,7 +86,7 @@ void fillCommand(hal::LogRecord<S>& r, const RateCommand<S>& cmd) {
 
 template <typename S>
 void fillPoi(hal::LogRecord<S>& r, const StateEstimate<S>& est, const PoiMeasurement<S>& poi,
-             const PampcCamera<S>& cam) {
+             const CameraModel<S>& cam) {
   r.feature_count = poi.tracked_features;
   const PoiInImage<S> img = poi.valid ? projectPoi(est.x, poi.position_w, cam) : PoiInImage<S>{};
   r.poi_u_px = img.u_px;

@@ -54,24 +54,6 @@ DepthFloor<S> depthFloor(S z_m, S min_depth_m) {
   return {a, S(0), S(0)};
 }
 
-// d (R(q) y) / d q and d (R(q)^T y) / d q (3x4, columns w, x, y, z) for the polynomial R(q):
-//   R(q) y   = y + 2 w (v x y) + 2 v x (v x y)
-//   R(q)^T y = y - 2 w (v x y) + 2 v x (v x y),   v = (qx, qy, qz)
-template <typename S>
-Mat<S, 3, 4> rotateJacobian(const Vec4<S>& q, const Vec3<S>& y, bool transpose) {
-  const S w = q[0];
-  const Vec3<S> v = q.template tail<3>();
-  const S sgn = transpose ? S(-1) : S(1);
-  Mat<S, 3, 4> j;
-  j.col(0) = (S(2) * sgn) * v.cross(y);
-  Mat3<S> skew_y;
-  skew_y << S(0), -y[2], y[1], y[2], S(0), -y[0], -y[1], y[0], S(0);
-  j.template rightCols<3>() = (S(-2) * sgn * w) * skew_y +
-                              S(2) * (v.dot(y) * Mat3<S>::Identity() + v * y.transpose() -
-                                      S(2) * y * v.transpose());
-  return j;
-}
-
 template <typename S>
 Mat3<S> skew(const Vec3<S>& a) {
   Mat3<S> m;
@@ -89,19 +71,7 @@ struct CameraProjection {
   bool in_front = false;              // p_cz > 0
 };
 
-template <typename S>
-struct CameraProjectionJacobians {
-  Mat<S, 3, kNx> dpc_dx;      // d p_c / d x (velocity columns are zero)
-  Mat<S, 3, kNu> dpc_du;      // zero: the position does not depend on the input
-  Mat<S, 3, kNx> dpcdot_dx;
-  Mat<S, 3, kNu> dpcdot_du;   // thrust column is zero
-  Mat<S, 2, kNx> ds_dx;
-  Mat<S, 2, kNu> ds_du;       // zero
-  Mat<S, 2, kNx> dsdot_dx;
-  Mat<S, 2, kNu> dsdot_du;
-};
-
-// Only the image-plane Jacobians (what the OCP needs): cheaper, see projectImageWithJacobians.
+// The image-plane Jacobians (what the OCP needs), see projectImageWithJacobians.
 template <typename S>
 struct ImageJacobians {
   Mat<S, 2, 7> ds_dpq;      // d s / d (p, q); s depends on neither v nor u
@@ -109,7 +79,8 @@ struct ImageJacobians {
   Mat<S, 2, 3> dsdot_dw;    // d s_dot / d (wx, wy, wz); s_dot does not depend on thrust
 };
 
-// g^T d (R(q)^T y) / d q for each row g of A (M x 3), without forming the 3x4 Jacobian.
+// g^T d (R(q)^T y) / d q for each row g of A (M x 3), without forming the 3x4 Jacobian. With
+// v = (qx, qy, qz): R(q)^T y = y - 2 w (v x y) + 2 v x (v x y) (the polynomial R of quat::).
 template <typename S, int M>
 Mat<S, M, 4> rowsTimesRotateTransposeJacobian(const Vec4<S>& q, const Vec3<S>& y,
                                               const Mat<S, M, 3>& a) {
@@ -126,6 +97,16 @@ Mat<S, M, 4> rowsTimesRotateTransposeJacobian(const Vec4<S>& q, const Vec3<S>& y
   }
   return out;
 }
+
+// Where a camera sees a point: the exact pinhole of Eq. 4-5, no depth floor. What the app logs
+// and what the SIL's camera measures; the OCP's project() is the floored form of the same
+// formula (equal for depth >= 2 min_depth_m).
+template <typename S>
+struct CameraView {
+  Vec3<S> p_c = Vec3<S>::Zero();  // point in camera frame (m); p_c[2] is its depth
+  Vec2<S> s = Vec2<S>::Zero();    // image position relative to the principal point (px); 0 unless in_front
+  bool in_front = false;          // depth > the caller's minimum: s is valid
+};
 
 // The frames and relative motion behind one projection (CameraModel::kinematics).
 template <typename S>
@@ -176,6 +157,16 @@ class CameraModel {
   S fy() const { return fy_; }
   S minDepth() const { return min_depth_m_; }
 
+  // The camera's view of p_f_w from a body at p_w_m with attitude R_WB (body -> world).
+  CameraView<S> view(const Mat3<S>& R_WB, const Vec3<S>& p_w_m, const Vec3<S>& p_f_w,
+                     S min_visible_depth_m) const {
+    CameraView<S> out;
+    out.p_c = cameraFromBody(R_WB.transpose() * (p_f_w - p_w_m));
+    out.in_front = out.p_c[2] > min_visible_depth_m;
+    if (out.in_front) out.s = pinhole(out.p_c[0], out.p_c[1], S(1) / out.p_c[2]);
+    return out;
+  }
+
   void project(const State& x, const Input& u, const Vec3<S>& p_f_w, const Vec3<S>& v_f_w,
                CameraProjection<S>& out) const {
     CameraKinematics<S> t;
@@ -183,48 +174,8 @@ class CameraModel {
     imagePlane(out, nullptr, nullptr);
   }
 
-  void projectWithJacobians(const State& x, const Input& u, const Vec3<S>& p_f_w,
-                            const Vec3<S>& v_f_w, CameraProjection<S>& out,
-                            CameraProjectionJacobians<S>& jac) const {
-    CameraKinematics<S> t;
-    kinematics(x, u, p_f_w, v_f_w, t, out);
-    Mat<S, 2, 3> ds_dpc;      // = d s_dot / d p_c_dot
-    Mat<S, 2, 3> dsdot_dpc;
-    imagePlane(out, &ds_dpc, &dsdot_dpc);
-
-    const Vec4<S> q = x.template segment<4>(sx::kQuat);
-    const Vec3<S> w = u.template segment<3>(su::kRate);
-    const Vec3<S> w_c = R_CB_ * w;
-    const Mat3<S> skew_wc = skew(w_c);
-
-    // d p_c / d x: [-R_CW, R_CB dR^T d/dq, 0]
-    jac.dpc_dx.setZero();
-    jac.dpc_dx.template block<3, 3>(0, sx::kPos) = -t.R_CW;
-    jac.dpc_dx.template block<3, 4>(0, sx::kQuat) = R_CB_ * rotateJacobian(q, t.d_w, true);
-    jac.dpc_du.setZero();
-
-    // p_c_dot = R_CB (e x w + R^T (v_f - v)), e = R^T d:
-    //   d/dp = [w_c]x R_CW, d/dq = -[w_c]x dpc/dq + R_CB dR^T(v_f - v)/dq, d/dv = -R_CW,
-    //   d/dw = R_CB [e]x
-    jac.dpcdot_dx.template block<3, 3>(0, sx::kPos) = skew_wc * t.R_CW;
-    jac.dpcdot_dx.template block<3, 4>(0, sx::kQuat) =
-        -skew_wc * jac.dpc_dx.template block<3, 4>(0, sx::kQuat) +
-        R_CB_ * rotateJacobian(q, t.rel_vel_w, true);
-    jac.dpcdot_dx.template block<3, 3>(0, sx::kVel) = -t.R_CW;
-    jac.dpcdot_du.col(su::kThrust).setZero();
-    jac.dpcdot_du.template block<3, 3>(0, su::kRate) = R_CB_ * skew(t.e_b);
-
-    // image plane: s depends on p_c only; s_dot on p_c and p_c_dot (d s_dot / d p_c_dot = ds_dpc)
-    jac.ds_dx.setZero();
-    jac.ds_dx.template leftCols<7>() = ds_dpc * jac.dpc_dx.template leftCols<7>();
-    jac.ds_du.setZero();
-    jac.dsdot_dx = ds_dpc * jac.dpcdot_dx;
-    jac.dsdot_dx.template leftCols<7>() += dsdot_dpc * jac.dpc_dx.template leftCols<7>();
-    jac.dsdot_du = ds_dpc * jac.dpcdot_du;
-  }
-
-  // Same s, s_dot as projectWithJacobians, Jacobians of the image rows only, chained from the
-  // left (2x3 row blocks pulled back into the body frame) instead of through 3x10 matrices:
+  // s, s_dot and the Jacobians of the image rows (what the OCP needs), chained from the left
+  // (2x3 row blocks pulled back into the body frame) instead of through 3x10 matrices:
   //   Gb = (d s / d p_c) R_CB,  Hb = (d s_dot / d p_c) R_CB,  M = Hb - Gb [w]x
   //   d s / d p = -Gb R^T,  d s / d q = Gb dR^T d/dq
   //   d s_dot / d p = -M R^T,  d s_dot / d q = M dR^T d/dq + Gb dR^T (v_f - v)/dq,
@@ -250,7 +201,7 @@ class CameraModel {
     t.d_w = p_f_w - x.template segment<3>(sx::kPos);
     t.rel_vel_w = v_f_w - x.template segment<3>(sx::kVel);
     t.e_b = R_BW * t.d_w;
-    out.p_c = R_CB_ * (t.e_b - p_B_C_m_);
+    out.p_c = cameraFromBody(t.e_b);
     out.p_c_dot = R_CB_ * (t.e_b.cross(w) + R_BW * t.rel_vel_w);
     out.in_front = out.p_c[2] > S(0);
   }
@@ -294,8 +245,7 @@ class CameraModel {
     const S px = out.p_c[0], py = out.p_c[1], pz_dot = out.p_c_dot[2];
     const S hz_dot = h.d1 * pz_dot;  // d z_eff / dt
     out.depth_eff_m = h.value;
-    out.s[0] = fx_ * px * inv_h;
-    out.s[1] = fy_ * py * inv_h;
+    out.s = pinhole(px, py, inv_h);
     out.s_dot[0] = fx_ * (out.p_c_dot[0] - px * hz_dot * inv_h) * inv_h;
     out.s_dot[1] = fy_ * (out.p_c_dot[1] - py * hz_dot * inv_h) * inv_h;
     if (ds_dpc == nullptr) return;
@@ -313,6 +263,14 @@ class CameraModel {
   }
 
  private:
+  // Eq. 4 from e_b = R(q)^T (p_f - p), the point relative to the body origin in body frame.
+  Vec3<S> cameraFromBody(const Vec3<S>& e_b) const { return R_CB_ * (e_b - p_B_C_m_); }
+
+  // Eq. 5: image position of a camera-frame point (px, py) at inverse depth inv_depth.
+  Vec2<S> pinhole(S px, S py, S inv_depth) const {
+    return Vec2<S>(fx_ * px * inv_depth, fy_ * py * inv_depth);
+  }
+
   void setRotation(const Vec4<S>& q_B_C) {
     q_B_C_ = q_B_C;
     R_CB_ = quat::toRotationMatrix(q_B_C).transpose();

@@ -279,7 +279,7 @@ TEST(FlightApp, LogsOneRecordPerTickWithEstimateCommandAndThePoiInTheImage) {
   EXPECT_EQ(r.cmd_source, static_cast<std::uint8_t>(CommandSource::kPampc));
   EXPECT_EQ(r.feature_count, 17u);
   EXPECT_EQ(r.poi_valid, 1u);
-  const double fx = rig.app.config().camera.fx, fy = rig.app.config().camera.fy;
+  const double fx = rig.app.logCamera().fx(), fy = rig.app.logCamera().fy();
   EXPECT_NEAR(r.poi_depth_m, depth, 1e-6);
   EXPECT_NEAR(r.poi_u_px, fx * right / depth, 1e-4);
   EXPECT_NEAR(r.poi_v_px, fy * down / depth, 1e-4);
@@ -305,7 +305,7 @@ TEST(FlightApp, AppliesAStagedParameterSetOnlyWhenTheControllerAcceptsIt) {
   EXPECT_EQ(fx, 300.0);
   const char* why = nullptr;
   ASSERT_EQ(rig.app.configure(store.staged(), &why), Status::kOk);
-  EXPECT_EQ(rig.app.config().camera.fx, 300.0);  // the logged projection follows the camera
+  EXPECT_EQ(rig.app.logCamera().fx(), 300.0);  // the logged projection follows the camera
 
   ASSERT_EQ(store.set("min_thrust", 30.0), Status::kOk);  // above max_thrust: the set is inconsistent
   ASSERT_EQ(store.set("fx", 400.0), Status::kOk);
@@ -313,7 +313,7 @@ TEST(FlightApp, AppliesAStagedParameterSetOnlyWhenTheControllerAcceptsIt) {
   EXPECT_NE(rig.app.configure(store.staged(), &why), Status::kOk);
   ASSERT_NE(why, nullptr);
   EXPECT_GT(std::strlen(why), 0u);
-  EXPECT_EQ(rig.app.config().camera.fx, 300.0) << "refused set: the old one stays in force";
+  EXPECT_EQ(rig.app.logCamera().fx(), 300.0) << "refused set: the old one stays in force";
   EXPECT_EQ(rig.app.controller().configure_calls, 2);
 }
 

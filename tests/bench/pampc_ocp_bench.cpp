@@ -45,7 +45,7 @@ BENCHMARK_TEMPLATE(BM_StageResidual, double)->Arg(0)->Arg(1);
 BENCHMARK_TEMPLATE(BM_StageResidual, float)->Arg(0)->Arg(1);
 
 template <typename S>
-void BM_ProjectWithJacobians(benchmark::State& state) {
+void BM_ProjectImageWithJacobians(benchmark::State& state) {
   CameraModel<S> cam;
   (void)cam.setExtrinsics(Vec3<S>(S(0.05), S(0), S(0)),
                           Vec4<S>(S(0.2705981), S(-0.6532815), S(0.6532815), S(-0.2705981)));
@@ -55,14 +55,14 @@ void BM_ProjectWithJacobians(benchmark::State& state) {
   const Vec<S, kNu> u(S(9.9), S(0.2), S(-0.1), S(0.05));
   const Vec3<S> p_f(S(2), S(0.3), S(-1)), v_f(S(0.1), S(0), S(0));
   CameraProjection<S> out;
-  CameraProjectionJacobians<S> jac;
+  ImageJacobians<S> jac;
   for (auto _ : state) {
-    cam.projectWithJacobians(x, u, p_f, v_f, out, jac);
+    cam.projectImageWithJacobians(x, u, p_f, v_f, out, jac);
     benchmark::DoNotOptimize(out.s.data());
     benchmark::DoNotOptimize(jac.dsdot_dx.data());
   }
 }
-BENCHMARK_TEMPLATE(BM_ProjectWithJacobians, double);
-BENCHMARK_TEMPLATE(BM_ProjectWithJacobians, float);
+BENCHMARK_TEMPLATE(BM_ProjectImageWithJacobians, double);
+BENCHMARK_TEMPLATE(BM_ProjectImageWithJacobians, float);
 
 }  // namespace

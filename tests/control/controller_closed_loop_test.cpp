@@ -52,8 +52,7 @@ FlightFigures flyHoverToHover(bool perception) {
     plant.step(c, S(0.01));
     t += S(0.01);
     S u = 0, v = 0;
-    if (test::projectPx<S>(plant.x, p.camera.q_B_C, p.camera.p_B_C, p.camera.fx, p.camera.fy,
-                           boxes, u, v)) {
+    if (test::projectPx<S>(plant.x, p.camera, boxes, u, v)) {
       f.mean_reprojection_px += std::hypot(double(u), double(v));
       ++visible;
     } else {

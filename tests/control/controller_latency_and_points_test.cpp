@@ -374,10 +374,8 @@ double meanMidpointOffsetPx(bool perception) {
     t += 0.01;
     if (k < ticks - 100) continue;
     S u1 = 0, v1 = 0, u2 = 0, v2 = 0;
-    const bool in1 = test::projectPx<S>(plant.x, p.camera.q_B_C, p.camera.p_B_C, p.camera.fx,
-                                        p.camera.fy, kPoint1, u1, v1);
-    const bool in2 = test::projectPx<S>(plant.x, p.camera.q_B_C, p.camera.p_B_C, p.camera.fx,
-                                        p.camera.fy, kPoint2, u2, v2);
+    const bool in1 = test::projectPx<S>(plant.x, p.camera, kPoint1, u1, v1);
+    const bool in2 = test::projectPx<S>(plant.x, p.camera, kPoint2, u2, v2);
     EXPECT_TRUE(in1 && in2);
     sum += std::hypot(0.5 * (u1 + u2), 0.5 * (v1 + v2));
     ++n;

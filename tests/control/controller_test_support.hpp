@@ -1,9 +1,10 @@
 // Shared pieces of the controller tests: a model "plant" integrating QuadrotorDynamics with the
-// commanded (c, w) directly, and an independent pinhole projection for image metrics.
+// commanded (c, w) directly, and the projection of image metrics.
 #pragma once
 
 #include <cmath>
 
+#include "firmware/app/tick_log.hpp"
 #include "firmware/control/controller_io.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
@@ -61,19 +62,18 @@ struct ModelPlant {
   }
 };
 
-// Pinhole projection of a world point written out from the frame conventions of DESIGN.md
-// (independent of firmware/model/camera_projection.hpp): p_c = R_BC^T (R_WB^T (p_f - p) - p_BC).
-// Returns false when the point is not in front of the camera.
+// Where the camera sees a world point from the plant's state: the app's logged projection
+// (app::projectPoi, CameraModel::view; its frames are checked by hand in the camera and app
+// tests). False when the point is not in front of the camera.
 template <typename S>
-bool projectPx(const Vec<S, kNx>& x, const Vec4<S>& q_B_C, const Vec3<S>& p_B_C, S fx, S fy,
-               const Vec3<S>& p_f, S& u_px, S& v_px) {
-  const Mat3<S> r_wb = quat::toRotationMatrix<S>(x.template segment<4>(sx::kQuat));
-  const Mat3<S> r_bc = quat::toRotationMatrix<S>(q_B_C);
-  const Vec3<S> p_c = r_bc.transpose() * (r_wb.transpose() * (p_f - x.template segment<3>(sx::kPos)) - p_B_C);
-  if (!(p_c[2] > S(1e-6))) return false;
-  u_px = fx * p_c[0] / p_c[2];
-  v_px = fy * p_c[1] / p_c[2];
-  return true;
+bool projectPx(const Vec<S, kNx>& x, const PampcCamera<S>& camera, const Vec3<S>& p_f, S& u_px,
+               S& v_px) {
+  CameraModel<S> cam;
+  if (app::logCameraFrom(camera, cam) != Status::kOk) return false;
+  const app::PoiInImage<S> seen = app::projectPoi(x, p_f, cam);
+  u_px = seen.u_px;
+  v_px = seen.v_px;
+  return seen.valid;
 }
 
 // Pitch of the body (rad), ZYX Euler, positive nose down in the x-fwd/y-left/z-up frame.

@@ -68,15 +68,30 @@ Vec<S, 10> stacked(const CameraModel<S>& cam, const Vec<S, kNx>& x, const Vec<S,
   return y;
 }
 
+// The same 10 rows from the code the OCP runs: the image rows from projectImageWithJacobians,
+// the camera-point rows from pullBack with identity row blocks (G = Gv = I, Hv = 0), as the
+// perception residuals call it.
 template <typename S>
 Mat<S, 10, kNx + kNu> analyticJacobian(const CameraModel<S>& cam, const Vec<S, kNx>& x,
                                        const Vec<S, kNu>& u, const Vec3<S>& p_f,
                                        const Vec3<S>& v_f) {
+  CameraKinematics<S> t;
   CameraProjection<S> out;
-  CameraProjectionJacobians<S> j;
-  cam.projectWithJacobians(x, u, p_f, v_f, out, j);
-  Mat<S, 10, kNx + kNu> a;
-  a << j.dpc_dx, j.dpc_du, j.dpcdot_dx, j.dpcdot_du, j.ds_dx, j.ds_du, j.dsdot_dx, j.dsdot_du;
+  cam.kinematics(x, u, p_f, v_f, t, out);
+  const Mat3<S> eye = Mat3<S>::Identity();
+  Mat<S, 3, 7> dpc_dpq;
+  Mat<S, 3, kNx> dpcdot_dx;
+  Mat<S, 3, 3> dpcdot_dw;
+  cam.template pullBack<3, 3>(t, x, u, eye, eye, Mat3<S>::Zero(), dpc_dpq, dpcdot_dx, dpcdot_dw);
+  ImageJacobians<S> image;
+  cam.projectImageWithJacobians(x, u, p_f, v_f, out, image);
+  Mat<S, 10, kNx + kNu> a = Mat<S, 10, kNx + kNu>::Zero();  // p_c, s: no v, no u; s_dot: no thrust
+  a.template block<3, 7>(0, 0) = dpc_dpq;
+  a.template block<3, kNx>(3, 0) = dpcdot_dx;
+  a.template block<3, 3>(3, kNx + su::kRate) = dpcdot_dw;
+  a.template block<2, 7>(6, 0) = image.ds_dpq;
+  a.template block<2, kNx>(8, 0) = image.dsdot_dx;
+  a.template block<2, 3>(8, kNx + su::kRate) = image.dsdot_dw;
   return a;
 }
 
@@ -336,6 +351,38 @@ TEST(CameraProjection, PinholeIsExactInFrontBeyondTwiceTheMinimumDepth) {
   EXPECT_GT(checked, 100);
 }
 
+// view() (the log's and the SIL camera's exact pinhole) and project() (the OCP's floored form)
+// are one formula: the same camera point everywhere, the same image position where the floor is
+// inactive, and nothing in the image at or behind the caller's minimum depth.
+TEST(CameraProjection, ViewIsTheSameProjectionWithoutTheDepthFloor) {
+  std::mt19937 rng(11);
+  int in_front = 0, behind = 0;
+  for (int k = 0; k < 500; ++k) {
+    const Sample s = randomSample(rng);
+    const CameraModel<double> cam = cameraOf<double>(s, 260.0, 250.0);
+    CameraProjection<double> out;
+    cam.project(s.x, s.u, s.p_f, s.v_f, out);
+    const Mat3<double> R_WB = quat::toRotationMatrix(Vec4<double>(s.x.segment<4>(sx::kQuat)));
+    const double min_depth = 0.3;
+    const CameraView<double> seen = cam.view(R_WB, s.x.segment<3>(sx::kPos), s.p_f, min_depth);
+    EXPECT_LT((seen.p_c - out.p_c).norm(), 1e-12 * (1.0 + out.p_c.norm()));
+    EXPECT_EQ(seen.in_front, seen.p_c[2] > min_depth);
+    if (!seen.in_front) {
+      EXPECT_EQ(seen.s, Vec2<double>::Zero());
+      ++behind;
+      continue;
+    }
+    EXPECT_NEAR(seen.s[0], 260.0 * seen.p_c[0] / seen.p_c[2], 1e-9 * (1.0 + std::abs(seen.s[0])));
+    EXPECT_NEAR(seen.s[1], 250.0 * seen.p_c[1] / seen.p_c[2], 1e-9 * (1.0 + std::abs(seen.s[1])));
+    if (out.p_c[2] >= 2 * cam.minDepth()) {
+      EXPECT_LT((seen.s - out.s).norm(), 1e-9 * (1.0 + out.s.norm()));
+    }
+    ++in_front;
+  }
+  EXPECT_GT(in_front, 100);
+  EXPECT_GT(behind, 100);
+}
+
 // Sweeps a point along the optical axis direction from in front, through zero depth, to behind.
 TEST(CameraProjection, DepthFloorKeepsTheProjectionFiniteContinuousAndSignStable) {
   const CameraModel<double> cam = downCamera45<double>();
@@ -374,40 +421,6 @@ TEST(CameraProjection, DepthFloorKeepsTheProjectionFiniteContinuousAndSignStable
   cam.project(x, u, lateral - 0.5 * R_WC.col(2), Vec3<double>::Zero(), behind);
   EXPECT_FALSE(behind.in_front);
   EXPECT_NEAR(behind.s[0], 260.0 * 0.3 / a, 1e-6);
-}
-
-// The OCP's lean image-row Jacobians are the same numbers as the full chain's.
-template <typename S>
-void checkImageJacobiansEqualFullChain(double tol) {
-  std::mt19937 rng(21);
-  for (int k = 0; k < 1000; ++k) {
-    const Sample smp = randomSample(rng);
-    const CameraModel<S> cam = cameraOf<S>(smp, 1.0, 1.0);
-    const Vec<S, kNx> x = smp.x.cast<S>();
-    const Vec<S, kNu> u = smp.u.cast<S>();
-    const Vec3<S> p_f = smp.p_f.cast<S>(), v_f = smp.v_f.cast<S>();
-    CameraProjection<S> full_out, lean_out;
-    CameraProjectionJacobians<S> full;
-    ImageJacobians<S> lean;
-    cam.projectWithJacobians(x, u, p_f, v_f, full_out, full);
-    cam.projectImageWithJacobians(x, u, p_f, v_f, lean_out, lean);
-    ASSERT_EQ(full_out.s, lean_out.s);
-    ASSERT_EQ(full_out.s_dot, lean_out.s_dot);
-    const double scale = 1.0 + double(full.dsdot_dx.norm() + full.ds_dx.norm());
-    ASSERT_LT(double((full.ds_dx.template leftCols<7>() - lean.ds_dpq).norm()) / scale, tol);
-    ASSERT_EQ(full.ds_dx.template rightCols<3>().norm(), S(0));
-    ASSERT_LT(double((full.dsdot_dx - lean.dsdot_dx).norm()) / scale, tol);
-    ASSERT_LT(double((full.dsdot_du.template rightCols<3>() - lean.dsdot_dw).norm()) / scale, tol);
-    ASSERT_EQ(full.dsdot_du.col(0).norm(), S(0));
-  }
-}
-
-TEST(CameraProjection, ImageRowJacobiansEqualTheFullChainInDouble) {
-  checkImageJacobiansEqualFullChain<double>(1e-12);
-}
-
-TEST(CameraProjection, ImageRowJacobiansEqualTheFullChainInFloat) {
-  checkImageJacobiansEqualFullChain<float>(1e-5);  // two float evaluation orders
 }
 
 TEST(CameraProjection, DepthFloorIsC1AtBothKinks) {

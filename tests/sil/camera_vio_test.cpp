@@ -36,21 +36,21 @@ TEST(SilCamera, ProjectsAKnownPointWithThePinholeModel) {
   Scenario s = parseScenario("");
   CameraModel cam(s);
   const Eigen::Vector3d p0(1, 2, 3);
-  const CameraPose pose = cam.pose(levelAt(p0, M_PI / 2));  // facing +y
+  const TrueState vehicle = levelAt(p0, M_PI / 2);  // facing +y
   // on the optical axis, 2 m away: the principal point
   const Eigen::Vector3d on_axis = p0 + 2.0 * Eigen::Vector3d(0, std::sqrt(0.5), -std::sqrt(0.5));
-  Projection pr = cam.project(pose, on_axis);
+  Projection pr = cam.project(vehicle, on_axis);
   ASSERT_TRUE(pr.in_image);
   // q_B_C is given to 7 digits: 45 deg to ~1e-7 rad, 1e-4 px at fx = 260
   EXPECT_NEAR(pr.u_px, 320, 1e-3);
   EXPECT_NEAR(pr.v_px, 240, 1e-3);
   EXPECT_NEAR(pr.depth_m, 2.0, 1e-6);
   // 0.5 m to the vehicle's right (world -x when facing +y): u = cx + fx 0.5 / 2
-  pr = cam.project(pose, on_axis + Eigen::Vector3d(0.5, 0, 0));
+  pr = cam.project(vehicle, on_axis + Eigen::Vector3d(0.5, 0, 0));
   EXPECT_NEAR(pr.u_px, 320 + 260 * 0.5 / 2.0, 1e-3);
   EXPECT_NEAR(pr.v_px, 240, 1e-3);
   // behind the camera
-  pr = cam.project(pose, p0 - on_axis + p0);
+  pr = cam.project(vehicle, p0 - on_axis + p0);
   EXPECT_FALSE(pr.in_front);
   EXPECT_FALSE(pr.in_image);
 }
