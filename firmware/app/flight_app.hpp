@@ -27,7 +27,7 @@
 
 #include "firmware/app/tick_log.hpp"
 #include "firmware/common/status.hpp"
-#include "firmware/control/controller_io.hpp"
+#include "firmware/messages/controller_io.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
 #include "hal/interfaces/clock.hpp"
 #include "hal/interfaces/command_sink.hpp"

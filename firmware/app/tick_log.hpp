@@ -6,10 +6,10 @@
 #include <cstdint>
 
 #include "firmware/common/status.hpp"
-#include "firmware/control/controller_io.hpp"
+#include "firmware/messages/controller_io.hpp"
 #include "firmware/model/camera_projection.hpp"
 #include "firmware/model/quaternion.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
 #include "hal/interfaces/log_record.hpp"
 

@@ -17,7 +17,7 @@
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
-#include "firmware/control/controller_io.hpp"
+#include "firmware/messages/controller_io.hpp"
 #include "firmware/control/mixer.hpp"
 #include "firmware/control/vehicle_params.hpp"
 

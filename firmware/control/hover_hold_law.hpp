@@ -14,10 +14,10 @@
 #include <cmath>
 
 #include "firmware/common/types.hpp"
-#include "firmware/control/controller_io.hpp"
+#include "firmware/messages/controller_io.hpp"
 #include "firmware/control/controller_params.hpp"
 #include "firmware/model/quaternion.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 
 namespace pampc {
 

@@ -45,7 +45,7 @@
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
-#include "firmware/control/controller_io.hpp"
+#include "firmware/messages/controller_io.hpp"
 #include "firmware/control/controller_params.hpp"
 #include "firmware/control/disturbance_observer.hpp"
 #include "firmware/control/hover_hold_law.hpp"
@@ -53,7 +53,7 @@
 #include "firmware/control/reference_generator.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 #include "firmware/ocp/pampc_ocp.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
 #include "firmware/solver/sqp_rti.hpp"

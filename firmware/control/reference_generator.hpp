@@ -15,7 +15,7 @@
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/model/quaternion.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
 
 namespace pampc {

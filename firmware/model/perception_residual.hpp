@@ -54,7 +54,7 @@
 
 #include "firmware/common/types.hpp"
 #include "firmware/model/camera_projection.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 
 namespace pampc {
 

@@ -7,7 +7,7 @@
 #pragma once
 
 #include "firmware/common/types.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 
 namespace pampc {
 

@@ -53,7 +53,7 @@
 #include "firmware/model/perception_residual.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
 
 namespace pampc {

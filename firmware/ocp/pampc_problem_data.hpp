@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "firmware/common/types.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 
 namespace pampc {
 

@@ -1,7 +1,7 @@
 // Optional sparsity hint an OCP may give the integrator about its dynamics' Jacobians.
 //
 // kDense (default): no assumption, the sensitivity recursion uses the full Jacobians.
-// kQuadrotor: the layout of firmware/model/state_layout.hpp, x = [p(3), q(4), v(3)],
+// kQuadrotor: the layout of firmware/common/state_layout.hpp, x = [p(3), q(4), v(3)],
 //   u = [c, w(3)], with f_p = v, f_q = f_q(q, w), f_v = f_v(q, c). Translation invariance and
 //   the decoupling of the attitude from v and c let the RK4 sensitivities skip most of the
 //   dense product (about 200 instead of 1400 multiply-adds per RK4 stage).
@@ -16,7 +16,7 @@
 #include <type_traits>
 
 #include "firmware/common/types.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 #include "firmware/solver/dynamics_structure_kind.hpp"
 
 namespace pampc {

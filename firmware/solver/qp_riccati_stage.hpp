@@ -229,7 +229,7 @@ struct StageFixing {
 //   A'M   : rows p = M_p:, rows v = D M_p: + M_v:, rows q = Aq' M
 //   A'P A : lower triangle from P and W (the q-p block is W_p:', the rest of rows p and v as
 //           above), only the q-q block Aq' W is a product (10 dots instead of 1000 mult.)
-// The quadrotor layout of firmware/model/state_layout.hpp, restated so that QP code does not
+// The quadrotor layout of firmware/common/state_layout.hpp, restated so that QP code does not
 // depend on the model (sqp_rti.hpp static_asserts that the two agree).
 struct QuadrotorLayout {
   static constexpr int kNx = 10, kNu = 4;

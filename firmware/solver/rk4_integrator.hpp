@@ -19,7 +19,7 @@
 
 #include "firmware/common/flatten.hpp"
 #include "firmware/common/types.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 #include "firmware/solver/dynamics_structure.hpp"
 
 namespace pampc {

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "firmware/common/status.hpp"
-#include "firmware/control/controller_io.hpp"
+#include "firmware/messages/controller_io.hpp"
 
 namespace pampc {
 namespace hal {

@@ -1,7 +1,7 @@
 // Where the state estimate comes from (VIO on the board, the simulated VIO model in the SIL).
 #pragma once
 
-#include "firmware/control/controller_io.hpp"
+#include "firmware/messages/controller_io.hpp"
 
 namespace pampc {
 namespace hal {

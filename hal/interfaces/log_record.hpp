@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <type_traits>
 
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 
 namespace pampc {
 namespace hal {

@@ -2,7 +2,7 @@
 // (their centroid in world frame, with the count), or a fixed / moving point.
 #pragma once
 
-#include "firmware/control/controller_io.hpp"
+#include "firmware/messages/controller_io.hpp"
 
 namespace pampc {
 namespace hal {

@@ -11,7 +11,7 @@
 #include <cstdio>
 
 #include "firmware/common/status.hpp"
-#include "firmware/control/controller_io.hpp"
+#include "firmware/messages/controller_io.hpp"
 #include "hal/interfaces/log_record.hpp"
 
 namespace pampc {

@@ -4,7 +4,9 @@
 #  2. proof that the check can fail: deliberately bad fixture libraries are flagged, a clean
 #     fixture passes;
 #  3. runtime allocation counter around the model's hot functions (and proof it counts);
-#  4. Eigen's runtime malloc guard around the same hot functions.
+#  4. Eigen's runtime malloc guard around the same hot functions;
+#  5. the include layers of DESIGN.md (toolchain/check-include-layers.py: sim -> hal -> firmware,
+#     the HAL's interfaces on the firmware's messages only), and proof that the check can fail.
 set(_check ${PROJECT_SOURCE_DIR}/toolchain/check-firmware-symbols.sh)
 if(NOT CMAKE_NM)
   message(FATAL_ERROR "CMAKE_NM is not set: the firmware symbol check needs nm")
@@ -65,3 +67,11 @@ target_compile_definitions(eigen_malloc_guard_test PRIVATE EIGEN_RUNTIME_NO_MALL
 target_compile_options(eigen_malloc_guard_test PRIVATE -Wall -Wextra -Werror)
 target_link_libraries(eigen_malloc_guard_test PRIVATE Eigen3::Eigen GTest::gtest_main)
 gtest_discover_tests(eigen_malloc_guard_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "rules")
+
+# -- 5. include layers (source check: the same in every build, cross builds included)
+add_test(NAME FirmwareRules.IncludesFollowTheLayers
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/toolchain/check-include-layers.py
+                 --root ${PROJECT_SOURCE_DIR})
+add_test(NAME FirmwareRules.IncludeLayerCheckFindsEachBrokenRuleOfItsFixture
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/toolchain/check-include-layers.py
+                 --root ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/layers --expect 5)

@@ -1,5 +1,5 @@
 // The PX4 side of the board I/O: converts between MAVLink messages as PX4 uses them and the
-// controller's messages (firmware/control/controller_io.hpp).
+// controller's messages (firmware/messages/controller_io.hpp).
 //
 // Frames. PX4 (MAVLink) : world NED (x north, y east, z down), body FRD (x forward, y right,
 // z down). Ours: world ENU (x east, y north, z up), body FLU (x forward, y left, z up).
@@ -28,7 +28,7 @@
 #include <cstdint>
 
 #include "firmware/common/status.hpp"
-#include "firmware/control/controller_io.hpp"
+#include "firmware/messages/controller_io.hpp"
 #include "hal/linux/mavlink/messages.hpp"
 
 namespace pampc {

@@ -8,7 +8,7 @@
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
-#include "firmware/model/state_layout.hpp"
+#include "firmware/common/state_layout.hpp"
 
 namespace pampc {
 
