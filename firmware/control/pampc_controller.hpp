@@ -53,6 +53,7 @@
 #include "firmware/control/reference_generator.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
+#include "firmware/model/rk4_step.hpp"
 #include "firmware/common/state_layout.hpp"
 #include "firmware/ocp/pampc_ocp.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
@@ -652,16 +653,10 @@ void PampcController<S, N_MAX, K_MAX>::predictForward(State& x, S dt_s) const {
   u << last_thrust_, last_rates_;
   const int steps = 1 + static_cast<int>(dt_s / S(0.01));
   const S h = dt_s / S(steps);
-  const QuadrotorDynamics<S>& f = ocp_.model();
-  State k1, k2, k3, k4;
+  const QuadrotorDynamics<S>& model = ocp_.model();
+  const auto f = [&model, &u](S, const State& y, State& ydot) { model.evaluate(y, u, ydot); };
   State y = x;
-  for (int i = 0; i < steps; ++i) {
-    f.evaluate(y, u, k1);
-    f.evaluate(State(y + S(0.5) * h * k1), u, k2);
-    f.evaluate(State(y + S(0.5) * h * k2), u, k3);
-    f.evaluate(State(y + h * k3), u, k4);
-    y += (h / S(6)) * (k1 + S(2) * k2 + S(2) * k3 + k4);
-  }
+  for (int i = 0; i < steps; ++i) rk4Step(f, h, y);
   Vec4<S> q = y.template segment<4>(sx::kQuat);
   if (y.allFinite() && quat::normalise(q)) {
     y.template segment<4>(sx::kQuat) = q;

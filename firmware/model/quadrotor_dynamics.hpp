@@ -21,20 +21,13 @@ struct QuadrotorDynamics {
   S gravity_m_s2 = S(9.81);
   Vec3<S> external_accel_w_m_s2 = Vec3<S>::Zero();  // a_ext above
 
-  // xdot = f(x, u)
+  // xdot = f(x, u): the right-hand side of evaluateWithAttitudeJacobians, whose Jacobian
+  // blocks the compiler drops here (they are locals nobody reads), so Eq. 3 is written once.
   void evaluate(const State& x, const Input& u, State& xdot) const {
-    const S qw = x[sx::kQuat], qx = x[sx::kQuat + 1], qy = x[sx::kQuat + 2], qz = x[sx::kQuat + 3];
-    const S c = u[su::kThrust], wx = u[su::kRate], wy = u[su::kRate + 1], wz = u[su::kRate + 2];
-    xdot.template segment<3>(sx::kPos) = x.template segment<3>(sx::kVel);
-    // 1/2 q (x) [0, w]
-    xdot[sx::kQuat + 0] = S(0.5) * (-qx * wx - qy * wy - qz * wz);
-    xdot[sx::kQuat + 1] = S(0.5) * (qw * wx + qy * wz - qz * wy);
-    xdot[sx::kQuat + 2] = S(0.5) * (qw * wy - qx * wz + qz * wx);
-    xdot[sx::kQuat + 3] = S(0.5) * (qw * wz + qx * wy - qy * wx);
-    // R(q) e_z * c  (third column of R)
-    xdot[sx::kVel + 0] = S(2) * (qw * qy + qx * qz) * c + external_accel_w_m_s2[0];
-    xdot[sx::kVel + 1] = S(2) * (qy * qz - qw * qx) * c + external_accel_w_m_s2[1];
-    xdot[sx::kVel + 2] = (S(1) - S(2) * (qx * qx + qy * qy)) * c - gravity_m_s2 + external_accel_w_m_s2[2];
+    Mat<S, 7, 4> dqv_dq;
+    Mat<S, 4, 3> dq_dw;
+    Vec<S, 3> dv_dc;
+    evaluateWithAttitudeJacobians(x, u, xdot, dqv_dq, dq_dw, dv_dc);
   }
 
   // xdot and only the non-trivial Jacobian blocks (the rest of df/dx, df/du is 0, except
@@ -48,7 +41,6 @@ struct QuadrotorDynamics {
     const S hwx = S(0.5) * wx, hwy = S(0.5) * wy, hwz = S(0.5) * wz;
     const S hqw = S(0.5) * qw, hqx = S(0.5) * qx, hqy = S(0.5) * qy, hqz = S(0.5) * qz;
     xdot.template segment<3>(sx::kPos) = x.template segment<3>(sx::kVel);
-    // same expressions as evaluate(), so both give bit-identical xdot
     xdot[sx::kQuat + 0] = S(0.5) * (-qx * wx - qy * wy - qz * wz);
     xdot[sx::kQuat + 1] = S(0.5) * (qw * wx + qy * wz - qz * wy);
     xdot[sx::kQuat + 2] = S(0.5) * (qw * wy - qx * wz + qz * wx);
@@ -74,37 +66,21 @@ struct QuadrotorDynamics {
              -hqy, hqx, hqw;
   }
 
-  // xdot and its exact Jacobians A = df/dx, B = df/du (dense storage, sparse content).
+  // xdot and its exact Jacobians A = df/dx, B = df/du in dense storage: the blocks above,
+  // scattered, and dp'/dv = I.
   void evaluateWithJacobians(const State& x, const Input& u, State& xdot, StateJac& dfdx,
                              InputJac& dfdu) const {
-    evaluate(x, u, xdot);
-    const S qw = x[sx::kQuat], qx = x[sx::kQuat + 1], qy = x[sx::kQuat + 2], qz = x[sx::kQuat + 3];
-    const S c = u[su::kThrust], wx = u[su::kRate], wy = u[su::kRate + 1], wz = u[su::kRate + 2];
+    Mat<S, 7, 4> dqv_dq;
+    Mat<S, 4, 3> dq_dw;
+    Vec<S, 3> dv_dc;
+    evaluateWithAttitudeJacobians(x, u, xdot, dqv_dq, dq_dw, dv_dc);
     dfdx.setZero();
     dfdu.setZero();
     dfdx.template block<3, 3>(sx::kPos, sx::kVel).setIdentity();
-    // d q' / d q = 1/2 Lambda(w)
-    const int q = sx::kQuat;
-    dfdx(q + 0, q + 1) = S(-0.5) * wx; dfdx(q + 0, q + 2) = S(-0.5) * wy; dfdx(q + 0, q + 3) = S(-0.5) * wz;
-    dfdx(q + 1, q + 0) = S(0.5) * wx;  dfdx(q + 1, q + 2) = S(0.5) * wz;  dfdx(q + 1, q + 3) = S(-0.5) * wy;
-    dfdx(q + 2, q + 0) = S(0.5) * wy;  dfdx(q + 2, q + 1) = S(-0.5) * wz; dfdx(q + 2, q + 3) = S(0.5) * wx;
-    dfdx(q + 3, q + 0) = S(0.5) * wz;  dfdx(q + 3, q + 1) = S(0.5) * wy;  dfdx(q + 3, q + 2) = S(-0.5) * wx;
-    // d q' / d w
-    const int w = su::kRate;
-    dfdu(q + 0, w + 0) = S(-0.5) * qx; dfdu(q + 0, w + 1) = S(-0.5) * qy; dfdu(q + 0, w + 2) = S(-0.5) * qz;
-    dfdu(q + 1, w + 0) = S(0.5) * qw;  dfdu(q + 1, w + 1) = S(-0.5) * qz; dfdu(q + 1, w + 2) = S(0.5) * qy;
-    dfdu(q + 2, w + 0) = S(0.5) * qz;  dfdu(q + 2, w + 1) = S(0.5) * qw;  dfdu(q + 2, w + 2) = S(-0.5) * qx;
-    dfdu(q + 3, w + 0) = S(-0.5) * qy; dfdu(q + 3, w + 1) = S(0.5) * qx;  dfdu(q + 3, w + 2) = S(0.5) * qw;
-    // d v' / d q and d v' / d c
-    const int v = sx::kVel;
-    dfdx(v + 0, q + 0) = S(2) * qy * c; dfdx(v + 0, q + 1) = S(2) * qz * c;
-    dfdx(v + 0, q + 2) = S(2) * qw * c; dfdx(v + 0, q + 3) = S(2) * qx * c;
-    dfdx(v + 1, q + 0) = S(-2) * qx * c; dfdx(v + 1, q + 1) = S(-2) * qw * c;
-    dfdx(v + 1, q + 2) = S(2) * qz * c;  dfdx(v + 1, q + 3) = S(2) * qy * c;
-    dfdx(v + 2, q + 1) = S(-4) * qx * c; dfdx(v + 2, q + 2) = S(-4) * qy * c;
-    dfdu(v + 0, su::kThrust) = S(2) * (qw * qy + qx * qz);
-    dfdu(v + 1, su::kThrust) = S(2) * (qy * qz - qw * qx);
-    dfdu(v + 2, su::kThrust) = S(1) - S(2) * (qx * qx + qy * qy);
+    static_assert(sx::kVel == sx::kQuat + 4, "q' and v' rows are adjacent");
+    dfdx.template block<7, 4>(sx::kQuat, sx::kQuat) = dqv_dq;
+    dfdu.template block<4, 3>(sx::kQuat, su::kRate) = dq_dw;
+    dfdu.template block<3, 1>(sx::kVel, su::kThrust) = dv_dc;
   }
 };
 

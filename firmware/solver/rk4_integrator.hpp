@@ -20,6 +20,7 @@
 #include "firmware/common/flatten.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/common/state_layout.hpp"
+#include "firmware/model/rk4_step.hpp"
 #include "firmware/solver/dynamics_structure.hpp"
 
 namespace pampc {
@@ -43,17 +44,9 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kDense> {
   static void simulate(const Ocp& ocp, const State& x, const Input& u, S dt_s, int substeps,
                        State& x_next) {
     const S h = dt_s / S(substeps);
-    State xs = x, k1, k2, k3, k4, xt;
-    for (int s = 0; s < substeps; ++s) {
-      ocp.dynamics(xs, u, k1);
-      xt = xs + (h / S(2)) * k1;
-      ocp.dynamics(xt, u, k2);
-      xt = xs + (h / S(2)) * k2;
-      ocp.dynamics(xt, u, k3);
-      xt = xs + h * k3;
-      ocp.dynamics(xt, u, k4);
-      xs += (h / S(6)) * (k1 + S(2) * (k2 + k3) + k4);
-    }
+    const auto f = [&ocp, &u](S, const State& y, State& ydot) { ocp.dynamics(y, u, ydot); };
+    State xs = x;  // a local: x_next may alias x
+    for (int s = 0; s < substeps; ++s) rk4Step(f, h, xs);
     x_next = xs;
   }
 

@@ -19,23 +19,17 @@ using State = Vec<S, kNx>;
 using Controller1 = PampcController<S, 40>;     // K = 1 (compiled in control_instantiations.cpp)
 using Controller2 = PampcController<S, 40, 2>;  // K = 2 (also compiled there, for the SIL)
 
-// Independent forward prediction of x over dt_s with (c, w) held: RK4 at 1 ms steps (the
-// controller uses its own step size), quaternion renormalised at the end.
+// Forward prediction of x over dt_s with (c, w) held, at its own step size: RK4 at 1 ms steps
+// (the controller steps at 10 ms), quaternion renormalised at the end.
 State predictIndependently(const State& x, const RateCommand<S>& c, S dt_s) {
-  QuadrotorDynamics<S> f;
+  const QuadrotorDynamics<S> model;
   Vec<S, kNu> u;
   u << c.thrust_m_s2, c.bodyrate_rad_s;
+  const auto f = [&model, &u](S, const State& y, State& ydot) { model.evaluate(y, u, ydot); };
   const int n = static_cast<int>(std::ceil(dt_s / 0.001));
   const S h = dt_s / n;
   State y = x;
-  for (int i = 0; i < n; ++i) {
-    State k1, k2, k3, k4;
-    f.evaluate(y, u, k1);
-    f.evaluate(State(y + 0.5 * h * k1), u, k2);
-    f.evaluate(State(y + 0.5 * h * k2), u, k3);
-    f.evaluate(State(y + h * k3), u, k4);
-    y += (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
+  for (int i = 0; i < n; ++i) rk4Step(f, h, y);
   Vec4<S> q = y.segment<4>(sx::kQuat);
   quat::normalise(q);
   y.segment<4>(sx::kQuat) = q;

@@ -8,6 +8,7 @@
 #include "firmware/messages/controller_io.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
+#include "firmware/model/rk4_step.hpp"
 #include "firmware/common/state_layout.hpp"
 
 namespace pampc {
@@ -34,19 +35,14 @@ struct ModelPlant {
     u << c.thrust_m_s2, c.bodyrate_rad_s;
     const int n = 4;
     const S h = dt / S(n);
-    auto rhs = [&](const Vec<S, kNx>& y, Vec<S, kNx>& ydot) {
+    auto rhs = [&](S, const Vec<S, kNx>& y, Vec<S, kNx>& ydot) {
       f.evaluate(y, u, ydot);
       const Vec3<S> z_b = quat::toRotationMatrix<S>(y.template segment<4>(sx::kQuat)).col(2);
       ydot.template segment<3>(sx::kVel) += (thrust_scale - S(1)) * u[su::kThrust] * z_b -
                                             drag_1_s * (y.template segment<3>(sx::kVel) - wind_m_s);
     };
     for (int i = 0; i < n; ++i) {
-      Vec<S, kNx> k1, k2, k3, k4;
-      rhs(x, k1);
-      rhs(Vec<S, kNx>(x + S(0.5) * h * k1), k2);
-      rhs(Vec<S, kNx>(x + S(0.5) * h * k2), k3);
-      rhs(Vec<S, kNx>(x + h * k3), k4);
-      x += (h / S(6)) * (k1 + S(2) * k2 + S(2) * k3 + k4);
+      rk4Step(rhs, h, x);
       Vec4<S> q = x.template segment<4>(sx::kQuat);
       quat::normalise(q);
       x.template segment<4>(sx::kQuat) = q;

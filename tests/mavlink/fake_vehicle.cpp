@@ -27,6 +27,7 @@
 
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
+#include "firmware/model/rk4_step.hpp"
 #include "hal/linux/mavlink/frame.hpp"
 #include "hal/linux/mavlink/px4_adapter.hpp"
 
@@ -53,12 +54,8 @@ bool parseVec3(const char* s, Vec3<double>& v) {
 using Dyn = QuadrotorDynamics<double>;
 
 Dyn::State rk4(const Dyn& f, const Dyn::State& x, const Dyn::Input& u, double h) {
-  Dyn::State k1, k2, k3, k4;
-  f.evaluate(x, u, k1);
-  f.evaluate(x + 0.5 * h * k1, u, k2);
-  f.evaluate(x + 0.5 * h * k2, u, k3);
-  f.evaluate(x + h * k3, u, k4);
-  Dyn::State y = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  Dyn::State y = x;
+  rk4Step([&](double, const Dyn::State& z, Dyn::State& zdot) { f.evaluate(z, u, zdot); }, h, y);
   Vec4<double> q = y.segment<4>(sx::kQuat);
   if (quat::normalise(q)) y.segment<4>(sx::kQuat) = q;
   return y;

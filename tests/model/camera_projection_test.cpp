@@ -8,6 +8,7 @@
 
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
+#include "firmware/model/rk4_step.hpp"
 
 namespace pampc {
 namespace {
@@ -215,12 +216,10 @@ struct Trajectory {
                             -0.8 * std::cos(1.5 * t), 0.6 + 0.5 * std::sin(t));
   }
   Vec<double, kNx> step(const Vec<double, kNx>& x, double t, double dt) const {
-    Vec<double, kNx> k1, k2, k3, k4;
-    f.evaluate(x, input(t), k1);
-    f.evaluate(x + 0.5 * dt * k1, input(t + 0.5 * dt), k2);
-    f.evaluate(x + 0.5 * dt * k2, input(t + 0.5 * dt), k3);
-    f.evaluate(x + dt * k3, input(t + dt), k4);
-    return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    Vec<double, kNx> y = x;
+    rk4Step([&](double s, const Vec<double, kNx>& z, Vec<double, kNx>& zdot) { f.evaluate(z, input(t + s), zdot); },
+            dt, y);
+    return y;
   }
 };
 

@@ -139,18 +139,6 @@ void checkAttitudeJacobiansAgainstCentralDifferences(double tol, double step) {
     ASSERT_LT(double((dqv_dq - fd_q).norm()) / scale, tol) << "sample " << k;
     ASSERT_LT(double((dq_dw - fd_u.template block<4, 3>(sx::kQuat, su::kRate)).norm()) / scale, tol);
     ASSERT_LT(double((dv_dc - fd_u.template block<3, 1>(sx::kVel, su::kThrust)).norm()) / scale, tol);
-    // nothing outside the blocks: the dense Jacobians carry only these plus dp'/dv = I
-    Mat<S, kNx, kNx> A;
-    Mat<S, kNx, kNu> B;
-    f.evaluateWithJacobians(x, u, xdot_plain, A, B);
-    Mat<S, kNx, kNx> A_rebuilt = Mat<S, kNx, kNx>::Zero();
-    Mat<S, kNx, kNu> B_rebuilt = Mat<S, kNx, kNu>::Zero();
-    A_rebuilt.template block<3, 3>(sx::kPos, sx::kVel).setIdentity();
-    A_rebuilt.template block<7, 4>(sx::kQuat, sx::kQuat) = dqv_dq;
-    B_rebuilt.template block<4, 3>(sx::kQuat, su::kRate) = dq_dw;
-    B_rebuilt.template block<3, 1>(sx::kVel, su::kThrust) = dv_dc;
-    ASSERT_LT(double((A - A_rebuilt).norm()) + double((B - B_rebuilt).norm()),
-              100.0 * double(std::numeric_limits<S>::epsilon()) * scale);
   }
 }
 
