@@ -4,9 +4,13 @@
 // model with the SET_ATTITUDE_TARGET it receives and streams ODOMETRY at 100 Hz.
 // Then the estimator stream is stopped (SIGUSR1 to that process): the app must fall back at
 // once and the setpoint stream must stop within command_timeout_s, seen from both sides.
-// About 9 s of wall-clock time.
+// The same flight once more with a hostile neighbour on the link from 2.5 s to 5.5 s: an
+// independent client (tests/mavlink/flood.js, node-mavlink) sends forged ODOMETRY of another
+// system, a ground station's HEARTBEAT, truncated frames and random bytes at 2000 datagrams/s.
+// About 9 s of wall-clock time per flight.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -71,12 +75,45 @@ struct LoopbackFlight {
   double fc_last_setpoint_after_kill_s = -1;  // flight-controller side
   double fc_offboard_lost_after_last_setpoint_s = -1;
   double estimate_timeout_s = 0.1, command_timeout_s = 0.5;
+  // the flood (flood flight only): what the client sent, what the link dropped, and the loop
+  std::map<std::string, std::string> flood_sent;
+  std::uint32_t frames_wrong_system = 0;
+  int flood_ticks = 0, flood_pampc_ticks = 0;
+  double flood_max_estimate_error_m = -1;  // of the estimate the app was given, from (0, 0, 1)
+  double flood_max_rate_rad_s = -1;        // of the commands sent
+  unsigned long long overruns = 0;
 };
 
+constexpr int kFloodStartTick = 250, kFloodTicks = 300;  // 2.5 s to 5.5 s
+
+// Starts the flood client (node, flood.js) against the board's port; its counts go to out_path.
+pid_t startFlood(const std::string& port, const std::string& out_path) {
+  posix_spawn_file_actions_t io;
+  posix_spawn_file_actions_init(&io);
+  posix_spawn_file_actions_addopen(&io, STDOUT_FILENO, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const std::string seconds = std::to_string(kFloodTicks / 100.0);
+  const char* argv[] = {"node", PAMPC_FLOOD_JS, PAMPC_NPM_PREFIX, port.c_str(), seconds.c_str(), "2000", nullptr};
+  pid_t pid = -1;
+  if (posix_spawnp(&pid, "node", &io, nullptr, const_cast<char**>(argv), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&io);
+  return pid;
+}
+
 // Flies once per test process (each ctest test is its own process: ~9 s each).
+LoopbackFlight flyLoopback(bool flood);
+
 const LoopbackFlight& flight() {
-  static LoopbackFlight f;
-  if (f.ran) return f;
+  static const LoopbackFlight f = flyLoopback(false);
+  return f;
+}
+
+const LoopbackFlight& floodedFlight() {
+  static const LoopbackFlight f = flyLoopback(true);
+  return f;
+}
+
+LoopbackFlight flyLoopback(bool flood) {
+  LoopbackFlight f;
   f.ran = true;
   rt::MonotonicClock clock;
   auto io = std::make_unique<mavlink::UdpBoardIo<S>>(clock);
@@ -125,6 +162,8 @@ const LoopbackFlight& flight() {
   cfg.period_ns = 10000000;
   cfg.max_ticks = kTicks;
   rt::RealTimeLoop loop(clock, cfg);
+  pid_t flood_pid = -1;
+  const std::string flood_report = ::testing::TempDir() + "flood_report_" + std::to_string(::getpid()) + ".txt";
   const bool trace = std::getenv("PAMPC_LOOPBACK_TRACE") != nullptr;
   double t_kill = -1, t_fallback = -1, t_stopped = -1;
   std::uint32_t setpoints_at_stop = 0;
@@ -140,7 +179,23 @@ const LoopbackFlight& flight() {
                   int(c.source), unsigned(c.fallback_reasons), double(c.thrust_m_s2),
                   double(c.bodyrate_rad_s[0]), double(c.bodyrate_rad_s[1]), double(c.bodyrate_rad_s[2]));
     }
-    if (static_cast<int>(ctx.index) == kKillTick) {
+    const int tick = static_cast<int>(ctx.index);
+    if (flood && tick == kFloodStartTick) {
+      flood_pid = startFlood(port, flood_report);
+      if (flood_pid < 0) f.failure = "cannot start node " PAMPC_FLOOD_JS;
+    }
+    if (flood && tick >= kFloodStartTick && tick < kFloodStartTick + kFloodTicks) {
+      ++f.flood_ticks;
+      const RateCommand<S> c = app->lastCommand();
+      if (c.source == CommandSource::kPampc) ++f.flood_pampc_ticks;
+      const StateEstimate<S> e = io->latestEstimate();
+      if (e.valid) {
+        const double err = (e.x.template head<3>().template cast<double>() - Vec3<double>(0, 0, 1)).norm();
+        f.flood_max_estimate_error_m = std::fmax(f.flood_max_estimate_error_m, err);
+      }
+      f.flood_max_rate_rad_s = std::fmax(f.flood_max_rate_rad_s, double(c.bodyrate_rad_s.norm()));
+    }
+    if (tick == kKillTick) {
       ::kill(pid, SIGUSR1);
       t_kill = t;
     }
@@ -160,6 +215,16 @@ const LoopbackFlight& flight() {
     }
   });
   ::kill(pid, SIGTERM);
+  if (flood_pid > 0) {
+    int flood_status = 0;
+    if (::waitpid(flood_pid, &flood_status, 0) != flood_pid || !WIFEXITED(flood_status) ||
+        WEXITSTATUS(flood_status) != 0) {
+      f.failure = "the flood client failed";
+    }
+    f.flood_sent = readReport(flood_report);
+  }
+  f.frames_wrong_system = io->counters().frames_wrong_system;
+  f.overruns = static_cast<unsigned long long>(stats.overruns);
   int wstatus = 0;
   if (::waitpid(pid, &wstatus, 0) != pid || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0) {
     f.failure = "the fake vehicle process failed";
@@ -242,6 +307,43 @@ TEST(MavlinkLoopback, EstimatorLossMakesTheAppFallBackAndStopCommandingWithinIts
   // left offboard COM_OF_LOSS_T = 1 s after the last setpoint.
   EXPECT_LE(f.fc_last_setpoint_after_kill_s, f.command_timeout_s + 0.1);
   EXPECT_GT(f.fc_offboard_lost_after_last_setpoint_s, 0.99);
+}
+
+// Issue 15: an independent client on the same port, as a neighbour on the network could be.
+// Nothing it sends may reach the controller or change what the vehicle does: the forged
+// estimates are dropped and counted, setpoints keep going to the flight controller (not to the
+// ground station that sent the last HEARTBEAT), and the loop keeps its rate.
+TEST(MavlinkLoopback, AFloodFromAnIndependentClientChangesNeitherTheEstimateNorTheFlight) {
+#if PAMPC_TEST_UNDER_ASAN
+  GTEST_SKIP() << "real-time loop: too slow under the sanitizers";
+#endif
+  const LoopbackFlight& f = floodedFlight();
+  ASSERT_TRUE(f.failure.empty()) << f.failure;
+  const long forged = std::stol(f.flood_sent.at("forged_odometry"));
+  const long heartbeats = std::stol(f.flood_sent.at("gcs_heartbeats"));
+  EXPECT_GT(forged, 1000);  // ~500/s for 3 s
+  EXPECT_EQ(std::stol(f.flood_sent.at("send_errors")), 0);
+  // every forged frame and every ground-station heartbeat that arrived was dropped for its
+  // system id (a few may be lost in the kernel's buffer, none may get through)
+  EXPECT_GE(f.frames_wrong_system, static_cast<std::uint32_t>(0.9 * double(forged + heartbeats)));
+  // the estimate the app was given never moved towards the forged one (100 m away)
+  ASSERT_GE(f.flood_max_estimate_error_m, 0.0);
+  EXPECT_LT(f.flood_max_estimate_error_m, 0.15);
+  EXPECT_LT(f.flood_max_rate_rad_s, 1.0);  // hover commands, not full-scale ones
+  EXPECT_EQ(f.flood_ticks, kFloodTicks);
+  EXPECT_GE(f.flood_pampc_ticks, kFloodTicks - 3);  // the loop kept its rate and its solver
+  // and the flight is the unflooded one: at the hover point when the estimator is stopped,
+  // the flight controller got its setpoints
+  EXPECT_LT((f.p_at_kill_m - Vec3<double>(0, 0, 1)).norm(), 0.1);
+  EXPECT_LT(f.v_at_kill_m_s.norm(), 0.1);
+  EXPECT_GT(f.fc_setpoints, 500);
+  EXPECT_EQ(f.fc_bad_setpoints, 0);
+  std::printf("flood: sent %ld forged ODOMETRY, %ld GCS HEARTBEAT, %s truncated, %s random; link "
+              "dropped %u frames of other systems; max estimate error %.3f m, max commanded rate "
+              "%.3f rad/s; %d of %d ticks PAMPC; loop overruns %llu\n",
+              forged, heartbeats, f.flood_sent.at("truncated").c_str(), f.flood_sent.at("random").c_str(),
+              f.frames_wrong_system, f.flood_max_estimate_error_m, f.flood_max_rate_rad_s,
+              f.flood_pampc_ticks, f.flood_ticks, f.overruns);
 }
 
 }  // namespace
