@@ -164,6 +164,8 @@ class PampcController {
 
   // References and points of interest at the node times t0 + latency + i dt.
   void updateNodes(S t_tick_s);
+  // Every node's reference: a hover at x's position and attitude (the fallback of initialise()).
+  void holdPoseAtEveryNode(const State& x);
 
   bool solutionUsable() const;
 
@@ -304,7 +306,18 @@ Status PampcController<S, N_MAX, K_MAX>::initialise(const StateEstimate<S>& est)
   Status s = solver_.initialise(ocp_, x, hoverInput());
   if (s != Status::kOk) return s;
   s = solver_.solveToConvergence(ocp_, x, params_.init_max_iterations, params_.init_tolerance);
-  if (!isUsable(s)) return s;
+  if (!isUsable(s)) {
+    // The first solve to a far reference can fail in float (not_positive_definite for a goal
+    // 8 m away horizontally, tests/control): converge to a hover where the vehicle is instead,
+    // and let the real-time iterations fly the way from there.
+    holdPoseAtEveryNode(x);
+    s = solver_.initialise(ocp_, x, hoverInput());
+    if (s == Status::kOk) {
+      s = solver_.solveToConvergence(ocp_, x, params_.init_max_iterations, params_.init_tolerance);
+    }
+    if (!isUsable(s)) return s;
+    ++counters_.init_from_hover;
+  }
   storeSolution(t0);
   // linearise for the first feedback (same tick in the app)
   updateNodes(t0);
@@ -533,6 +546,15 @@ void PampcController<S, N_MAX, K_MAX>::updateNodes(S t_tick_s) {
       }
     }
   }
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::holdPoseAtEveryNode(const State& x) {
+  NodeReference<S> ref;
+  ref.x_ref = x;
+  ref.x_ref.template segment<3>(sx::kVel).setZero();
+  ref.u_ref = hoverInput();
+  for (int i = 0; i <= ::pampc::horizonNodes(params_); ++i) (void)ocp_.setReference(i, ref);
 }
 
 template <typename S, int N_MAX, int K_MAX>

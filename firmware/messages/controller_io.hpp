@@ -105,6 +105,8 @@ struct ControllerCounters {
   std::uint32_t poi_held = 0;               // of those, ticks flown on the last usable one (poi_hold_s)
   std::uint32_t prepare_failures = 0;       // prepare() returned a non-usable status
   std::uint32_t reinitialisations = 0;      // solver re-initialised from the estimate
+  std::uint32_t init_from_hover = 0;        // first solves that failed to the reference and were
+                                            // converged to a hover at the estimate instead
   std::uint32_t disturbance_resets = 0;     // estimator resets seen by the disturbance observer
   std::uint32_t estimator_resets = 0;       // reset_counter changes of the estimate (re-initialised)
   std::uint32_t output_clamped = 0;         // output edge had to clamp or replace a command

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
+#include <random>
 #include <string>
 #include <type_traits>
 
@@ -435,6 +437,150 @@ TYPED_TEST(PampcControllerTest, NotInitialisedControllerCommandsIdle) {
   nan_est.x.setConstant(std::numeric_limits<S>::quiet_NaN());
   EXPECT_EQ(fresh->initialise(nan_est), Status::kNonFiniteInput);
   EXPECT_FALSE(fresh->isInitialised());
+}
+
+// --- time and state edge cases (issue 15) ------------------------------------------------
+
+// The same tick time twice, time going backwards, and jittered ticks: every command finite and
+// within its bounds, and PAMPC flying again once time runs forward at the nominal rate.
+TYPED_TEST(PampcControllerTest, RepeatedBackwardsAndJitteredTickTimesGiveSafeCommandsAndPampcResumes) {
+  using S = TypeParam;
+  for (int k = 0; k < 20; ++k) this->tick();
+  // the same time twice
+  for (int k = 0; k < 2; ++k) {
+    const RateCommand<S> c = this->ctrl->feedback(this->plant.estimate(this->t), this->poi, this->t);
+    expectSafe(c, this->ctrl->params());
+    (void)this->ctrl->prepare(this->t);
+  }
+  // 50 ms back in time, then on from there
+  this->t -= S(0.05);
+  for (int k = 0; k < 3; ++k) expectSafe(this->tick(), this->ctrl->params());
+  // jitter: ticks 6-14 ms apart
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.004, 0.004);
+  int pampc = 0;
+  for (int k = 0; k < 200; ++k) {
+    this->t += S(jitter(rng));
+    const RateCommand<S> c = this->tick();
+    expectSafe(c, this->ctrl->params());
+    pampc += c.source == CommandSource::kPampc;
+  }
+  EXPECT_GE(pampc, 190);
+  for (int k = 0; k < 20; ++k) {
+    const RateCommand<S> c = this->tick();
+    expectSafe(c, this->ctrl->params());
+    if (k >= 10) {
+      EXPECT_EQ(c.source, CommandSource::kPampc) << "tick " << k << ": " << toString(c.solver_status);
+    }
+  }
+  EXPECT_EQ(this->ctrl->counters().pre_clamp_non_finite, 0u);
+}
+
+// An estimate whose quaternion is off unit norm (a VIO that does not renormalise): within
+// estimate_quaternion_norm_tolerance (0.1) it flies as the normalised one (the same commands from
+// two controllers fed the two); beyond it, it is refused as invalid (fallback, with its reason),
+// and the flight resumes on the next good estimate.
+TYPED_TEST(PampcControllerTest, EstimateOffUnitNormFliesNormalisedWithinItsToleranceAndIsRefusedBeyond) {
+  using S = TypeParam;
+  auto other = std::make_unique<Controller<S>>();
+  const char* why = nullptr;
+  ASSERT_EQ(other->configure(ControllerParams<S>(), &why), Status::kOk) << why;
+  other->setHoverReference(Vec3<S>(S(0.5), S(0), S(1)), S(0), false);
+  ASSERT_EQ(other->initialise(this->plant.estimate(this->t)), Status::kOk);
+  const S tol = std::is_same<S, float>::value ? S(2e-3) : S(1e-6);
+  for (int k = 0; k < 30; ++k) {
+    StateEstimate<S> scaled = this->plant.estimate(this->t);
+    scaled.x.template segment<4>(sx::kQuat) *= (k % 2 == 0) ? S(1.05) : S(0.95);
+    this->poi.stamp_s = this->t;
+    const RateCommand<S> a = other->feedback(scaled, this->poi, this->t);
+    (void)other->prepare(this->t);
+    const RateCommand<S> b = this->tick();
+    ASSERT_EQ(a.source, CommandSource::kPampc) << "tick " << k;
+    ASSERT_EQ(b.source, CommandSource::kPampc) << "tick " << k;
+    EXPECT_NEAR(a.thrust_m_s2, b.thrust_m_s2, tol) << "tick " << k;
+    EXPECT_LT((a.bodyrate_rad_s - b.bodyrate_rad_s).norm(), tol) << "tick " << k;
+  }
+  StateEstimate<S> broken = this->plant.estimate(this->t);
+  broken.x.template segment<4>(sx::kQuat) *= S(1.2);
+  const RateCommand<S> refused = this->tick(&broken);
+  EXPECT_NE(refused.source, CommandSource::kPampc);
+  EXPECT_NE(refused.fallback_reasons & kFallbackEstimateInvalid, 0);
+  expectSafe(refused, this->ctrl->params());
+  EXPECT_EQ(this->tick().source, CommandSource::kPampc);
+}
+
+// A first reference far from where the vehicle is: accepted (the goal ramp is the app's, issue
+// 13); the MPC's own bounds limit the response: every command the solver produced was within
+// them (counted before the clamp), and the vehicle flies towards the goal. In float the first
+// solve to a goal this far fails (not_positive_definite) and initialise() converges to a hover at
+// the estimate instead (init_from_hover), from where the real-time iterations fly.
+TYPED_TEST(PampcControllerTest, AFarFirstReferenceIsFlownWithinTheInputBounds) {
+  using S = TypeParam;
+  auto far = std::make_unique<Controller<S>>();
+  const char* why = nullptr;
+  ASSERT_EQ(far->configure(ControllerParams<S>(), &why), Status::kOk) << why;
+  const Vec3<S> goal(S(10), S(-6), S(3));
+  far->setHoverReference(goal, S(1), false);
+  test::ModelPlant<S> plant(Vec3<S>(S(0), S(0), S(1)));
+  S t = S(0);
+  ASSERT_EQ(far->initialise(plant.estimate(t)), Status::kOk);
+  const S d0 = (plant.x.template head<3>() - goal).norm();
+  for (int k = 0; k < 300; ++k) {
+    this->poi.stamp_s = t;
+    const RateCommand<S> c = far->feedback(plant.estimate(t), this->poi, t);
+    expectSafe(c, far->params());
+    (void)far->prepare(t);
+    plant.step(c, S(0.01));
+    t += S(0.01);
+  }
+  EXPECT_EQ(far->counters().pre_clamp_out_of_bounds, 0u);
+  EXPECT_EQ(far->counters().pre_clamp_non_finite, 0u);
+  EXPECT_GE(far->counters().pampc_ticks, 295u);
+  EXPECT_LT((plant.x.template head<3>() - goal).norm(), d0 - S(3));
+  EXPECT_LE(far->counters().init_from_hover, 1u);
+  std::printf("far first reference: init_from_hover %u, %.2f m of %.2f m flown in 3 s\n",
+              far->counters().init_from_hover, double(d0 - (plant.x.template head<3>() - goal).norm()), double(d0));
+}
+
+// Points of interest where the projection has its corner cases: at the camera centre, very far
+// along the optical axis, and 0.1 m behind the camera. Every command finite and bounded and the
+// OCP finite; far away and behind the camera the solver flies on (PAMPC every tick). At the
+// camera centre the float QP loses positive definiteness after a few ticks (open: the image-
+// velocity rows' 1 / min_depth^2 gains against the rest; docs/open-items.md) and the controller
+// falls back; once the point is back where a camera can see it, PAMPC flies again.
+TYPED_TEST(PampcControllerTest, PointAtTheCameraCentreAtInfinityAndJustBehindTheCameraAreFlownSafely) {
+  using S = TypeParam;
+  for (int k = 0; k < 5; ++k) this->tick();
+  const ControllerParams<S>& p = this->ctrl->params();
+  const Vec3<S> normal_place = this->poi.position_w;
+  auto place = [&](int which) {
+    const Mat3<S> R_WB = quat::toRotationMatrix<S>(this->plant.x.template segment<4>(sx::kQuat));
+    const Mat3<S> R_BC = quat::toRotationMatrix<S>(p.camera.q_B_C);
+    const Vec3<S> centre = this->plant.x.template head<3>() + R_WB * p.camera.p_B_C;
+    const Vec3<S> axis = R_WB * R_BC.col(2);
+    if (which == 0) return Vec3<S>(centre + S(1e15) * axis);
+    if (which == 1) return Vec3<S>(centre - S(0.1) * axis);
+    return centre;
+  };
+  for (int which = 0; which < 3; ++which) {
+    for (int k = 0; k < 10; ++k) {
+      this->poi.position_w = place(which);
+      const RateCommand<S> c = this->tick();
+      expectSafe(c, p);
+      EXPECT_TRUE(this->ctrl->ocp().isFinite()) << "case " << which;
+      if (which == 2 && std::is_same<S, float>::value) continue;  // the open float case above
+      EXPECT_EQ(c.source, CommandSource::kPampc) << "case " << which << ", tick " << k << ": "
+                                                 << toString(c.solver_status);
+    }
+  }
+  this->poi.position_w = normal_place;
+  RateCommand<S> c;
+  for (int k = 0; k < 60; ++k) {
+    c = this->tick();
+    expectSafe(c, p);
+  }
+  EXPECT_EQ(c.source, CommandSource::kPampc) << toString(c.solver_status);
+  EXPECT_EQ(this->ctrl->counters().pre_clamp_non_finite, 0u);
 }
 
 TEST(PampcControllerHeap, TenThousandTicksAllocateNothing) {
