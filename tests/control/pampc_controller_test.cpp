@@ -33,6 +33,17 @@ void expectSafe(const RateCommand<S>& c, const ControllerParams<S>& p) {
   EXPECT_LE(std::fabs(c.bodyrate_rad_s[2]), p.bounds.max_bodyrate_z);
 }
 
+// A controller at the default parameters, hovering at goal, initialised from est.
+template <typename S>
+std::unique_ptr<Controller<S>> hoveringController(const Vec3<S>& goal, S yaw_rad, const StateEstimate<S>& est) {
+  auto c = std::make_unique<Controller<S>>();
+  const char* why = nullptr;
+  EXPECT_EQ(c->configure(ControllerParams<S>(), &why), Status::kOk) << why;
+  c->setHoverReference(goal, yaw_rad, false);
+  EXPECT_EQ(c->initialise(est), Status::kOk);
+  return c;
+}
+
 template <typename S>
 class PampcControllerTest : public ::testing::Test {
  protected:
@@ -482,11 +493,8 @@ TYPED_TEST(PampcControllerTest, RepeatedBackwardsAndJitteredTickTimesGiveSafeCom
 // and the flight resumes on the next good estimate.
 TYPED_TEST(PampcControllerTest, EstimateOffUnitNormFliesNormalisedWithinItsToleranceAndIsRefusedBeyond) {
   using S = TypeParam;
-  auto other = std::make_unique<Controller<S>>();
-  const char* why = nullptr;
-  ASSERT_EQ(other->configure(ControllerParams<S>(), &why), Status::kOk) << why;
-  other->setHoverReference(Vec3<S>(S(0.5), S(0), S(1)), S(0), false);
-  ASSERT_EQ(other->initialise(this->plant.estimate(this->t)), Status::kOk);
+  auto other = hoveringController<S>(Vec3<S>(S(0.5), S(0), S(1)), S(0), this->plant.estimate(this->t));
+  ASSERT_TRUE(other->isInitialised());
   const S tol = std::is_same<S, float>::value ? S(2e-3) : S(1e-6);
   for (int k = 0; k < 30; ++k) {
     StateEstimate<S> scaled = this->plant.estimate(this->t);
@@ -516,14 +524,11 @@ TYPED_TEST(PampcControllerTest, EstimateOffUnitNormFliesNormalisedWithinItsToler
 // the estimate instead (init_from_hover), from where the real-time iterations fly.
 TYPED_TEST(PampcControllerTest, AFarFirstReferenceIsFlownWithinTheInputBounds) {
   using S = TypeParam;
-  auto far = std::make_unique<Controller<S>>();
-  const char* why = nullptr;
-  ASSERT_EQ(far->configure(ControllerParams<S>(), &why), Status::kOk) << why;
   const Vec3<S> goal(S(10), S(-6), S(3));
-  far->setHoverReference(goal, S(1), false);
   test::ModelPlant<S> plant(Vec3<S>(S(0), S(0), S(1)));
   S t = S(0);
-  ASSERT_EQ(far->initialise(plant.estimate(t)), Status::kOk);
+  auto far = hoveringController<S>(goal, S(1), plant.estimate(t));
+  ASSERT_TRUE(far->isInitialised());
   const S d0 = (plant.x.template head<3>() - goal).norm();
   for (int k = 0; k < 300; ++k) {
     this->poi.stamp_s = t;

@@ -260,17 +260,23 @@ LoopbackFlight flyLoopback(bool flood) {
   return f;
 }
 
+// Every flight here runs the 100 Hz loop in real time: the sanitized controller (~6 ms a tick at
+// -O1) overran 25 times on a loaded machine and the tick-count check failed. The UDP paths are
+// covered in that build by udp_board_io_test; the Release and armhf builds run these.
+class MavlinkLoopback : public ::testing::Test {
+ protected:
+  void SetUp() override {
+#if PAMPC_TEST_UNDER_ASAN
+    GTEST_SKIP() << "real-time loop: too slow under the sanitizers";
+#endif
+  }
+};
+
 // These tests fly the real controller: if they fail, first check that the controller flies the
 // same scenario in-process (start (0.6, -0.4, 0.7), hover (0, 0, 1), point of interest (1, 0, 0));
 // at 23:50 UTC on 2026-12-12 it did not (initialise() returned not_positive_definite), at 00:05
 // after the QP fix it did, and both tests passed.
-TEST(MavlinkLoopback, AppFliesToTheHoverSetpointThroughUdp) {
-#if PAMPC_TEST_UNDER_ASAN
-  // The 100 Hz loop runs in real time: the sanitized controller (~6 ms a tick at -O1) overran 25
-  // times on a loaded machine and the tick-count check failed. The UDP paths are covered in
-  // that build by udp_board_io_test; the Release and armhf builds run this.
-  GTEST_SKIP() << "real-time loop: too slow under the sanitizers";
-#endif
+TEST_F(MavlinkLoopback, AppFliesToTheHoverSetpointThroughUdp) {
   const LoopbackFlight& f = flight();
   ASSERT_TRUE(f.failure.empty()) << f.failure;
   // Truth from the other process, just before its estimator stream is stopped (6 s).
@@ -282,13 +288,7 @@ TEST(MavlinkLoopback, AppFliesToTheHoverSetpointThroughUdp) {
   EXPECT_GE(f.fc_heartbeats, 6);  // ~1 Hz over 9 s
 }
 
-TEST(MavlinkLoopback, EstimatorLossMakesTheAppFallBackAndStopCommandingWithinItsTimeout) {
-#if PAMPC_TEST_UNDER_ASAN
-  // The 100 Hz loop runs in real time: the sanitized controller (~6 ms a tick at -O1) overran 25
-  // times on a loaded machine and the tick-count check failed. The UDP paths are covered in
-  // that build by udp_board_io_test; the Release and armhf builds run this.
-  GTEST_SKIP() << "real-time loop: too slow under the sanitizers";
-#endif
+TEST_F(MavlinkLoopback, EstimatorLossMakesTheAppFallBackAndStopCommandingWithinItsTimeout) {
   const LoopbackFlight& f = flight();
   ASSERT_TRUE(f.failure.empty()) << f.failure;
   EXPECT_GT(f.fc_setpoints, 500);  // the loop was closed before the loss
@@ -313,10 +313,7 @@ TEST(MavlinkLoopback, EstimatorLossMakesTheAppFallBackAndStopCommandingWithinIts
 // Nothing it sends may reach the controller or change what the vehicle does: the forged
 // estimates are dropped and counted, setpoints keep going to the flight controller (not to the
 // ground station that sent the last HEARTBEAT), and the loop keeps its rate.
-TEST(MavlinkLoopback, AFloodFromAnIndependentClientChangesNeitherTheEstimateNorTheFlight) {
-#if PAMPC_TEST_UNDER_ASAN
-  GTEST_SKIP() << "real-time loop: too slow under the sanitizers";
-#endif
+TEST_F(MavlinkLoopback, AFloodFromAnIndependentClientChangesNeitherTheEstimateNorTheFlight) {
   const LoopbackFlight& f = floodedFlight();
   ASSERT_TRUE(f.failure.empty()) << f.failure;
   const long forged = std::stol(f.flood_sent.at("forged_odometry"));
