@@ -36,24 +36,34 @@
 //   perception terms are dropped.
 // Output edge: every command is finite and within the configured thrust / body-rate bounds.
 //
+// The policies live in files of their own, each with its tests
+// (tests/control/controller_policies_test.cpp): estimate_check.hpp (the estimate gate),
+// poi_memory.hpp (points held, extrapolated, aimed at), solution_replay.hpp (the fallback's
+// replay), hover_hold_law.hpp, latency_prediction.hpp, disturbance_tracking.hpp (observer fed
+// by estimates), output_edge.hpp (the clamp and the plan check), command_counting.hpp.
+//
 // Memory: the OCP and the solver are members (hundreds of kB): make the controller a static
 // object or a member of one. Nothing here allocates.
 #pragma once
 
-#include <array>
 #include <cmath>
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/messages/controller_io.hpp"
+#include "firmware/control/command_counting.hpp"
 #include "firmware/control/controller_params.hpp"
-#include "firmware/control/disturbance_observer.hpp"
+#include "firmware/control/disturbance_tracking.hpp"
+#include "firmware/control/estimate_check.hpp"
 #include "firmware/control/hover_hold_law.hpp"
+#include "firmware/control/latency_prediction.hpp"
+#include "firmware/control/output_edge.hpp"
 #include "firmware/control/poi_heading.hpp"
+#include "firmware/control/poi_memory.hpp"
 #include "firmware/control/reference_generator.hpp"
+#include "firmware/control/solution_replay.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
-#include "firmware/model/rk4_step.hpp"
 #include "firmware/common/state_layout.hpp"
 #include "firmware/ocp/pampc_ocp.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
@@ -136,7 +146,7 @@ class PampcController {
   const Vec3<S>& disturbanceAccelerationW() const { return disturbance_.accelerationW(); }
 
   // Time of node 0 of the last valid solution (controller time).
-  S lastSolutionTime() const { return solution_t_s_; }
+  S lastSolutionTime() const { return replay_.solutionTime(); }
 
  private:
   Input hoverInput() const {
@@ -147,30 +157,29 @@ class PampcController {
 
   Status applyToOcp(const ControllerParams<S>& p);
 
-  // Finite, normalisable quaternion within tolerance; x gets the normalised state.
-  Status sanitiseEstimate(const StateEstimate<S>& est, State& x) const;
-
-  std::uint16_t checkEstimate(const StateEstimate<S>& est, S t_now_s, State& x) const;
-
   // The reference policy of setHoverReference / setTrajectoryReference (their comments).
   Status noteReference(Status s);
 
-  // The tick's points; when unusable (non-finite, a bad count, or a stamp more than
-  // poi_stale_timeout_s from now), the last usable ones while younger than poi_hold_s.
+  // The tick's points (poi_memory.hpp), counted when perception is on.
   void storePoi(const Poi& points, S stamp_s, S t_now_s);
-
-  // Weighted centroid of the last usable points, extrapolated to t_s (two-step heading).
-  bool aimPointAt(S t_s, Vec3<S>& p_w) const;
 
   // References and points of interest at the node times t0 + latency + i dt.
   void updateNodes(S t_tick_s);
   // Every node's reference: a hover at x's position and attitude (the fallback of initialise()).
   void holdPoseAtEveryNode(const State& x);
 
-  bool solutionUsable() const;
+  // One PAMPC tick on a usable estimate x_hat (sanitised): the estimator-reset, recovery and
+  // observer policies, latency prediction, the solve. True with cmd set when the solver's
+  // answer is one to fly (usable status, a plan finite and within the bounds); false marks the
+  // solver for re-initialisation.
+  bool flyPampc(const StateEstimate<S>& est, State x_hat, S t_now_s, Status& solver_status,
+                RateCommand<S>& cmd);
 
-  void storeSolution(S t_s);
+  void storeSolution(S t_s) {
+    replay_.store([this](int i) { return solver_.input(i); }, solver_.horizonNodes(), ocp_.dt(), t_s);
+  }
 
+  // The last solution replayed while fresh, else the hover / attitude-hold law.
   void fallbackCommand(const StateEstimate<S>& est, bool estimate_ok, S t_now_s,
                        RateCommand<S>& cmd);
 
@@ -182,7 +191,6 @@ class PampcController {
 
   void resetDisturbance() {
     disturbance_.reset();
-    have_previous_estimate_ = false;
     applyDisturbance();
   }
 
@@ -192,12 +200,16 @@ class PampcController {
     (void)references_.setExternalAcceleration(a);
   }
 
-  // One observer innovation: this estimate against the model's prediction of it from the
-  // previous one with the last command held. x is the sanitised estimate, stamp its validity time.
+  // One observer innovation (disturbance_tracking.hpp). x is the sanitised estimate, stamp its
+  // validity time.
   void observeDisturbance(const State& x, S stamp_s);
 
-  // RK4 of the model over dt_s with the last command held (compute + actuation delay).
-  void predictForward(State& x, S dt_s) const;
+  // The model over dt_s with the last command held (latency_prediction.hpp).
+  void predictForward(State& x, S dt_s) const {
+    Input u;
+    u << last_thrust_, last_rates_;
+    (void)predictWithInputHeld(ocp_.model(), u, dt_s, x);
+  }
 
   // A reset_counter other than the last usable estimate's: the estimator re-initialised (its
   // estimate jumped on purpose, the frame moved, not the vehicle). Counted. The observer keeps
@@ -210,14 +222,8 @@ class PampcController {
     if (reset_counter == estimate_reset_counter_) return;
     estimate_reset_counter_ = reset_counter;
     ++counters_.estimator_resets;
-    have_previous_estimate_ = false;
+    disturbance_.forgetPrevious();
   }
-
-  // Clamp and check at the output edge (PX4 style): nothing non-finite or out of bounds leaves.
-  // What it had to do is recorded in cmd.edge_flags and counted before the clamp hides it.
-  void outputEdge(RateCommand<S>& cmd);
-
-  void count(const RateCommand<S>& cmd);
 
   ControllerParams<S> params_;
   Ocp ocp_;
@@ -225,27 +231,15 @@ class PampcController {
   ReferenceGenerator<S> references_;
   ControllerCounters counters_;
 
-  Poi poi_{};
-  S poi_stamp_s_ = S(0);
-  bool poi_usable_ = false;
-  Poi aim_poi_{};                  // last usable points (heading_to_poi)
-  S aim_poi_stamp_s_ = S(0);
-  bool have_aim_poi_ = false;
+  PoiMemory<S, K_MAX> poi_;         // the points the OCP sees, held while none arrives
   S camera_yaw_offset_rad_ = S(0);  // optical axis vs body x (poi_heading.hpp)
   bool camera_can_aim_ = false;
 
-  std::array<Input, N_MAX> solution_u_{};  // [N] inputs of the last valid solution
-  int solution_nodes_ = 0;
-  S solution_dt_s_ = S(0.1);
-  S solution_t_s_ = S(0);  // controller time of its node 0
-  bool have_solution_ = false;
+  SolutionReplay<S, N_MAX> replay_;  // the last valid solution (fallback)
 
-  S last_thrust_ = S(9.81);                 // the last command (latency prediction)
+  S last_thrust_ = S(9.81);  // the last command (latency prediction)
   Vec3<S> last_rates_ = Vec3<S>::Zero();
-  DisturbanceObserver<S> disturbance_;       // offset-free tracking
-  State previous_estimate_ = State::Zero();  // the observer's last estimate and its stamp
-  S previous_estimate_stamp_s_ = S(0);
-  bool have_previous_estimate_ = false;
+  DisturbanceTracking<S> disturbance_;       // offset-free tracking
   std::uint8_t estimate_reset_counter_ = 0;  // reset_counter of the last usable estimate
 
   bool configured_ = false;
@@ -295,7 +289,7 @@ Status PampcController<S, N_MAX, K_MAX>::initialise(const StateEstimate<S>& est)
     if (c != Status::kOk) return c;
   }
   State x;
-  const Status es = sanitiseEstimate(est, x);
+  const Status es = sanitiseEstimate(est, params_.estimate_quaternion_norm_tolerance, x);
   if (es != Status::kOk) return es;
   initialised_ = false;
   resetDisturbance();
@@ -334,24 +328,7 @@ Status PampcController<S, N_MAX, K_MAX>::initialise(const StateEstimate<S>& est)
 template <typename S, int N_MAX, int K_MAX>
 RateCommand<S> PampcController<S, N_MAX, K_MAX>::feedback(const StateEstimate<S>& est,
                                                          const PoiMeasurement<S>& poi, S t_now_s) {
-  Poi set;
-  set.count = poi.valid ? 1 : 0;
-  set.position_w[0] = poi.position_w;
-  set.velocity_w[0] = poi.velocity_w;
-  set.weight[0] = S(1);
-  if constexpr (K_MAX > 1) {
-    const int n = poi.cluster_count;
-    if (poi.valid && n != 0) {
-      const bool count_ok = n > 0 && n <= PoiMeasurement<S>::kClustersMax;
-      set.count = count_ok ? (n < K_MAX ? n : K_MAX) : 0;  // 0: unusable (storePoi)
-      for (int k = 0; k < set.count; ++k) {
-        set.position_w[k] = poi.cluster_position_w[k];
-        set.velocity_w[k] = poi.velocity_w;
-        set.weight[k] = poi.cluster_weight[k];
-      }
-    }
-  }
-  return feedbackPoints(est, set, poi.stamp_s, t_now_s);
+  return feedbackPoints(est, poiSetFromMeasurement<S, K_MAX>(poi), poi.stamp_s, t_now_s);
 }
 
 template <typename S, int N_MAX, int K_MAX>
@@ -373,10 +350,10 @@ RateCommand<S> PampcController<S, N_MAX, K_MAX>::feedbackPoints(const StateEstim
     return cmd;
   }
 
-  std::uint16_t reasons = kFallbackNone;
   State x_hat;
-  const std::uint16_t est_reasons = checkEstimate(est, t_now_s, x_hat);
-  reasons |= est_reasons;
+  const std::uint16_t est_reasons = checkEstimate(est, t_now_s, params_.estimate_stale_timeout_s,
+                                                  params_.estimate_quaternion_norm_tolerance, x_hat);
+  std::uint16_t reasons = est_reasons;
   if (reference_fault_) reasons |= kFallbackReferenceNonFinite;
   if (overrun_pending_) reasons |= kFallbackDeadlineOverrun;
   if (!std::isfinite(t_now_s)) reasons |= kFallbackEstimateStale;
@@ -385,41 +362,52 @@ RateCommand<S> PampcController<S, N_MAX, K_MAX>::feedbackPoints(const StateEstim
   Status solver_status = Status::kOk;
   bool have_command = false;
   if (reasons == kFallbackNone) {
-    notePossibleEstimatorReset(est.reset_counter);
-    if (needs_reinit_) reinitialise(x_hat, t_now_s);
-    x_hat.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
-        x_hat.template segment<4>(sx::kQuat), solver_.state(0).template segment<4>(sx::kQuat));
-    observeDisturbance(x_hat, est.stamp_s);
-    if (params_.latency_compensation_s > S(0)) predictForward(x_hat, params_.latency_compensation_s);
-    solver_status = inject_failure_ ? Status::kNonFiniteResult : solver_.feedback(ocp_, x_hat);
-    if (isUsable(solver_status) && solutionUsable()) {
-      const Input& u0 = solver_.input(0);
-      cmd.thrust_m_s2 = u0[su::kThrust];
-      cmd.bodyrate_rad_s = u0.template segment<3>(su::kRate);
-      if (solver_.horizonNodes() > 1) {
-        cmd.angular_accel_rad_s2 =
-            (solver_.input(1).template segment<3>(su::kRate) - cmd.bodyrate_rad_s) / ocp_.dt();
-      }
-      cmd.source = CommandSource::kPampc;
-      storeSolution(t_now_s);
-      have_command = true;
-    } else {
-      if (isUsable(solver_status)) solver_status = Status::kNonFiniteResult;
-      reasons |= kFallbackSolverFailed;
-      needs_reinit_ = true;
-    }
+    have_command = flyPampc(est, x_hat, t_now_s, solver_status, cmd);
+    if (!have_command) reasons |= kFallbackSolverFailed;
   }
   if (!have_command) {
     fallbackCommand(est, est_reasons == kFallbackNone, t_now_s, cmd);
-    have_previous_estimate_ = false;  // the next innovation would span commands not our own
+    disturbance_.forgetPrevious();  // the next innovation would span commands not our own
   }
   cmd.fallback_reasons = reasons;
   cmd.solver_status = solver_status;
-  outputEdge(cmd);
-  count(cmd);
+  const OutputEdgeResult edge = applyOutputEdge(params_.bounds, params_.gravity_m_s2, params_.dt_s, cmd);
+  countCommand(counters_, cmd.source, reasons, edge);
   last_thrust_ = cmd.thrust_m_s2;
   last_rates_ = cmd.bodyrate_rad_s;
   return cmd;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+bool PampcController<S, N_MAX, K_MAX>::flyPampc(const StateEstimate<S>& est, State x_hat,
+                                               S t_now_s, Status& solver_status,
+                                               RateCommand<S>& cmd) {
+  notePossibleEstimatorReset(est.reset_counter);
+  if (needs_reinit_) reinitialise(x_hat, t_now_s);
+  x_hat.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
+      x_hat.template segment<4>(sx::kQuat), solver_.state(0).template segment<4>(sx::kQuat));
+  observeDisturbance(x_hat, est.stamp_s);
+  if (params_.latency_compensation_s > S(0)) predictForward(x_hat, params_.latency_compensation_s);
+  solver_status = inject_failure_ ? Status::kNonFiniteResult : solver_.feedback(ocp_, x_hat);
+  const int n = solver_.horizonNodes();
+  const bool plan_ok =
+      isUsable(solver_status) &&
+      planWithinBounds(params_.bounds, [this](int i) -> const Input& { return solver_.input(i); }, n) &&
+      solver_.state(0).allFinite() && solver_.state(n).allFinite();
+  if (!plan_ok) {
+    if (isUsable(solver_status)) solver_status = Status::kNonFiniteResult;
+    needs_reinit_ = true;
+    return false;
+  }
+  const Input& u0 = solver_.input(0);
+  cmd.thrust_m_s2 = u0[su::kThrust];
+  cmd.bodyrate_rad_s = u0.template segment<3>(su::kRate);
+  if (n > 1) {
+    cmd.angular_accel_rad_s2 = (solver_.input(1).template segment<3>(su::kRate) - cmd.bodyrate_rad_s) / ocp_.dt();
+  }
+  cmd.source = CommandSource::kPampc;
+  storeSolution(t_now_s);
+  return true;
 }
 
 template <typename S, int N_MAX, int K_MAX>
@@ -442,74 +430,11 @@ Status PampcController<S, N_MAX, K_MAX>::prepare(S t_now_s) {
 }
 
 template <typename S, int N_MAX, int K_MAX>
-std::uint16_t PampcController<S, N_MAX, K_MAX>::checkEstimate(const StateEstimate<S>& est, S t_now_s,
-                                                             State& x) const {
-  const Status s = sanitiseEstimate(est, x);
-  if (s == Status::kNonFiniteInput) return kFallbackEstimateNonFinite;
-  if (s != Status::kOk) return kFallbackEstimateInvalid;
-  const S age = t_now_s - est.stamp_s;
-  // older than the timeout, or from the future beyond it (a clock mix-up): not usable
-  if (!(age <= params_.estimate_stale_timeout_s) || age < -params_.estimate_stale_timeout_s)
-    return kFallbackEstimateStale;
-  return kFallbackNone;
-}
-
-template <typename S, int N_MAX, int K_MAX>
-Status PampcController<S, N_MAX, K_MAX>::sanitiseEstimate(const StateEstimate<S>& est,
-                                                         State& x) const {
-  if (!est.x.allFinite() || !std::isfinite(est.stamp_s)) return Status::kNonFiniteInput;
-  if (!est.valid) return Status::kInvalidArgument;
-  x = est.x;
-  Vec4<S> q = x.template segment<4>(sx::kQuat);
-  if (std::fabs(q.norm() - S(1)) > params_.estimate_quaternion_norm_tolerance ||
-      !quat::normalise(q)) {
-    return Status::kInvalidArgument;
-  }
-  x.template segment<4>(sx::kQuat) = q;
-  return Status::kOk;
-}
-
-template <typename S, int N_MAX, int K_MAX>
 void PampcController<S, N_MAX, K_MAX>::storePoi(const Poi& points, S stamp_s, S t_now_s) {
-  poi_ = points;
-  poi_stamp_s_ = stamp_s;
-  const S poi_age = t_now_s - stamp_s;  // stale, or from the future (a clock mix-up): unusable
-  bool ok = std::isfinite(poi_age) && poi_age <= params_.poi_stale_timeout_s &&
-            poi_age >= -params_.poi_stale_timeout_s && points.count >= 1 && points.count <= K_MAX;
-  for (int k = 0; ok && k < points.count; ++k) {
-    ok = points.position_w[k].allFinite() && points.velocity_w[k].allFinite() &&
-         std::isfinite(points.weight[k]) && points.weight[k] >= S(0);
-  }
-  poi_usable_ = ok;
-  if (ok) {  // the heading policy keeps aiming at the last known point while none arrives
-    aim_poi_ = points;
-    aim_poi_stamp_s_ = stamp_s;
-    have_aim_poi_ = true;
-    return;
-  }
-  if (params_.perception_enabled) ++counters_.poi_dropped;
-  const S age = t_now_s - aim_poi_stamp_s_;
-  if (have_aim_poi_ && age >= S(0) && age <= params_.poi_hold_s) {
-    poi_ = aim_poi_;
-    poi_stamp_s_ = aim_poi_stamp_s_;
-    poi_usable_ = true;
-    if (params_.perception_enabled) ++counters_.poi_held;
-  }
-}
-
-template <typename S, int N_MAX, int K_MAX>
-bool PampcController<S, N_MAX, K_MAX>::aimPointAt(S t_s, Vec3<S>& p_w) const {
-  if (!have_aim_poi_) return false;
-  Vec3<S> sum = Vec3<S>::Zero();
-  S w_sum = S(0);
-  for (int k = 0; k < aim_poi_.count; ++k) {
-    const S w = aim_poi_.weight[k];
-    sum += w * (aim_poi_.position_w[k] + aim_poi_.velocity_w[k] * (t_s - aim_poi_stamp_s_));
-    w_sum += w;
-  }
-  if (!(w_sum > S(0))) return false;
-  p_w = sum / w_sum;
-  return p_w.allFinite();
+  const auto outcome = poi_.store(points, stamp_s, t_now_s, params_.poi_stale_timeout_s, params_.poi_hold_s);
+  if (!params_.perception_enabled || outcome == PoiMemory<S, K_MAX>::Outcome::kFresh) return;
+  ++counters_.poi_dropped;
+  if (outcome == PoiMemory<S, K_MAX>::Outcome::kHeld) ++counters_.poi_held;
 }
 
 template <typename S, int N_MAX, int K_MAX>
@@ -522,7 +447,7 @@ void PampcController<S, N_MAX, K_MAX>::updateNodes(S t_tick_s) {
     const S t_i = t0 + S(i) * dt;
     NodeReference<S> ref = references_.sample(t_i);
     Vec3<S> aim_w;
-    if (params_.heading_to_poi && camera_can_aim_ && aimPointAt(t_i, aim_w))
+    if (params_.heading_to_poi && camera_can_aim_ && poi_.aimPointAt(t_i, aim_w))
       (void)aimHeadingAt(ref, aim_w, params_.camera.q_B_C, camera_yaw_offset_rad_);
     if (have_solution) {  // keep the reference quaternion in the hemisphere of the prediction
       ref.x_ref.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
@@ -530,16 +455,7 @@ void PampcController<S, N_MAX, K_MAX>::updateNodes(S t_tick_s) {
     }
     (void)ocp_.setReference(i, ref);  // finite by construction (references are checked on set)
     if (i < n) {
-      Poi node_poi;
-      node_poi.count = 0;
-      if (poi_usable_) {
-        node_poi.count = poi_.count;
-        for (int k = 0; k < poi_.count; ++k) {
-          node_poi.position_w[k] = poi_.position_w[k] + poi_.velocity_w[k] * (t_i - poi_stamp_s_);
-          node_poi.velocity_w[k] = poi_.velocity_w[k];
-          node_poi.weight[k] = poi_.weight[k];
-        }
-      }
+      Poi node_poi = poi_.atTime(t_i);
       if (ocp_.setPoi(i, node_poi) != Status::kOk) {
         node_poi.count = 0;
         (void)ocp_.setPoi(i, node_poi);
@@ -591,39 +507,11 @@ Status PampcController<S, N_MAX, K_MAX>::applyToOcp(const ControllerParams<S>& p
 }
 
 template <typename S, int N_MAX, int K_MAX>
-bool PampcController<S, N_MAX, K_MAX>::solutionUsable() const {
-  const PampcBounds<S>& b = params_.bounds;
-  const S tol = S(1e-3);
-  const int n = solver_.horizonNodes();
-  for (int i = 0; i < n; ++i) {
-    const Input& u = solver_.input(i);
-    if (!u.allFinite()) return false;
-    if (u[0] < b.min_thrust - S(0.05) * b.max_thrust || u[0] > b.max_thrust * S(1.05)) return false;
-    if (u.template segment<2>(1).cwiseAbs().maxCoeff() > b.max_bodyrate_xy * S(1.05) + tol) return false;
-    if (std::fabs(u[3]) > b.max_bodyrate_z * S(1.05) + tol) return false;
-  }
-  return solver_.state(0).allFinite() && solver_.state(n).allFinite();
-}
-
-template <typename S, int N_MAX, int K_MAX>
-void PampcController<S, N_MAX, K_MAX>::storeSolution(S t_s) {
-  const int n = solver_.horizonNodes();
-  for (int i = 0; i < n; ++i) solution_u_[i] = solver_.input(i);
-  solution_nodes_ = n;
-  solution_dt_s_ = ocp_.dt();
-  solution_t_s_ = t_s;
-  have_solution_ = true;
-}
-
-template <typename S, int N_MAX, int K_MAX>
 void PampcController<S, N_MAX, K_MAX>::fallbackCommand(const StateEstimate<S>& est,
                                                       bool estimate_ok, S t_now_s,
                                                       RateCommand<S>& cmd) {
-  const S age = t_now_s - solution_t_s_;
-  if (have_solution_ && age >= S(0) && age < params_.shifted_solution_max_age_s) {
-    int k = static_cast<int>(std::floor(age / solution_dt_s_));
-    if (k >= solution_nodes_) k = solution_nodes_ - 1;
-    const Input& u = solution_u_[k];
+  Input u;
+  if (replay_.replay(t_now_s, params_.shifted_solution_max_age_s, u)) {
     cmd.thrust_m_s2 = u[su::kThrust];
     cmd.bodyrate_rad_s = u.template segment<3>(su::kRate);
     cmd.source = CommandSource::kShiftedSolution;
@@ -650,100 +538,16 @@ void PampcController<S, N_MAX, K_MAX>::reinitialise(const State& x, S t_now_s) {
 template <typename S, int N_MAX, int K_MAX>
 void PampcController<S, N_MAX, K_MAX>::observeDisturbance(const State& x, S stamp_s) {
   if (!params_.disturbance_observer) return;
-  const S dt = stamp_s - previous_estimate_stamp_s_;
-  if (have_previous_estimate_ && !(dt > S(0))) return;  // the same estimate again: nothing new
-  if (have_previous_estimate_ && dt <= S(0.1)) {
-    State predicted = previous_estimate_;
-    predictForward(predicted, dt);
-    const S jump = (x.template segment<3>(sx::kPos) - predicted.template segment<3>(sx::kPos)).norm();
-    if (jump > kEstimatorResetJumpM) {
+  const auto predict = [this](State& y, S dt_s) { predictForward(y, dt_s); };
+  using Innovation = typename DisturbanceTracking<S>::Innovation;
+  switch (disturbance_.observe(x, stamp_s, params_.disturbance, kEstimatorResetJumpM, predict)) {
+    case Innovation::kReset:
       ++counters_.disturbance_resets;
-      resetDisturbance();
-    } else if (disturbance_.update(x.template segment<3>(sx::kVel), predicted.template segment<3>(sx::kVel),
-                                   dt, params_.disturbance)) {
       applyDisturbance();
-    }
+      break;
+    case Innovation::kUpdated: applyDisturbance(); break;
+    case Innovation::kNone: break;
   }
-  previous_estimate_ = x;
-  previous_estimate_stamp_s_ = stamp_s;
-  have_previous_estimate_ = true;
-}
-
-template <typename S, int N_MAX, int K_MAX>
-void PampcController<S, N_MAX, K_MAX>::predictForward(State& x, S dt_s) const {
-  Input u;
-  u << last_thrust_, last_rates_;
-  const int steps = 1 + static_cast<int>(dt_s / S(0.01));
-  const S h = dt_s / S(steps);
-  const QuadrotorDynamics<S>& model = ocp_.model();
-  const auto f = [&model, &u](S, const State& y, State& ydot) { model.evaluate(y, u, ydot); };
-  State y = x;
-  for (int i = 0; i < steps; ++i) rk4Step(f, h, y);
-  Vec4<S> q = y.template segment<4>(sx::kQuat);
-  if (y.allFinite() && quat::normalise(q)) {
-    y.template segment<4>(sx::kQuat) = q;
-    x = y;
-  }
-}
-
-template <typename S, int N_MAX, int K_MAX>
-void PampcController<S, N_MAX, K_MAX>::outputEdge(RateCommand<S>& cmd) {
-  const PampcBounds<S>& b = params_.bounds;
-  // beyond rounding: a bound respected by the QP may come out a few ulps outside
-  auto outside = [](S value, S lo, S hi) {
-    const S tol = S(1e-4) * (S(1) + std::fmax(std::fabs(lo), std::fabs(hi)));
-    return value < lo - tol || value > hi + tol;
-  };
-  std::uint8_t flags = kEdgeNone;
-  bool clamped = false;
-  if (!std::isfinite(cmd.thrust_m_s2)) {
-    cmd.thrust_m_s2 = params_.gravity_m_s2;
-    flags |= kEdgeNonFinite;
-  } else if (outside(cmd.thrust_m_s2, b.min_thrust, b.max_thrust)) {
-    flags |= kEdgeOutOfBounds;
-  }
-  const Vec3<S> lim(b.max_bodyrate_xy, b.max_bodyrate_xy, b.max_bodyrate_z);
-  for (int i = 0; i < 3; ++i) {
-    S w = cmd.bodyrate_rad_s[i];
-    if (!std::isfinite(w)) {
-      w = S(0);
-      flags |= kEdgeNonFinite;
-    } else if (outside(w, -lim[i], lim[i])) {
-      flags |= kEdgeOutOfBounds;
-    }
-    const S wc = std::fmin(std::fmax(w, -lim[i]), lim[i]);
-    clamped = clamped || (wc != w);
-    cmd.bodyrate_rad_s[i] = wc;
-    S a = cmd.angular_accel_rad_s2[i];
-    if (!std::isfinite(a)) a = S(0);
-    // |w_dot| no more than the full rate range per shooting interval
-    const S a_lim = S(2) * lim[i] / params_.dt_s;
-    cmd.angular_accel_rad_s2[i] = std::fmin(std::fmax(a, -a_lim), a_lim);
-  }
-  const S tc = std::fmin(std::fmax(cmd.thrust_m_s2, b.min_thrust), b.max_thrust);
-  clamped = clamped || (tc != cmd.thrust_m_s2) || (flags & kEdgeNonFinite) != 0;
-  cmd.thrust_m_s2 = tc;
-  cmd.edge_flags = flags;
-  if (clamped) ++counters_.output_clamped;
-  if (flags & kEdgeNonFinite) ++counters_.pre_clamp_non_finite;
-  if (flags & kEdgeOutOfBounds) ++counters_.pre_clamp_out_of_bounds;
-}
-
-template <typename S, int N_MAX, int K_MAX>
-void PampcController<S, N_MAX, K_MAX>::count(const RateCommand<S>& cmd) {
-  switch (cmd.source) {
-    case CommandSource::kPampc: ++counters_.pampc_ticks; break;
-    case CommandSource::kShiftedSolution: ++counters_.shifted_solution_ticks; break;
-    case CommandSource::kHoverHold: ++counters_.hover_hold_ticks; break;
-    case CommandSource::kIdle: ++counters_.idle_ticks; break;
-  }
-  const std::uint16_t r = cmd.fallback_reasons;
-  if (r & kFallbackSolverFailed) ++counters_.solver_failures;
-  if (r & kFallbackEstimateNonFinite) ++counters_.estimate_non_finite;
-  if (r & kFallbackEstimateStale) ++counters_.estimate_stale;
-  if (r & kFallbackEstimateInvalid) ++counters_.estimate_invalid;
-  if (r & kFallbackDeadlineOverrun) ++counters_.deadline_overruns;
-  if (r & kFallbackReferenceNonFinite) ++counters_.reference_non_finite;
 }
 
 // Compiled once in control_instantiations.cpp; other translation units link them. K = 2 is the

@@ -17,7 +17,9 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # measured on the machine, not flown: these differ from run to run
-TIMING = ("feedback_us", "prepare_us", "total_us", "rti_time_us", "wall_time_s", "real_time_factor")
+# (ticks_over_budget counts ticks whose measured compute time exceeded the board budget)
+TIMING = ("feedback_us", "prepare_us", "total_us", "rti_time_us", "wall_time_s", "real_time_factor",
+          "ticks_over_budget")
 
 
 def fly(build, out, jobs):

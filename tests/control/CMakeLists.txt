@@ -10,7 +10,8 @@ add_executable(control_tests
   reference_generator_test.cpp
   poi_heading_test.cpp
   hover_hold_law_test.cpp
-  disturbance_observer_test.cpp)
+  disturbance_observer_test.cpp
+  controller_policies_test.cpp)
 target_link_libraries(control_tests PRIVATE pampc_firmware GTest::gtest_main)
 gtest_discover_tests(control_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_TYPES)
 

@@ -1,0 +1,68 @@
+// The disturbance observer fed by the estimate stream: each new estimate against the model's
+// prediction of it from the previous one (stamps are times of validity; the caller's predict()
+// holds the command that flew in between). A jump of the position beyond reset_jump_m against
+// the prediction is an estimator reset, not a force: the observer starts again from zero.
+#pragma once
+
+#include "firmware/common/state_layout.hpp"
+#include "firmware/common/types.hpp"
+#include "firmware/control/disturbance_observer.hpp"
+
+namespace pampc {
+
+template <typename S>
+class DisturbanceTracking {
+ public:
+  using State = Vec<S, kNx>;
+
+  enum class Innovation {
+    kNone,     // nothing new (first estimate of a pair, the same estimate again, a gap > 0.1 s,
+               // or an innovation the observer refused)
+    kUpdated,  // the observer moved
+    kReset,    // the estimate jumped: the observer was reset to zero
+  };
+
+  // predict(State& y, S dt_s): y forward over dt_s with the command held.
+  template <typename Predict>
+  Innovation observe(const State& x, S stamp_s, const DisturbanceObserverParams<S>& p,
+                     S reset_jump_m, const Predict& predict) {
+    const S dt = stamp_s - previous_stamp_s_;
+    if (have_previous_ && !(dt > S(0))) return Innovation::kNone;
+    Innovation result = Innovation::kNone;
+    if (have_previous_ && dt <= S(0.1)) {
+      State predicted = previous_;
+      predict(predicted, dt);
+      const S jump = (x.template segment<3>(sx::kPos) - predicted.template segment<3>(sx::kPos)).norm();
+      if (jump > reset_jump_m) {
+        observer_.reset();
+        result = Innovation::kReset;
+      } else if (observer_.update(x.template segment<3>(sx::kVel),
+                                  predicted.template segment<3>(sx::kVel), dt, p)) {
+        result = Innovation::kUpdated;
+      }
+    }
+    previous_ = x;
+    previous_stamp_s_ = stamp_s;
+    have_previous_ = true;
+    return result;
+  }
+
+  // The next estimate starts a new pair (its predecessor flew a command not our own, or the
+  // estimator announced a reset): no innovation across the gap.
+  void forgetPrevious() { have_previous_ = false; }
+
+  void reset() {
+    observer_.reset();
+    have_previous_ = false;
+  }
+
+  const Vec3<S>& accelerationW() const { return observer_.accelerationW(); }
+
+ private:
+  DisturbanceObserver<S> observer_;
+  State previous_ = State::Zero();
+  S previous_stamp_s_ = S(0);
+  bool have_previous_ = false;
+};
+
+}  // namespace pampc
