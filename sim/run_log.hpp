@@ -34,6 +34,7 @@ struct TickRow {
   int cmd_source = 0;
   int fallback_reasons = 0;
   int solver_status = 0;
+  int solver_layer = 0;  // StatusLayer that decided solver_status
   bool solver_usable = true;
   bool cmd_finite = true;
   bool cmd_in_bounds = true;

@@ -84,6 +84,11 @@ struct HasReportDeadlineOverrun : std::false_type {};
 template <class C>
 struct HasReportDeadlineOverrun<C, std::void_t<decltype(std::declval<C&>().reportDeadlineOverrun())>>
     : std::true_type {};
+template <class C, class = void>
+struct HasLastPrepareLayer : std::false_type {};
+template <class C>
+struct HasLastPrepareLayer<C, std::void_t<decltype(std::declval<const C&>().lastPrepareLayer())>>
+    : std::true_type {};
 }  // namespace detail
 
 template <typename S, class Controller, class RateLoop>
@@ -169,6 +174,8 @@ class FlightAppT {
     fillCommand(rec, cmd);
     fillPoi(rec, est, poi, log_camera_);
     rec.prepare_status = static_cast<std::uint8_t>(prep);
+    if constexpr (detail::HasLastPrepareLayer<Controller>::value)
+      rec.prepare_layer = static_cast<std::uint8_t>(controller_.lastPrepareLayer());
     rec.feedback_us = static_cast<float>(t1_ns - t0_ns) * 1e-3f;
     rec.prepare_us = static_cast<float>(t2_ns - t1_ns) * 1e-3f;
     rec.total_us = static_cast<float>(t2_ns - t0_ns) * 1e-3f;
@@ -259,6 +266,7 @@ class FlightAppT {
     c.source = CommandSource::kHoverHold;
     c.fallback_reasons = kFallbackSolverFailed;
     c.solver_status = Status::kNonFiniteResult;
+    c.status_layer = StatusLayer::kApp;
     return c;
   }
 

@@ -82,6 +82,7 @@ void fillCommand(hal::LogRecord<S>& r, const RateCommand<S>& cmd) {
   r.cmd_source = static_cast<std::uint8_t>(cmd.source);
   r.fallback_reasons = cmd.fallback_reasons;
   r.solver_status = static_cast<std::uint8_t>(cmd.solver_status);
+  r.solver_layer = static_cast<std::uint8_t>(cmd.status_layer);
 }
 
 template <typename S>

@@ -28,6 +28,29 @@ constexpr const char* toString(Status s) {
   return "unknown";
 }
 
+// Which layer of the stack decided a status: Status says why, StatusLayer says where. "The QP
+// hit its iteration cap" is (kQp, kMaxIterations), "the SQP hit its cap" (kSqp, kMaxIterations).
+enum class StatusLayer : std::uint8_t {
+  kNone = 0,    // nothing to report (kOk from every layer)
+  kQp,          // the QP solver: its caps, a factorisation, its own result check
+  kSqp,         // the SQP iteration: initialisation, linearisation, the step, its own cap
+  kOcp,         // the problem data: a non-finite reference, parameter or point
+  kController,  // the controller's own checks (plan outside the bounds, not initialised, injected)
+  kApp,         // the flight app around the controller (a command it had to replace)
+};
+
+constexpr const char* toString(StatusLayer l) {
+  switch (l) {
+    case StatusLayer::kNone: return "none";
+    case StatusLayer::kQp: return "qp";
+    case StatusLayer::kSqp: return "sqp";
+    case StatusLayer::kOcp: return "ocp";
+    case StatusLayer::kController: return "controller";
+    case StatusLayer::kApp: return "app";
+  }
+  return "unknown";
+}
+
 // A solve that returned kOk or kMaxIterations produced a step that may be applied.
 constexpr bool isUsable(Status s) { return s == Status::kOk || s == Status::kMaxIterations; }
 

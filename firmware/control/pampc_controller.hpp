@@ -145,6 +145,9 @@ class PampcController {
   // The disturbance observer's acceleration (world, m/s^2; 0 when off or reset).
   const Vec3<S>& disturbanceAccelerationW() const { return disturbance_.accelerationW(); }
 
+  // Where the last prepare()'s status was decided (kController: not initialised or no time).
+  StatusLayer lastPrepareLayer() const { return prepare_layer_; }
+
   // Time of node 0 of the last valid solution (controller time).
   S lastSolutionTime() const { return replay_.solutionTime(); }
 
@@ -249,6 +252,7 @@ class PampcController {
   bool have_reference_ = false;   // a reference has been accepted since construction
   bool overrun_pending_ = false;
   bool inject_failure_ = false;
+  StatusLayer prepare_layer_ = StatusLayer::kController;
 };
 
 // ---- Member definitions ----
@@ -345,6 +349,7 @@ RateCommand<S> PampcController<S, N_MAX, K_MAX>::feedbackPoints(const StateEstim
     cmd.bodyrate_rad_s.setZero();
     cmd.source = CommandSource::kIdle;
     cmd.solver_status = Status::kNotInitialised;
+    cmd.status_layer = StatusLayer::kController;
     ++counters_.idle_ticks;
     overrun_pending_ = false;
     return cmd;
@@ -359,7 +364,8 @@ RateCommand<S> PampcController<S, N_MAX, K_MAX>::feedbackPoints(const StateEstim
   if (!std::isfinite(t_now_s)) reasons |= kFallbackEstimateStale;
   overrun_pending_ = false;
 
-  Status solver_status = Status::kOk;
+  Status solver_status = Status::kOk;  // not solved: the estimate or the app said no
+  cmd.status_layer = StatusLayer::kNone;
   bool have_command = false;
   if (reasons == kFallbackNone) {
     have_command = flyPampc(est, x_hat, t_now_s, solver_status, cmd);
@@ -388,14 +394,23 @@ bool PampcController<S, N_MAX, K_MAX>::flyPampc(const StateEstimate<S>& est, Sta
       x_hat.template segment<4>(sx::kQuat), solver_.state(0).template segment<4>(sx::kQuat));
   observeDisturbance(x_hat, est.stamp_s);
   if (params_.latency_compensation_s > S(0)) predictForward(x_hat, params_.latency_compensation_s);
-  solver_status = inject_failure_ ? Status::kNonFiniteResult : solver_.feedback(ocp_, x_hat);
+  if (inject_failure_) {
+    solver_status = Status::kNonFiniteResult;
+    cmd.status_layer = StatusLayer::kController;
+  } else {
+    solver_status = solver_.feedback(ocp_, x_hat);
+    cmd.status_layer = solver_.lastStatusLayer();
+  }
   const int n = solver_.horizonNodes();
   const bool plan_ok =
       isUsable(solver_status) &&
       planWithinBounds(params_.bounds, [this](int i) -> const Input& { return solver_.input(i); }, n) &&
       solver_.state(0).allFinite() && solver_.state(n).allFinite();
   if (!plan_ok) {
-    if (isUsable(solver_status)) solver_status = Status::kNonFiniteResult;
+    if (isUsable(solver_status)) {  // the solver said yes, the plan check no
+      solver_status = Status::kNonFiniteResult;
+      cmd.status_layer = StatusLayer::kController;
+    }
     needs_reinit_ = true;
     return false;
   }
@@ -412,6 +427,7 @@ bool PampcController<S, N_MAX, K_MAX>::flyPampc(const StateEstimate<S>& est, Sta
 
 template <typename S, int N_MAX, int K_MAX>
 Status PampcController<S, N_MAX, K_MAX>::prepare(S t_now_s) {
+  prepare_layer_ = StatusLayer::kController;
   if (!initialised_) return Status::kNotInitialised;
   if (!std::isfinite(t_now_s)) {
     ++counters_.prepare_failures;
@@ -422,6 +438,7 @@ Status PampcController<S, N_MAX, K_MAX>::prepare(S t_now_s) {
   updateNodes(t_now_s + params_.control_period_s);
   (void)ocp_.holdFieldOfViewFrom(solver_.state(0));
   const Status s = solver_.prepare(ocp_);
+  prepare_layer_ = solver_.lastStatusLayer();
   if (!isUsable(s)) {
     ++counters_.prepare_failures;
     needs_reinit_ = true;

@@ -83,6 +83,7 @@ struct RateCommand {
   CommandSource source = CommandSource::kIdle;
   std::uint16_t fallback_reasons = kFallbackNone;
   Status solver_status = Status::kNotInitialised;
+  StatusLayer status_layer = StatusLayer::kController;  // where solver_status was decided
   std::uint8_t edge_flags = kEdgeNone;  // OutputEdgeFlag bits: what was clamped or replaced
 };
 

@@ -50,6 +50,7 @@
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/model/camera_projection.hpp"
+#include "firmware/model/dynamics_structure_kind.hpp"
 #include "firmware/model/perception_residual.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
@@ -76,6 +77,8 @@ class PampcOcp {
   static constexpr int kNmax = N_MAX;
   static constexpr int kPoiMax = K_MAX;
   static constexpr int kNsb = 3;  // soft bounds on vx, vy, vz
+  // QuadrotorDynamics' Jacobian pattern, for the RK4 sensitivity kernel (dynamics_structure.hpp)
+  static constexpr DynamicsStructure kDynamicsStructure = DynamicsStructure::kQuadrotor;
 
   // residual layout (row indices)
   static constexpr int kRowPos = 0;
@@ -186,6 +189,10 @@ class PampcOcp {
     dynamics_.evaluateWithAttitudeJacobians(x, u, xdot, dqv_dq, dq_dw, dv_dc);
   }
 
+  // The residual rows are written once (stateRows, perceptionRows below). stageResidual puts
+  // them together as r and J, the NLP's definition (the Ipopt cross-check, SqpRti's generic
+  // path, the finite-difference tests); stageGaussNewton as J'WJ and J'Wr for the RTI, which
+  // never forms J. tests/ocp/pampc_gauss_newton_test.cpp holds the second to the first.
   void stageResidual(int i, const State& x, const Input& u, Vec<S, kNy>& r,
                      Mat<S, kNy, kNx>& dr_dx, Mat<S, kNy, kNu>& dr_du) const;
 

@@ -17,7 +17,7 @@
 
 #include "firmware/common/types.hpp"
 #include "firmware/common/state_layout.hpp"
-#include "firmware/solver/dynamics_structure_kind.hpp"
+#include "firmware/model/dynamics_structure_kind.hpp"
 
 namespace pampc {
 
@@ -29,17 +29,6 @@ struct DynamicsStructureOf {
 template <class Ocp>
 struct DynamicsStructureOf<Ocp, std::void_t<decltype(Ocp::kDynamicsStructure)>> {
   static constexpr DynamicsStructure value = Ocp::kDynamicsStructure;
-};
-
-// The PAMPC OCP (firmware/ocp/pampc_ocp.hpp) uses QuadrotorDynamics: declared here (not
-// included, the solver does not depend on the OCP) so that every translation unit sees the same
-// kernel choice. tests/solver checks the pattern on PampcOcp's Jacobians.
-template <typename S, int N_MAX, int K_MAX>
-class PampcOcp;
-
-template <typename S, int N_MAX, int K_MAX>
-struct DynamicsStructureOf<PampcOcp<S, N_MAX, K_MAX>, void> {
-  static constexpr DynamicsStructure value = DynamicsStructure::kQuadrotor;
 };
 
 // True when the Jacobians have no non-zero outside the kQuadrotor pattern (for tests).

@@ -40,6 +40,7 @@
 #pragma once
 
 #include <type_traits>
+#include <utility>
 
 #include "firmware/common/types.hpp"
 
@@ -50,5 +51,29 @@ struct OcpDimensionsAreValid {
   static constexpr bool value = Ocp::kNx > 0 && Ocp::kNu > 0 && Ocp::kNy > 0 &&
                                 Ocp::kNyN > 0 && Ocp::kNsb >= 0 && Ocp::kNmax > 0;
 };
+
+// The optional members above, as traits that SqpRti tests with `if constexpr` (the call site
+// then says which form it takes).
+template <class Ocp, class = void>
+struct OcpFormsStageGaussNewton : std::false_type {};
+template <class Ocp>
+struct OcpFormsStageGaussNewton<
+    Ocp, std::void_t<decltype(std::declval<const Ocp&>().stageGaussNewton(
+             0, std::declval<const Vec<typename Ocp::Scalar, Ocp::kNx>&>(),
+             std::declval<const Vec<typename Ocp::Scalar, Ocp::kNu>&>(),
+             std::declval<Mat<typename Ocp::Scalar, Ocp::kNx, Ocp::kNx>&>(),
+             std::declval<Mat<typename Ocp::Scalar, Ocp::kNu, Ocp::kNx>&>(),
+             std::declval<Mat<typename Ocp::Scalar, Ocp::kNu, Ocp::kNu>&>(),
+             std::declval<Vec<typename Ocp::Scalar, Ocp::kNx>&>(),
+             std::declval<Vec<typename Ocp::Scalar, Ocp::kNu>&>()))>> : std::true_type {};
+
+template <class Ocp, class = void>
+struct OcpFormsTerminalGaussNewton : std::false_type {};
+template <class Ocp>
+struct OcpFormsTerminalGaussNewton<
+    Ocp, std::void_t<decltype(std::declval<const Ocp&>().terminalGaussNewton(
+             std::declval<const Vec<typename Ocp::Scalar, Ocp::kNx>&>(),
+             std::declval<Mat<typename Ocp::Scalar, Ocp::kNx, Ocp::kNx>&>(),
+             std::declval<Vec<typename Ocp::Scalar, Ocp::kNx>&>()))>> : std::true_type {};
 
 }  // namespace pampc

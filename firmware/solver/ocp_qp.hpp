@@ -15,10 +15,12 @@
 #pragma once
 
 #include <array>
+#include <type_traits>
+#include <utility>
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
-#include "firmware/solver/dynamics_structure_kind.hpp"
+#include "firmware/model/dynamics_structure_kind.hpp"
 
 namespace pampc {
 
@@ -59,5 +61,14 @@ struct OcpQpSolution {
   std::array<Vec<S, NU>, N_MAX> mu_u;     // [N]   input-bound multipliers (+ upper, - lower)
   int iterations = 0;
 };
+
+// A QP solver that can skip its own finiteness pass over data its caller has checked offers
+// Status prepareCheckedData(const Data&) beside prepare(const Data&) (RiccatiQp does).
+template <class Qp, class Data, class = void>
+struct QpTakesCheckedData : std::false_type {};
+template <class Qp, class Data>
+struct QpTakesCheckedData<
+    Qp, Data, std::void_t<decltype(std::declval<Qp&>().prepareCheckedData(std::declval<const Data&>()))>>
+    : std::true_type {};
 
 }  // namespace pampc

@@ -21,7 +21,7 @@
 
 #include "firmware/common/flatten.hpp"
 #include "firmware/common/types.hpp"
-#include "firmware/solver/dynamics_structure_kind.hpp"
+#include "firmware/model/dynamics_structure_kind.hpp"
 
 namespace pampc {
 namespace qp_detail {

@@ -93,6 +93,10 @@ class SqpRti {
   const Input& input(int i) const { return traj_[active_].u[i]; }
   int horizonNodes() const { return n_; }
   bool isInitialised() const { return initialised_; }
+  // The layer that decided the status the last initialise / prepare / linearise / feedback /
+  // solveToConvergence returned (kQp: the QP's own status, kMaxIterations being its cap; kSqp:
+  // this iteration's checks or its cap; kOcp: the problem data were not finite).
+  StatusLayer lastStatusLayer() const { return status_layer_; }
   int lastQpIterations() const { return qp_iterations_; }
   int lastSqpIterations() const { return sqp_iterations_; }
   const QpData& qpData() const { return qp_data_; }
@@ -106,6 +110,18 @@ class SqpRti {
     std::array<Input, NMAX> u;      // [N]   piecewise-constant inputs
   };
 
+  // Records where a status was decided (lastStatusLayer) and returns it.
+  Status from(StatusLayer layer, Status s) {
+    status_layer_ = layer;
+    return s;
+  }
+  // The same for linearise / prepare, whose status feedback reports while nothing is prepared.
+  Status preparedFrom(StatusLayer layer, Status s) {
+    prepare_layer_ = layer;
+    prepare_status_ = s;
+    return from(layer, s);
+  }
+
   static bool trajectoryFinite(const Traj& t, int n) {
     S acc = S(0);
     for (int i = 0; i <= n; ++i) acc += t.x[i].sum();
@@ -114,60 +130,53 @@ class SqpRti {
   }
 
   // Gauss-Newton blocks of stage i into qp_data_: the OCP's direct stageGaussNewton when it
-  // has one (PampcOcp), else J'WJ accumulated from stageResidual / stageWeight.
-  template <class O = Ocp>
-  auto stageGaussNewton(const O& ocp, int i, const State& x, const Input& u)
-      -> decltype(ocp.stageGaussNewton(i, x, u, std::declval<Mat<S, NX, NX>&>(),
-                                       std::declval<Mat<S, NU, NX>&>(),
-                                       std::declval<Mat<S, NU, NU>&>(), std::declval<State&>(),
-                                       std::declval<Input&>())) {
-    ocp.stageGaussNewton(i, x, u, qp_data_.Q[i], qp_data_.S_ux[i], qp_data_.R[i], qp_data_.q[i],
-                         qp_data_.r[i]);
+  // has one (PampcOcp; OcpFormsStageGaussNewton, ocp_concept.hpp), else J'WJ accumulated from
+  // stageResidual / stageWeight. The terminal blocks likewise.
+  void stageGaussNewton(const Ocp& ocp, int i, const State& x, const Input& u) {
+    if constexpr (OcpFormsStageGaussNewton<Ocp>::value) {
+      ocp.stageGaussNewton(i, x, u, qp_data_.Q[i], qp_data_.S_ux[i], qp_data_.R[i],
+                           qp_data_.q[i], qp_data_.r[i]);
+    } else {
+      Vec<S, NY> r, w;
+      Mat<S, NY, NX> rx;
+      Mat<S, NY, NU> ru;
+      ocp.stageResidual(i, x, u, r, rx, ru);
+      ocp.stageWeight(i, w);
+      gn_.reset();
+      gn_.addResidual(r, rx, &ru, w);
+      gn_.finish();
+      qp_data_.Q[i] = gn_.H.template topLeftCorner<NX, NX>();
+      qp_data_.S_ux[i] = gn_.H.template bottomLeftCorner<NU, NX>();
+      qp_data_.R[i] = gn_.H.template bottomRightCorner<NU, NU>();
+      qp_data_.q[i] = gn_.g.template head<NX>();
+      qp_data_.r[i] = gn_.g.template tail<NU>();
+    }
   }
-  template <class O = Ocp, class... Ignored>
-  void stageGaussNewton(const O& ocp, int i, const State& x, const Input& u, Ignored...) {
-    Vec<S, NY> r, w;
-    Mat<S, NY, NX> rx;
-    Mat<S, NY, NU> ru;
-    ocp.stageResidual(i, x, u, r, rx, ru);
-    ocp.stageWeight(i, w);
-    gn_.reset();
-    gn_.addResidual(r, rx, &ru, w);
-    gn_.finish();
-    qp_data_.Q[i] = gn_.H.template topLeftCorner<NX, NX>();
-    qp_data_.S_ux[i] = gn_.H.template bottomLeftCorner<NU, NX>();
-    qp_data_.R[i] = gn_.H.template bottomRightCorner<NU, NU>();
-    qp_data_.q[i] = gn_.g.template head<NX>();
-    qp_data_.r[i] = gn_.g.template tail<NU>();
-  }
-  template <class O = Ocp>
-  auto terminalGaussNewton(const O& ocp, const State& x)
-      -> decltype(ocp.terminalGaussNewton(x, std::declval<Mat<S, NX, NX>&>(),
-                                          std::declval<State&>())) {
-    ocp.terminalGaussNewton(x, qp_data_.Q[n_], qp_data_.q[n_]);
-  }
-  template <class O = Ocp, class... Ignored>
-  void terminalGaussNewton(const O& ocp, const State& x, Ignored...) {
-    Vec<S, NYN> rn, wn;
-    Mat<S, NYN, NX> rnx;
-    ocp.terminalResidual(x, rn, rnx);
-    ocp.terminalWeight(wn);
-    gn_.reset();
-    gn_.addResidual(rn, rnx, static_cast<const Mat<S, NYN, NU>*>(nullptr), wn);
-    gn_.finish();
-    qp_data_.Q[n_] = gn_.H.template topLeftCorner<NX, NX>();
-    qp_data_.q[n_] = gn_.g.template head<NX>();
+  void terminalGaussNewton(const Ocp& ocp, const State& x) {
+    if constexpr (OcpFormsTerminalGaussNewton<Ocp>::value) {
+      ocp.terminalGaussNewton(x, qp_data_.Q[n_], qp_data_.q[n_]);
+    } else {
+      Vec<S, NYN> rn, wn;
+      Mat<S, NYN, NX> rnx;
+      ocp.terminalResidual(x, rn, rnx);
+      ocp.terminalWeight(wn);
+      gn_.reset();
+      gn_.addResidual(rn, rnx, static_cast<const Mat<S, NYN, NU>*>(nullptr), wn);
+      gn_.finish();
+      qp_data_.Q[n_] = gn_.H.template topLeftCorner<NX, NX>();
+      qp_data_.q[n_] = gn_.g.template head<NX>();
+    }
   }
 
   // linearise() has checked every matrix and vector of qp_data_ for finiteness (its running
-  // sum `check`): a QP that offers it skips its own second pass over them.
-  template <class Q = Qp>
-  auto prepareQp() -> decltype(std::declval<Q&>().prepareCheckedData(std::declval<const QpData&>())) {
-    return qp_.prepareCheckedData(qp_data_);
-  }
-  template <class Q = Qp, class... Ignored>
-  Status prepareQp(Ignored...) {
-    return qp_.prepare(qp_data_);
+  // sum `check`): a QP that offers it (QpTakesCheckedData, ocp_qp.hpp) skips its own second pass
+  // over them.
+  Status prepareQp() {
+    if constexpr (QpTakesCheckedData<Qp, QpData>::value) {
+      return qp_.prepareCheckedData(qp_data_);
+    } else {
+      return qp_.prepare(qp_data_);
+    }
   }
 
   // Accepts a changed runtime horizon: a longer one is filled by simulating the last input.
@@ -223,6 +232,8 @@ class SqpRti {
   bool initialised_ = false;
   bool prepared_ = false;
   Status prepare_status_ = Status::kNotInitialised;
+  StatusLayer prepare_layer_ = StatusLayer::kSqp;  // the layer of prepare_status_
+  StatusLayer status_layer_ = StatusLayer::kNone;
   S step_norm_ = S(0);
   int qp_iterations_ = 0;
   int sqp_iterations_ = 0;
@@ -244,8 +255,9 @@ Status SqpRti<Ocp, Qp>::initialise(const Ocp& ocp, const State& x0, const Input&
   prepared_ = false;
   const int n = ocp.horizonNodes();
   if (n < 1 || n > NMAX || !(ocp.dt() > S(0)) || ocp.integratorSubsteps() < 1)
-    return Status::kInvalidArgument;
-  if (!x0.allFinite() || !u_hover.allFinite() || !ocp.isFinite()) return Status::kNonFiniteInput;
+    return from(StatusLayer::kOcp, Status::kInvalidArgument);
+  if (!ocp.isFinite()) return from(StatusLayer::kOcp, Status::kNonFiniteInput);
+  if (!x0.allFinite() || !u_hover.allFinite()) return from(StatusLayer::kSqp, Status::kNonFiniteInput);
   Traj& t = traj_[active_];
   t.x[0] = x0;
   ocp.normaliseState(t.x[0]);
@@ -253,11 +265,11 @@ Status SqpRti<Ocp, Qp>::initialise(const Ocp& ocp, const State& x0, const Input&
     t.u[i] = u_hover;
     Integrator::simulate(ocp, t.x[i], t.u[i], t.x[i + 1]);
   }
-  if (!trajectoryFinite(t, n)) return Status::kNonFiniteResult;
+  if (!trajectoryFinite(t, n)) return from(StatusLayer::kSqp, Status::kNonFiniteResult);
   n_ = n;
   qp_.resetWorkingSet();
   initialised_ = true;
-  return Status::kOk;
+  return from(StatusLayer::kSqp, Status::kOk);
 }
 
 template <class Ocp, class Qp>
@@ -267,19 +279,19 @@ Status SqpRti<Ocp, Qp>::prepare(const Ocp& ocp) {
   const Status qs = prepareQp();
   if (!isUsable(qs)) {
     qp_.resetWorkingSet();
-    return prepare_status_ = qs;
+    return preparedFrom(StatusLayer::kQp, qs);
   }
   prepared_ = true;
-  return prepare_status_ = Status::kOk;
+  return preparedFrom(StatusLayer::kQp, Status::kOk);
 }
 
 template <class Ocp, class Qp>
 Status SqpRti<Ocp, Qp>::linearise(const Ocp& ocp) {
   prepared_ = false;
-  if (!initialised_) return prepare_status_ = Status::kNotInitialised;
-  if (!ocp.isFinite()) return prepare_status_ = Status::kNonFiniteInput;
+  if (!initialised_) return preparedFrom(StatusLayer::kSqp, Status::kNotInitialised);
+  if (!ocp.isFinite()) return preparedFrom(StatusLayer::kOcp, Status::kNonFiniteInput);
   const Status hs = adoptHorizon(ocp);
-  if (hs != Status::kOk) return prepare_status_ = hs;
+  if (hs != Status::kOk) return preparedFrom(StatusLayer::kSqp, hs);
   const Traj& t = traj_[active_];
   const int n = n_;
   qp_data_.horizon_nodes = n;
@@ -315,23 +327,26 @@ Status SqpRti<Ocp, Qp>::linearise(const Ocp& ocp) {
   check += qp_data_.q[n].sum() + qp_data_.Q[n].diagonal().sum();
   if (!std::isfinite(check)) {
     qp_.resetWorkingSet();
-    return prepare_status_ = Status::kNonFiniteResult;
+    return preparedFrom(StatusLayer::kSqp, Status::kNonFiniteResult);
   }
-  return prepare_status_ = Status::kOk;
+  return preparedFrom(StatusLayer::kSqp, Status::kOk);
 }
 
 template <class Ocp, class Qp>
 Status SqpRti<Ocp, Qp>::feedback(const Ocp& /*ocp: the step needs only the prepared QP*/, const State& x_hat) {
-  if (!initialised_) return Status::kNotInitialised;
-  if (!x_hat.allFinite()) return Status::kNonFiniteInput;  // prepared QP stays valid
-  if (!prepared_) return isUsable(prepare_status_) ? Status::kNotInitialised : prepare_status_;
+  if (!initialised_) return from(StatusLayer::kSqp, Status::kNotInitialised);
+  if (!x_hat.allFinite()) return from(StatusLayer::kSqp, Status::kNonFiniteInput);  // prepared QP stays valid
+  if (!prepared_) {
+    return isUsable(prepare_status_) ? from(StatusLayer::kSqp, Status::kNotInitialised)
+                                     : from(prepare_layer_, prepare_status_);
+  }
   const Traj& t = traj_[active_];
   const State dx0 = x_hat - t.x[0];
   const Status qs = qp_.solve(qp_data_, dx0, sol_);
   qp_iterations_ = sol_.iterations;
   if (!isUsable(qs)) {
     qp_.resetWorkingSet();
-    return qs;
+    return from(StatusLayer::kQp, qs);
   }
   Traj& c = traj_[1 - active_];
   const int n = n_;
@@ -348,12 +363,12 @@ Status SqpRti<Ocp, Qp>::feedback(const Ocp& /*ocp: the step needs only the prepa
   }
   if (!std::isfinite(check) || !std::isfinite(step)) {
     qp_.resetWorkingSet();
-    return Status::kNonFiniteResult;
+    return from(StatusLayer::kSqp, Status::kNonFiniteResult);
   }
   active_ = 1 - active_;
   prepared_ = false;  // the linearisation belongs to the old trajectories
   step_norm_ = step;
-  return qs;
+  return from(StatusLayer::kQp, qs);
 }
 
 template <class Ocp, class Qp>
@@ -372,16 +387,16 @@ void SqpRti<Ocp, Qp>::shift(const Ocp& ocp) {
 
 template <class Ocp, class Qp>
 Status SqpRti<Ocp, Qp>::solveToConvergence(const Ocp& ocp, const State& x_hat, int max_iterations, S tol) {
-  if (!x_hat.allFinite()) return Status::kNonFiniteInput;
+  if (!x_hat.allFinite()) return from(StatusLayer::kSqp, Status::kNonFiniteInput);
   for (int it = 0; it < max_iterations; ++it) {
     const Status ps = prepare(ocp);
     if (!isUsable(ps)) return ps;
     const Status fs = feedback(ocp, x_hat);
     sqp_iterations_ = it + 1;
     if (!isUsable(fs)) return fs;
-    if (step_norm_ < tol && fs == Status::kOk) return Status::kOk;
+    if (step_norm_ < tol && fs == Status::kOk) return from(StatusLayer::kSqp, Status::kOk);
   }
-  return Status::kMaxIterations;
+  return from(StatusLayer::kSqp, Status::kMaxIterations);
 }
 
 }  // namespace pampc

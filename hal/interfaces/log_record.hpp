@@ -37,6 +37,8 @@ struct LogRecord {
   std::uint16_t fallback_reasons;  // FallbackReason bits
   std::uint8_t solver_status;   // Status of the feedback phase
   std::uint8_t prepare_status;  // Status of the preparation phase after this command
+  std::uint8_t solver_layer;    // StatusLayer that decided solver_status
+  std::uint8_t prepare_layer;   // StatusLayer that decided prepare_status
 
   // point of interest in the image, relative to the principal point (u right, v down)
   S poi_u_px;

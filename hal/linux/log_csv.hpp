@@ -3,8 +3,10 @@
 //   tick, t_s, est_stamp_s, est_valid, px_m, py_m, pz_m, qw, qx, qy, qz, vx_m_s, vy_m_s, vz_m_s,
 //   thrust_m_s2, wx_rad_s, wy_rad_s, wz_rad_s, source, fallback_reasons, solver_status,
 //   prepare_status, poi_u_px, poi_v_px, poi_depth_m, poi_valid, feature_count,
-//   feedback_us, prepare_us, total_us, flags
-// Text columns: source as its CommandSource name, solver/prepare status as toString(Status);
+//   feedback_us, prepare_us, total_us, flags, solver_layer, prepare_layer
+// Text columns: source as its CommandSource name, solver/prepare status as toString(Status),
+// solver/prepare layer (where that status was decided: qp, sqp, ocp, controller, app, none) as
+// toString(StatusLayer);
 // fallback_reasons and flags as decimal bit sets (FallbackReason, LogFlag).
 #pragma once
 
@@ -28,14 +30,14 @@ inline const char* commandSourceName(std::uint8_t s) {
   return "unknown";
 }
 
-constexpr int kLogCsvColumns = 31;
+constexpr int kLogCsvColumns = 33;
 
 inline int writeCsvHeader(std::FILE* out) {
   return std::fprintf(out,
                       "tick,t_s,est_stamp_s,est_valid,px_m,py_m,pz_m,qw,qx,qy,qz,vx_m_s,vy_m_s,"
                       "vz_m_s,thrust_m_s2,wx_rad_s,wy_rad_s,wz_rad_s,source,fallback_reasons,"
                       "solver_status,prepare_status,poi_u_px,poi_v_px,poi_depth_m,poi_valid,"
-                      "feature_count,feedback_us,prepare_us,total_us,flags\n");
+                      "feature_count,feedback_us,prepare_us,total_us,flags,solver_layer,prepare_layer\n");
 }
 
 template <typename S>
@@ -44,7 +46,7 @@ int writeCsvRow(std::FILE* out, const LogRecord<S>& r) {
   return std::fprintf(
       out,
       "%u,%.6f,%.6f,%u,%.6g,%.6g,%.6g,%.7g,%.7g,%.7g,%.7g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,"
-      "%s,%u,%s,%s,%.6g,%.6g,%.6g,%u,%u,%.3f,%.3f,%.3f,%u\n",
+      "%s,%u,%s,%s,%.6g,%.6g,%.6g,%u,%u,%.3f,%.3f,%.3f,%u,%s,%s\n",
       static_cast<unsigned>(r.tick_index), d(r.t_tick_s), d(r.est_stamp_s),
       static_cast<unsigned>(r.est_valid), d(r.est_x[0]), d(r.est_x[1]), d(r.est_x[2]),
       d(r.est_x[3]), d(r.est_x[4]), d(r.est_x[5]), d(r.est_x[6]), d(r.est_x[7]), d(r.est_x[8]),
@@ -54,7 +56,9 @@ int writeCsvRow(std::FILE* out, const LogRecord<S>& r) {
       toString(static_cast<Status>(r.prepare_status)), d(r.poi_u_px), d(r.poi_v_px),
       d(r.poi_depth_m), static_cast<unsigned>(r.poi_valid), static_cast<unsigned>(r.feature_count),
       static_cast<double>(r.feedback_us), static_cast<double>(r.prepare_us),
-      static_cast<double>(r.total_us), static_cast<unsigned>(r.flags));
+      static_cast<double>(r.total_us), static_cast<unsigned>(r.flags),
+      toString(static_cast<StatusLayer>(r.solver_layer)),
+      toString(static_cast<StatusLayer>(r.prepare_layer)));
 }
 
 }  // namespace rt

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Is a change behaviour-neutral? Flies every shipped scenario (sim/scenarios/*.yaml) with the
 SIL binaries of a build, double and float, and compares with the flights of another build:
-every log row and every summary field must be equal except the wall-clock timing ones.
+every log row and every summary field must be equal except the wall-clock timing ones. Columns
+and summary keys that only the second build has (an extended output contract) are listed, not
+counted as differences.
 
   python3 sim/eval/same_flight.py --build build --out /tmp/after
   python3 sim/eval/same_flight.py --build /tmp/old/build --out /tmp/before
@@ -56,14 +58,23 @@ def compare(before, after):
             continue
         a = list(csv.reader(open(os.path.join(a_dir, "log.csv"))))
         b = list(csv.reader(open(os.path.join(b_dir, "log.csv"))))
-        keep = [j for j, col in enumerate(a[0]) if not any(t in col for t in TIMING)]
-        rows = sum(1 for ra, rb in zip(a, b) if [ra[j] for j in keep] != [rb[j] for j in keep])
-        same_summary = strip(json.load(open(os.path.join(a_dir, "summary.json")))) == \
-            strip(json.load(open(os.path.join(b_dir, "summary.json"))))
-        ok = rows == 0 and len(a) == len(b) and a[0] == b[0] and same_summary
+        # columns by name: a column the later build adds (a contract extended) is no difference,
+        # one it drops is
+        keep = [col for col in a[0] if not any(t in col for t in TIMING)]
+        missing = [col for col in keep if col not in b[0]]
+        added = [col for col in b[0] if col not in a[0]]
+        ia = [a[0].index(col) for col in keep if col in b[0]]
+        ib = [b[0].index(col) for col in keep if col in b[0]]
+        rows = sum(1 for ra, rb in zip(a[1:], b[1:]) if [ra[j] for j in ia] != [rb[j] for j in ib])
+        sa = strip(json.load(open(os.path.join(a_dir, "summary.json"))))
+        sb = strip(json.load(open(os.path.join(b_dir, "summary.json"))))
+        same_summary = all(sb.get(k) == v for k, v in sa.items())
+        ok = rows == 0 and len(a) == len(b) and not missing and same_summary
         differing += not ok
         print(f"{name}: {len(a) - 1} vs {len(b) - 1} rows, {rows} differ (timing columns aside), "
-              f"summary {'equal' if same_summary else 'DIFFERS'}")
+              f"summary {'equal' if same_summary else 'DIFFERS'}"
+              + (f", columns missing: {missing}" if missing else "")
+              + (f", columns added: {added}" if added else ""))
     print("same flights" if differing == 0 else f"{differing} flights differ")
     return 1 if differing else 0
 

@@ -450,6 +450,31 @@ TYPED_TEST(PampcControllerTest, NotInitialisedControllerCommandsIdle) {
   EXPECT_FALSE(fresh->isInitialised());
 }
 
+// Each command says which layer decided its status: the QP on a nominal tick, the controller
+// for an injected failure and while not initialised, none when the estimate kept the solver out.
+TYPED_TEST(PampcControllerTest, EveryCommandNamesTheLayerThatDecidedItsStatus) {
+  using S = TypeParam;
+  RateCommand<S> c = this->tick();
+  ASSERT_EQ(c.source, CommandSource::kPampc);
+  EXPECT_EQ(c.status_layer, StatusLayer::kQp);
+  EXPECT_EQ(this->ctrl->lastPrepareLayer(), StatusLayer::kQp);
+  this->ctrl->injectSolverFailure(true);
+  c = this->tick();
+  EXPECT_EQ(c.solver_status, Status::kNonFiniteResult);
+  EXPECT_EQ(c.status_layer, StatusLayer::kController);
+  this->ctrl->injectSolverFailure(false);
+  StateEstimate<S> lost = this->plant.estimate(this->t);
+  lost.valid = false;
+  c = this->tick(&lost);
+  EXPECT_EQ(c.fallback_reasons, kFallbackEstimateInvalid);
+  EXPECT_EQ(c.status_layer, StatusLayer::kNone);  // the solver was not asked
+  auto fresh = std::make_unique<Controller<S>>();
+  c = fresh->feedback(this->plant.estimate(this->t), this->poi, this->t);
+  EXPECT_EQ(c.status_layer, StatusLayer::kController);
+  EXPECT_EQ(fresh->prepare(this->t), Status::kNotInitialised);
+  EXPECT_EQ(fresh->lastPrepareLayer(), StatusLayer::kController);
+}
+
 // --- time and state edge cases (issue 15) ------------------------------------------------
 
 // The same tick time twice, time going backwards, and jittered ticks: every command finite and

@@ -41,6 +41,9 @@ TEST(LogCsv, HeaderAndRowHaveTheSameColumnsAndTheRowCarriesTheValues) {
   r.cmd_thrust_m_s2 = 9.81f;
   r.cmd_source = static_cast<std::uint8_t>(pampc::CommandSource::kHoverHold);
   r.solver_status = static_cast<std::uint8_t>(pampc::Status::kNonFiniteInput);
+  r.solver_layer = static_cast<std::uint8_t>(pampc::StatusLayer::kSqp);
+  r.prepare_status = static_cast<std::uint8_t>(pampc::Status::kMaxIterations);
+  r.prepare_layer = static_cast<std::uint8_t>(pampc::StatusLayer::kQp);
   r.poi_u_px = -12.5f;
   r.total_us = 3530.0f;
   pampc::hal::rt::writeCsvHeader(f);
@@ -64,6 +67,9 @@ TEST(LogCsv, HeaderAndRowHaveTheSameColumnsAndTheRowCarriesTheValues) {
   EXPECT_NEAR(std::stod(col("thrust_m_s2")), 9.81, 1e-5);
   EXPECT_EQ(col("source"), "hover_hold");
   EXPECT_EQ(col("solver_status"), "non_finite_input");
+  EXPECT_EQ(col("solver_layer"), "sqp");
+  EXPECT_EQ(col("prepare_status"), "max_iterations");
+  EXPECT_EQ(col("prepare_layer"), "qp");
   EXPECT_NEAR(std::stod(col("poi_u_px")), -12.5, 1e-9);
   EXPECT_NEAR(std::stod(col("total_us")), 3530.0, 1e-3);
 }

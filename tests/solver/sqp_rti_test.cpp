@@ -178,5 +178,35 @@ TEST(SqpRtiPampc, NonFiniteLinearisationIsReportedAndTheNextQpStartsCold) {
   EXPECT_EQ(sqp->solveToConvergence(*ocp, x, 100, 1e-6), Status::kOk);
 }
 
+// Status says why, lastStatusLayer() says where: the QP's cap and the SQP's cap are told apart.
+TEST(SqpRtiPampc, StatusLayerSaysWhichLayerDecidedTheStatus) {
+  auto sqp = std::make_unique<Solver<double>>();
+  auto ocp = std::make_unique<Ocp<double>>();
+  Scenario<double> sc;
+  ASSERT_EQ(ocp->setHorizon(20, 0.1), Status::kOk);
+  Vec<double, kNx> x = sc.initialState();
+  sc.setReferences(*ocp, 0.0);
+  ASSERT_EQ(sqp->initialise(*ocp, x, sc.referenceInput()), Status::kOk);
+  EXPECT_EQ(sqp->lastStatusLayer(), StatusLayer::kSqp);
+  ASSERT_EQ(sqp->prepare(*ocp), Status::kOk);
+  EXPECT_EQ(sqp->lastStatusLayer(), StatusLayer::kQp);  // the QP's preparation said ok
+  Vec<double, kNx> bad = x;
+  bad[sx::kVel] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(sqp->feedback(*ocp, bad), Status::kNonFiniteInput);
+  EXPECT_EQ(sqp->lastStatusLayer(), StatusLayer::kSqp);
+  // the SQP's own cap: one iteration to a far goal
+  Vec<double, kNx> far = x;
+  far[sx::kPos] += 3.0;
+  EXPECT_EQ(sqp->solveToConvergence(*ocp, far, 1, 1e-12), Status::kMaxIterations);
+  EXPECT_EQ(sqp->lastStatusLayer(), StatusLayer::kSqp);
+  // the QP's cap: no working-set change allowed, no fallback, bounds active far from the goal
+  sqp->qp().settings.max_iterations = 0;
+  sqp->qp().settings.fallback_to_interior_point = false;
+  far[sx::kPos] += 20.0;
+  ASSERT_EQ(sqp->prepare(*ocp), Status::kOk);
+  EXPECT_EQ(sqp->feedback(*ocp, far), Status::kMaxIterations);
+  EXPECT_EQ(sqp->lastStatusLayer(), StatusLayer::kQp);
+}
+
 }  // namespace
 }  // namespace pampc

@@ -1,4 +1,5 @@
-// The sparsity hint of dynamics_structure.hpp as a bare enum, for headers that must not pull in
+// The sparsity hint of firmware/solver/dynamics_structure.hpp as a bare enum: a model states its
+// Jacobians' pattern with it (PampcOcp::kDynamicsStructure) and the QP code reads it without
 // the model's state layout (ocp_qp.hpp: QP code and its tests use their own kNx / kNu names).
 #pragma once
 
