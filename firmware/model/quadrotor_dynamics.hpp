@@ -21,13 +21,10 @@ struct QuadrotorDynamics {
   S gravity_m_s2 = S(9.81);
   Vec3<S> external_accel_w_m_s2 = Vec3<S>::Zero();  // a_ext above
 
-  // xdot = f(x, u): the right-hand side of evaluateWithAttitudeJacobians, whose Jacobian
-  // blocks the compiler drops here (they are locals nobody reads), so Eq. 3 is written once.
+  // xdot = f(x, u). The same body as evaluateWithAttitudeJacobians, instantiated without the
+  // Jacobian blocks: they are not computed (not merely dropped by the optimiser).
   void evaluate(const State& x, const Input& u, State& xdot) const {
-    Mat<S, 7, 4> dqv_dq;
-    Mat<S, 4, 3> dq_dw;
-    Vec<S, 3> dv_dc;
-    evaluateWithAttitudeJacobians(x, u, xdot, dqv_dq, dq_dw, dv_dc);
+    rightHandSide<false>(x, u, xdot, nullptr, nullptr, nullptr);
   }
 
   // xdot and only the non-trivial Jacobian blocks (the rest of df/dx, df/du is 0, except
@@ -36,34 +33,7 @@ struct QuadrotorDynamics {
   void evaluateWithAttitudeJacobians(const State& x, const Input& u, State& xdot,
                                      Mat<S, 7, 4>& dqv_dq, Mat<S, 4, 3>& dq_dw,
                                      Vec<S, 3>& dv_dc) const {
-    const S qw = x[sx::kQuat], qx = x[sx::kQuat + 1], qy = x[sx::kQuat + 2], qz = x[sx::kQuat + 3];
-    const S c = u[su::kThrust], wx = u[su::kRate], wy = u[su::kRate + 1], wz = u[su::kRate + 2];
-    const S hwx = S(0.5) * wx, hwy = S(0.5) * wy, hwz = S(0.5) * wz;
-    const S hqw = S(0.5) * qw, hqx = S(0.5) * qx, hqy = S(0.5) * qy, hqz = S(0.5) * qz;
-    xdot.template segment<3>(sx::kPos) = x.template segment<3>(sx::kVel);
-    xdot[sx::kQuat + 0] = S(0.5) * (-qx * wx - qy * wy - qz * wz);
-    xdot[sx::kQuat + 1] = S(0.5) * (qw * wx + qy * wz - qz * wy);
-    xdot[sx::kQuat + 2] = S(0.5) * (qw * wy - qx * wz + qz * wx);
-    xdot[sx::kQuat + 3] = S(0.5) * (qw * wz + qx * wy - qy * wx);
-    dv_dc[0] = S(2) * (qw * qy + qx * qz);
-    dv_dc[1] = S(2) * (qy * qz - qw * qx);
-    dv_dc[2] = S(1) - S(2) * (qx * qx + qy * qy);
-    xdot[sx::kVel + 0] = dv_dc[0] * c + external_accel_w_m_s2[0];
-    xdot[sx::kVel + 1] = dv_dc[1] * c + external_accel_w_m_s2[1];
-    xdot[sx::kVel + 2] = dv_dc[2] * c - gravity_m_s2 + external_accel_w_m_s2[2];
-    // rows q' (0-3): 1/2 Lambda(w); rows v' (4-6): d(R e_z c)/dq
-    const S c2 = S(2) * c;
-    dqv_dq << S(0), -hwx, -hwy, -hwz,
-              hwx, S(0), hwz, -hwy,
-              hwy, -hwz, S(0), hwx,
-              hwz, hwy, -hwx, S(0),
-              c2 * qy, c2 * qz, c2 * qw, c2 * qx,
-              -c2 * qx, -c2 * qw, c2 * qz, c2 * qy,
-              S(0), -S(2) * c2 * qx, -S(2) * c2 * qy, S(0);
-    dq_dw << -hqx, -hqy, -hqz,
-             hqw, -hqz, hqy,
-             hqz, hqw, -hqx,
-             -hqy, hqx, hqw;
+    rightHandSide<true>(x, u, xdot, &dqv_dq, &dq_dw, &dv_dc);
   }
 
   // xdot and its exact Jacobians A = df/dx, B = df/du in dense storage: the blocks above,
@@ -81,6 +51,46 @@ struct QuadrotorDynamics {
     dfdx.template block<7, 4>(sx::kQuat, sx::kQuat) = dqv_dq;
     dfdu.template block<4, 3>(sx::kQuat, su::kRate) = dq_dw;
     dfdu.template block<3, 1>(sx::kVel, su::kThrust) = dv_dc;
+  }
+
+ private:
+  // Eq. 3 written once; kBlocks picks whether the three Jacobian blocks are computed (then the
+  // pointers are non-null).
+  template <bool kBlocks>
+  void rightHandSide(const State& x, const Input& u, State& xdot, Mat<S, 7, 4>* dqv_dq,
+                     Mat<S, 4, 3>* dq_dw, Vec<S, 3>* dv_dc) const {
+    const S qw = x[sx::kQuat], qx = x[sx::kQuat + 1], qy = x[sx::kQuat + 2], qz = x[sx::kQuat + 3];
+    const S c = u[su::kThrust], wx = u[su::kRate], wy = u[su::kRate + 1], wz = u[su::kRate + 2];
+    xdot.template segment<3>(sx::kPos) = x.template segment<3>(sx::kVel);
+    // 1/2 q (x) [0, w]
+    xdot[sx::kQuat + 0] = S(0.5) * (-qx * wx - qy * wy - qz * wz);
+    xdot[sx::kQuat + 1] = S(0.5) * (qw * wx + qy * wz - qz * wy);
+    xdot[sx::kQuat + 2] = S(0.5) * (qw * wy - qx * wz + qz * wx);
+    xdot[sx::kQuat + 3] = S(0.5) * (qw * wz + qx * wy - qy * wx);
+    // R(q) e_z c (third column of R)
+    const Vec3<S> z_b(S(2) * (qw * qy + qx * qz), S(2) * (qy * qz - qw * qx),
+                      S(1) - S(2) * (qx * qx + qy * qy));
+    xdot[sx::kVel + 0] = z_b[0] * c + external_accel_w_m_s2[0];
+    xdot[sx::kVel + 1] = z_b[1] * c + external_accel_w_m_s2[1];
+    xdot[sx::kVel + 2] = z_b[2] * c - gravity_m_s2 + external_accel_w_m_s2[2];
+    if constexpr (kBlocks) {
+      const S hwx = S(0.5) * wx, hwy = S(0.5) * wy, hwz = S(0.5) * wz;
+      const S hqw = S(0.5) * qw, hqx = S(0.5) * qx, hqy = S(0.5) * qy, hqz = S(0.5) * qz;
+      *dv_dc = z_b;
+      // rows q' (0-3): 1/2 Lambda(w); rows v' (4-6): d(R e_z c)/dq
+      const S c2 = S(2) * c;
+      *dqv_dq << S(0), -hwx, -hwy, -hwz,
+                 hwx, S(0), hwz, -hwy,
+                 hwy, -hwz, S(0), hwx,
+                 hwz, hwy, -hwx, S(0),
+                 c2 * qy, c2 * qz, c2 * qw, c2 * qx,
+                 -c2 * qx, -c2 * qw, c2 * qz, c2 * qy,
+                 S(0), -S(2) * c2 * qx, -S(2) * c2 * qy, S(0);
+      *dq_dw << -hqx, -hqy, -hqz,
+                hqw, -hqz, hqy,
+                hqz, hqw, -hqx,
+                -hqy, hqx, hqw;
+    }
   }
 };
 
