@@ -8,6 +8,7 @@
 
 #include "firmware/common/types.hpp"
 #include "firmware/common/state_layout.hpp"
+#include "firmware/model/quaternion.hpp"
 
 namespace pampc {
 
@@ -59,7 +60,8 @@ struct QuadrotorDynamics {
   template <bool kBlocks>
   void rightHandSide(const State& x, const Input& u, State& xdot, Mat<S, 7, 4>* dqv_dq,
                      Mat<S, 4, 3>* dq_dw, Vec<S, 3>* dv_dc) const {
-    const S qw = x[sx::kQuat], qx = x[sx::kQuat + 1], qy = x[sx::kQuat + 2], qz = x[sx::kQuat + 3];
+    const Vec4<S> q = x.template segment<4>(sx::kQuat);
+    const S qw = q[0], qx = q[1], qy = q[2], qz = q[3];
     const S c = u[su::kThrust], wx = u[su::kRate], wy = u[su::kRate + 1], wz = u[su::kRate + 2];
     xdot.template segment<3>(sx::kPos) = x.template segment<3>(sx::kVel);
     // 1/2 q (x) [0, w]
@@ -67,9 +69,8 @@ struct QuadrotorDynamics {
     xdot[sx::kQuat + 1] = S(0.5) * (qw * wx + qy * wz - qz * wy);
     xdot[sx::kQuat + 2] = S(0.5) * (qw * wy - qx * wz + qz * wx);
     xdot[sx::kQuat + 3] = S(0.5) * (qw * wz + qx * wy - qy * wx);
-    // R(q) e_z c (third column of R)
-    const Vec3<S> z_b(S(2) * (qw * qy + qx * qz), S(2) * (qy * qz - qw * qx),
-                      S(1) - S(2) * (qx * qx + qy * qy));
+    // R(q) e_z c
+    const Vec3<S> z_b = quat::bodyZAxisInWorld(q);
     xdot[sx::kVel + 0] = z_b[0] * c + external_accel_w_m_s2[0];
     xdot[sx::kVel + 1] = z_b[1] * c + external_accel_w_m_s2[1];
     xdot[sx::kVel + 2] = z_b[2] * c - gravity_m_s2 + external_accel_w_m_s2[2];
@@ -78,14 +79,11 @@ struct QuadrotorDynamics {
       const S hqw = S(0.5) * qw, hqx = S(0.5) * qx, hqy = S(0.5) * qy, hqz = S(0.5) * qz;
       *dv_dc = z_b;
       // rows q' (0-3): 1/2 Lambda(w); rows v' (4-6): d(R e_z c)/dq
-      const S c2 = S(2) * c;
-      *dqv_dq << S(0), -hwx, -hwy, -hwz,
-                 hwx, S(0), hwz, -hwy,
-                 hwy, -hwz, S(0), hwx,
-                 hwz, hwy, -hwx, S(0),
-                 c2 * qy, c2 * qz, c2 * qw, c2 * qx,
-                 -c2 * qx, -c2 * qw, c2 * qz, c2 * qy,
-                 S(0), -S(2) * c2 * qx, -S(2) * c2 * qy, S(0);
+      dqv_dq->template topRows<4>() << S(0), -hwx, -hwy, -hwz,
+                                       hwx, S(0), hwz, -hwy,
+                                       hwy, -hwz, S(0), hwx,
+                                       hwz, hwy, -hwx, S(0);
+      dqv_dq->template bottomRows<3>() = quat::bodyZAxisInWorldJacobian(q, c);
       *dq_dw << -hqx, -hqy, -hqz,
                 hqw, -hqz, hqy,
                 hqz, hqw, -hqx,

@@ -28,14 +28,38 @@ Vec4<S> conjugate(const Vec4<S>& q) {
   return Vec4<S>(q[0], -q[1], -q[2], -q[3]);
 }
 
+// R(q) e_z: the body z axis (the thrust direction) in the world frame, the third column of
+// toRotationMatrix(q), which takes it from here. Polynomial in q: defined (and smooth) off unit
+// norm too.
+template <typename S>
+Vec3<S> bodyZAxisInWorld(const Vec4<S>& q) {
+  const S w = q[0], x = q[1], y = q[2], z = q[3];
+  return Vec3<S>(S(2) * (w * y + x * z), S(2) * (y * z - w * x), S(1) - S(2) * (x * x + y * y));
+}
+
+// d (s R(q) e_z) / dq (3x4, columns w, x, y, z) for a scalar s that does not depend on q:
+// s = 1 is the Jacobian of bodyZAxisInWorld; the dynamics pass the thrust c (dv'/dq). s is
+// folded into the entries (2s, -2s, -4s times one component), so it costs nothing at s = 1.
+template <typename S>
+Mat<S, 3, 4> bodyZAxisInWorldJacobian(const Vec4<S>& q, S s = S(1)) {
+  const S w = q[0], x = q[1], y = q[2], z = q[3];
+  const S s2 = S(2) * s;
+  Mat<S, 3, 4> j;
+  j << s2 * y, s2 * z, s2 * w, s2 * x,
+       -s2 * x, -s2 * w, s2 * z, s2 * y,
+       S(0), -S(2) * s2 * x, -S(2) * s2 * y, S(0);
+  return j;
+}
+
 // Rotation matrix R(q) (body -> world) of a unit quaternion.
 template <typename S>
 Mat3<S> toRotationMatrix(const Vec4<S>& q) {
   const S w = q[0], x = q[1], y = q[2], z = q[3];
+  const Vec3<S> z_b = bodyZAxisInWorld(q);
   Mat3<S> r;
-  r << S(1) - S(2) * (y * y + z * z), S(2) * (x * y - w * z), S(2) * (x * z + w * y),
-      S(2) * (x * y + w * z), S(1) - S(2) * (x * x + z * z), S(2) * (y * z - w * x),
-      S(2) * (x * z - w * y), S(2) * (y * z + w * x), S(1) - S(2) * (x * x + y * y);
+  r << S(1) - S(2) * (y * y + z * z), S(2) * (x * y - w * z), z_b[0],
+      S(2) * (x * y + w * z), S(1) - S(2) * (x * x + z * z), z_b[1],
+      S(2) * (x * z - w * y), S(2) * (y * z + w * x), z_b[2];
   return r;
 }
 

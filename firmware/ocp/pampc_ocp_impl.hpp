@@ -270,7 +270,7 @@ void PampcOcp<S, N_MAX, K_MAX>::storeReference(int node, const NodeReference<S>&
   const Vec3<S> av = q.template tail<3>();
   n.att_jac.col(0) = S(-2) * av;
   n.att_jac.template rightCols<3>() = S(2) * (q[0] * Mat3<S>::Identity() - skew(av));
-  n.z_ref = quat::toRotationMatrix(q).col(2);
+  n.z_ref = quat::bodyZAxisInWorld(q);
   n.free_heading = ref.free_heading;
 }
 
@@ -287,15 +287,9 @@ void PampcOcp<S, N_MAX, K_MAX>::stateRows(const NodeData& n, const State& x, R&&
     r.template segment<3>(kRowAtt) = sigma * (n.att_jac * q);
     dr_dx.template block<3, 4>(kRowAtt, sx::kQuat) = sigma * n.att_jac;
   } else {
-    const S qw = q[0], qx = q[1], qy = q[2], qz = q[3];
-    r.template segment<3>(kRowAtt) =
-        Vec3<S>(S(2) * (qw * qy + qx * qz), S(2) * (qy * qz - qw * qx),
-                S(1) - S(2) * (qx * qx + qy * qy)) - n.z_ref;
-    Mat<S, 3, 4> j;
-    j << S(2) * qy, S(2) * qz, S(2) * qw, S(2) * qx,
-        S(-2) * qx, S(-2) * qw, S(2) * qz, S(2) * qy,
-        S(0), S(-4) * qx, S(-4) * qy, S(0);
-    dr_dx.template block<3, 4>(kRowAtt, sx::kQuat) = j;
+    // r = R(q) e_z - R(q_ref) e_z: only the thrust axis is tracked, the heading is free
+    r.template segment<3>(kRowAtt) = quat::bodyZAxisInWorld(q) - n.z_ref;
+    dr_dx.template block<3, 4>(kRowAtt, sx::kQuat) = quat::bodyZAxisInWorldJacobian(q);
   }
 }
 

@@ -69,5 +69,51 @@ TEST(Quaternion, ThrustAxisThatCannotCarryTheVehicleGivesTheLevelAttitude) {
     EXPECT_EQ(quat::fromThrustAxisAndYaw(axis, 0.7), level);
 }
 
+TEST(Quaternion, BodyZAxisIsTheThirdColumnOfTheRotationMatrix) {
+  for (int k = 0; k < 100; ++k) {
+    Vec4<double> q = Vec4<double>::Random();
+    ASSERT_TRUE(quat::normalise(q));
+    EXPECT_EQ(quat::bodyZAxisInWorld(q), Vec3<double>(quat::toRotationMatrix(q).col(2)));
+    EXPECT_LT((quat::bodyZAxisInWorld(q) - quat::rotate(q, Vec3<double>(0, 0, 1))).norm(), 1e-15);
+  }
+}
+
+// d (s R(q) e_z) / dq against central differences of s bodyZAxisInWorld, at unit and non-unit q
+// (the formula is a polynomial, so it holds off the unit sphere too).
+template <typename S>
+void checkBodyZAxisJacobian(S step, double tol) {
+  for (int k = 0; k < 50; ++k) {
+    const Vec4<S> q = Vec4<double>::Random().normalized().cast<S>() * S(k % 2 == 0 ? 1.0 : 1.3);
+    const S s = (k % 3 == 0) ? S(1) : S(9.81 + k);  // 1: the axis itself; else a thrust
+    Mat<S, 3, 4> fd;
+    for (int j = 0; j < 4; ++j) {
+      Vec4<S> qp = q, qm = q;
+      qp[j] += step;
+      qm[j] -= step;
+      fd.col(j) = s * (quat::bodyZAxisInWorld(qp) - quat::bodyZAxisInWorld(qm)) / (S(2) * step);
+    }
+    const Mat<S, 3, 4> an = (k % 3 == 0) ? quat::bodyZAxisInWorldJacobian(q)
+                                          : quat::bodyZAxisInWorldJacobian(q, s);
+    ASSERT_LT(double((an - fd).norm()) / (1.0 + double(fd.norm())), tol) << "sample " << k;
+  }
+}
+
+TEST(Quaternion, BodyZAxisJacobianMatchesCentralDifferencesInDouble) {
+  checkBodyZAxisJacobian<double>(1e-6, 1e-8);
+}
+
+TEST(Quaternion, BodyZAxisJacobianMatchesCentralDifferencesInFloat) {
+  checkBodyZAxisJacobian<float>(1e-2f, 1e-3);
+}
+
+TEST(Quaternion, BodyZAxisJacobianScaledIsTheScaleTimesTheUnscaled) {
+  const Vec4<double> q = quat::fromRotationVector(Vec3<double>(0.3, -0.2, 0.5));
+  EXPECT_EQ(quat::bodyZAxisInWorldJacobian(q, 1.0), quat::bodyZAxisInWorldJacobian(q));
+  // scaling by a power of two is exact, so any s gives s times the unscaled entries bit for bit
+  const double c = 11.37;
+  const Mat<double, 3, 4> scaled_after = c * quat::bodyZAxisInWorldJacobian(q);
+  EXPECT_EQ(quat::bodyZAxisInWorldJacobian(q, c), scaled_after);
+}
+
 }  // namespace
 }  // namespace pampc
