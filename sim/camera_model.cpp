@@ -52,7 +52,6 @@ CameraModel::CameraModel(const Scenario& s)
     : spec_(s.camera), features_(generateFeatures(s)), rng_(s.seed * 15485863ULL + 11ULL) {
   const Eigen::Vector4d q = s.camera.q_B_C;
   const Eigen::Quaterniond q_b_c = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
-  r_b_c_ = q_b_c.toRotationMatrix();
   const Status extrinsics = geometry_.setExtrinsics(
       spec_.p_B_C, Eigen::Vector4d(q_b_c.w(), q_b_c.x(), q_b_c.y(), q_b_c.z()));
   const Status focal = geometry_.setFocalLengths(spec_.fx, spec_.fy);
@@ -62,7 +61,8 @@ CameraModel::CameraModel(const Scenario& s)
 
 CameraPose CameraModel::pose(const TrueState& x) const {
   const Eigen::Matrix3d r_w_b = x.q.toRotationMatrix();
-  return {x.p_m + r_w_b * spec_.p_B_C, r_w_b * r_b_c_};
+  const Eigen::Matrix3d r_b_c = geometry_.R_CB().transpose();  // the rotation project() uses
+  return {x.p_m + r_w_b * geometry_.p_B_C(), r_w_b * r_b_c};
 }
 
 Projection CameraModel::project(const TrueState& x, const Eigen::Vector3d& p_w) const {

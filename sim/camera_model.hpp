@@ -75,8 +75,8 @@ class CameraModel {
 
  private:
   CameraSpec spec_;
-  Eigen::Matrix3d r_b_c_;
-  pampc::CameraModel<double> geometry_;  // extrinsics and focal lengths of spec_
+  // The extrinsics and focal lengths of spec_, the one copy both pose() and project() use.
+  pampc::CameraModel<double> geometry_;
   std::vector<Feature> features_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};

@@ -153,6 +153,7 @@ class CameraModel {
 
   const Vec3<S>& p_B_C() const { return p_B_C_m_; }
   const Vec4<S>& q_B_C() const { return q_B_C_; }
+  const Mat3<S>& R_CB() const { return R_CB_; }  // body -> camera, R(q_B_C)^T
   S fx() const { return fx_; }
   S fy() const { return fy_; }
   S minDepth() const { return min_depth_m_; }
