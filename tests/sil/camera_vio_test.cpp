@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "sim/camera_model.hpp"
 #include "sim/mission.hpp"
@@ -30,6 +31,28 @@ TEST(SilCamera, DefaultExtrinsicsLookFortyFiveDegreesDownWithImageXToTheRight) {
   EXPECT_NEAR(optical_axis.z(), -std::sqrt(0.5), 1e-6);
   EXPECT_NEAR(pose.r_w_c.col(0).y(), -1.0, 1e-6);  // image right = body right = -y
   EXPECT_LT(pose.r_w_c.col(1).z(), -0.7);          // image down points downwards-ish
+}
+
+// pose() and project() read the one copy of the extrinsics (the firmware CameraModel): a point
+// on pose()'s optical axis projects onto the principal point, and pose()'s rotation is the one
+// Eigen's quaternion gives bit for bit (what keeps the SIL's rays as they were).
+TEST(SilCamera, PoseAndProjectionShareOneSetOfExtrinsics) {
+  const std::string off_axis = "camera: { q_B_C: [0.5, -0.5, 0.5, -0.5] }";  // poi-off-axis
+  for (const std::string& yaml : {std::string(""), off_axis}) {
+    Scenario s = parseScenario(yaml);
+    CameraModel cam(s);
+    const TrueState x = levelAt(Eigen::Vector3d(1, 2, 3), 0.4);
+    const CameraPose pose = cam.pose(x);
+    const Eigen::Vector4d q = s.camera.q_B_C;
+    const Eigen::Quaterniond q_b_c = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+    const Eigen::Matrix3d r_b_c = q_b_c.toRotationMatrix();
+    EXPECT_EQ(pose.r_w_c, Eigen::Matrix3d(x.q.toRotationMatrix() * r_b_c)) << yaml;
+    const Projection pr = cam.project(x, pose.p_w_m + 2.0 * pose.r_w_c.col(2));
+    ASSERT_TRUE(pr.in_front) << yaml;
+    EXPECT_NEAR(pr.depth_m, 2.0, 1e-12) << yaml;
+    EXPECT_NEAR(pr.u_px, s.camera.cx, 1e-9) << yaml;
+    EXPECT_NEAR(pr.v_px, s.camera.cy, 1e-9) << yaml;
+  }
 }
 
 TEST(SilCamera, ProjectsAKnownPointWithThePinholeModel) {
