@@ -13,7 +13,9 @@
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
+#include "firmware/common/value_range.hpp"
 #include "firmware/control/disturbance_observer.hpp"
+#include "firmware/ocp/pampc_param_ranges.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
 
 namespace pampc {
@@ -109,267 +111,47 @@ int horizonNodes(const ControllerParams<S>& p) {
   return static_cast<int>(rounded);
 }
 
-// Checks every parameter. Returns kOk, or kNonFiniteInput / kInvalidArgument with *reason set to
-// The largest cost weight validate() accepts (float-safe; see there).
-constexpr double kMaxCostWeight = 1e8;
+// ---- Single-value ranges ------------------------------------------------------------------
+// Every scalar parameter's range, by its setParameter() name: the OCP's weights, bounds, camera
+// and substeps (firmware/ocp/pampc_param_ranges.hpp), the disturbance observer's
+// (disturbance_observer.hpp) and the controller's own below. validate(), the OCP setters and
+// the board file's line check (hal/linux/board_params.cpp) all read these tables; a range is
+// written nowhere else. Relations between values stay explicit checks in validate().
+inline constexpr ValueRange kControllerRanges[] = {
+    // Upper bounds of the times too: a stale timeout of 1e30 s passed and switched the
+    // stale-estimate check off; a control period of hours shifted the warm start past its end.
+    PAMPC_RANGE_LEFT_OPEN("horizon_s", 0, 20),      // s; and whole nodes of dt_s, <= N_MAX
+    PAMPC_RANGE_CLOSED("dt_s", 0.005, 1),           // s
+    PAMPC_RANGE_CLOSED("control_period_s", 0.001, 1),  // s
+    PAMPC_RANGE_FLAG("perception_enabled"),
+    PAMPC_RANGE_FLAG("heading_to_poi"),
+    PAMPC_RANGE_FLAG("perception_residual"),        // 0 image plane, 1 bearing
+    PAMPC_RANGE_FLAG("perception_weight_unit"),     // 0 normalised, 1 pixel
+    PAMPC_RANGE_ABOVE("gravity_m_s2", 0),           // and below max_thrust / 1.05
+    PAMPC_RANGE_AT_LEAST("latency_compensation_s", 0),  // s; and <= dt_s
+    PAMPC_RANGE_CLOSED("poi_hold_s", 0, 10),        // s
+    PAMPC_RANGE_LEFT_OPEN("poi_stale_timeout_s", 0, 10),  // s
+    PAMPC_RANGE_LEFT_OPEN("estimate_stale_timeout_s", 0, 1),  // s
+    PAMPC_RANGE_AT_LEAST("shifted_solution_max_age_s", 0),  // s; and <= horizon_s
+    PAMPC_RANGE_LEFT_OPEN("estimate_quaternion_norm_tolerance", 0, 0.5),
+    PAMPC_RANGE_FLAG("disturbance_observer"),
+    PAMPC_RANGE_INTEGER("init_max_iterations", 1, 1000),
+    PAMPC_RANGE_ABOVE("init_tolerance", 0),
+    PAMPC_RANGE_AT_LEAST("hover_hold.attitude_gain_1_s", 0),
+    PAMPC_RANGE_AT_LEAST("hover_hold.velocity_gain_1_s", 0),
+    PAMPC_RANGE_LEFT_OPEN("hover_hold.max_tilt_rad", 0, 1.2),  // rad
+    PAMPC_RANGE_ABOVE("hover_hold.max_bodyrate_rad_s", 0),     // rad/s
+};
 
-// a static string naming the first bad parameter (reason may be null).
-template <typename S>
-Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
-  const char* dummy = nullptr;
-  const char** why = reason ? reason : &dummy;
-  *why = "ok";
-  using detail::finite;
-  const PampcWeights<S>& w = p.weights;
-  const PampcBounds<S>& b = p.bounds;
-  const PampcCamera<S>& c = p.camera;
-  const HoverHoldGains<S>& h = p.hover_hold;
-
-  // 1. Finiteness of everything, first, so later comparisons never see NaN.
-  const S scalars[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity, w.Q_perception,
-                       w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
-                       w.state_cost_exponential, w.perception_cost_exponential,
-                       w.terminal_state_scale, w.Q_field_of_view, c.width_px, c.height_px,
-                       c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px, c.fov_reach_deg, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
-                       b.max_bodyrate_z, b.max_velocity, b.velocity_slack_weight, c.fx, c.fy,
-                       c.min_depth_m, p.horizon_s, p.dt_s, p.control_period_s, p.gravity_m_s2,
-                       p.latency_compensation_s, p.poi_hold_s, p.poi_stale_timeout_s, p.estimate_stale_timeout_s,
-                       p.shifted_solution_max_age_s, p.estimate_quaternion_norm_tolerance,
-                       p.init_tolerance, p.disturbance.time_constant_s, p.disturbance.max_accel_m_s2,
-                       p.disturbance.max_rate_m_s3, h.attitude_gain_1_s,
-                       h.velocity_gain_1_s, h.max_tilt_rad, h.max_bodyrate_rad_s};
-  for (S v : scalars) {
-    if (!finite(v)) {
-      *why = "a parameter is NaN or infinite";
-      return Status::kNonFiniteInput;
-    }
-  }
-  if (!finite(c.p_B_C) || !finite(c.q_B_C)) {
-    *why = "camera extrinsics p_B_C / q_B_C are NaN or infinite";
-    return Status::kNonFiniteInput;
-  }
-
-  // 2. Weights: a negative weight makes the cost non-convex (Gauss-Newton Hessian indefinite).
-  const S weights[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity, w.Q_perception,
-                       w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
-                       w.terminal_state_scale, w.Q_field_of_view};
-  for (S v : weights) {
-    if (v < S(0)) {
-      *why = "a cost weight (Q_* / R_* / terminal_state_scale) is negative";
-      return Status::kInvalidArgument;
-    }
-  }
-  if (!(w.R_thrust > S(0)) || !(w.R_pitchroll > S(0)) || !(w.R_yaw > S(0))) {
-    *why = "input weights R_thrust, R_pitchroll, R_yaw must be > 0 (QP needs R positive definite)";
-    return Status::kInvalidArgument;
-  }
-  // Upper bound, float-safe: the Gauss-Newton blocks are w J^2 summed over the horizon, with
-  // |J| up to ~1e2; at 1e8 they stay ~1e13, far inside float. Beyond (1e20 measured), the
-  // float solver could not even initialise and the controller held the fallback for good after
-  // configure() had said ok. (Much lower weights already fly badly: that is tuning, not this.)
-  {
-    struct Named {
-      const char* why;
-      S value;
-    };
-    const Named big[] = {
-        {"Q_pos_xy exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_pos_xy},
-        {"Q_pos_z exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_pos_z},
-        {"Q_attitude exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_attitude},
-        {"Q_velocity exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_velocity},
-        {"Q_perception exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_perception},
-        {"Q_perception_velocity exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_perception_velocity},
-        {"Q_field_of_view exceeds 1e8 (float-safe weight range [0, 1e8])", w.Q_field_of_view},
-        {"R_thrust exceeds 1e8 (float-safe weight range (0, 1e8])", w.R_thrust},
-        {"R_pitchroll exceeds 1e8 (float-safe weight range (0, 1e8])", w.R_pitchroll},
-        {"R_yaw exceeds 1e8 (float-safe weight range (0, 1e8])", w.R_yaw},
-        {"velocity_slack_weight exceeds 1e8 (float-safe weight range (0, 1e8])", b.velocity_slack_weight},
-    };
-    for (const Named& n : big) {
-      if (n.value > S(kMaxCostWeight)) {
-        *why = n.why;
-        return Status::kInvalidArgument;
-      }
-    }
-    if (w.terminal_state_scale > S(1e4)) {  // the terminal weight is the stage weight times it
-      *why = "terminal_state_scale exceeds 1e4 (range [0, 1e4])";
-      return Status::kInvalidArgument;
-    }
-  }
-  if (w.state_cost_exponential < S(-10) || w.state_cost_exponential > S(10) ||
-      w.perception_cost_exponential < S(-10) || w.perception_cost_exponential > S(10)) {
-    *why = "exponential weight scaling must lie in [-10, 10] 1/s";
-    return Status::kInvalidArgument;
-  }
-
-  // 3. Bounds.
-  if (b.min_thrust < S(0)) {
-    *why = "min_thrust must be >= 0 (m/s^2, mass-normalised)";
-    return Status::kInvalidArgument;
-  }
-  if (b.min_thrust > b.max_thrust) {
-    *why = "min_thrust must not exceed max_thrust";
-    return Status::kInvalidArgument;
-  }
-  if (!(b.max_thrust > p.gravity_m_s2 * S(1.05))) {
-    *why = "max_thrust must exceed the hover thrust (gravity) by at least 5%";
-    return Status::kInvalidArgument;
-  }
-  if (!(b.min_thrust < p.gravity_m_s2)) {
-    *why = "min_thrust must be below the hover thrust (gravity)";
-    return Status::kInvalidArgument;
-  }
-  if (!(b.max_bodyrate_xy > S(0)) || !(b.max_bodyrate_z > S(0))) {
-    *why = "max_bodyrate_xy and max_bodyrate_z must be > 0 rad/s";
-    return Status::kInvalidArgument;
-  }
-  if (!(b.max_velocity > S(0))) {
-    *why = "max_velocity must be > 0 m/s";
-    return Status::kInvalidArgument;
-  }
-  if (!(b.velocity_slack_weight > S(0))) {
-    *why = "velocity_slack_weight must be > 0";
-    return Status::kInvalidArgument;
-  }
-
-  // 4. Camera.
-  if (!(c.fx > S(0)) || !(c.fy > S(0))) {
-    *why = "focal lengths fx, fy must be > 0 px";
-    return Status::kInvalidArgument;
-  }
-  if (!(c.min_depth_m > S(0))) {
-    *why = "camera min_depth_m must be > 0 m";
-    return Status::kInvalidArgument;
-  }
-  if (!(c.width_px > S(0)) || !(c.height_px > S(0)) || !(c.cx_px > S(0)) || !(c.cx_px < c.width_px) ||
-      !(c.cy_px > S(0)) || !(c.cy_px < c.height_px)) {
-    *why = "image_width_px / image_height_px must be > 0 and the principal point cx, cy inside the image";
-    return Status::kInvalidArgument;
-  }
-  {
-    const S edge_px = std::fmin(std::fmin(c.cx_px, c.width_px - c.cx_px), std::fmin(c.cy_px, c.height_px - c.cy_px));
-    if (c.fov_margin_px < S(0) || !(c.fov_margin_px < edge_px)) {
-      *why = "fov_margin_px must be >= 0 and smaller than the principal point's distance to every image edge";
-      return Status::kInvalidArgument;
-    }
-    if (c.fov_band_px < S(0) || !(c.fov_margin_px + c.fov_band_px < edge_px)) {
-      *why = "fov_band_px must be >= 0 and fov_margin_px + fov_band_px smaller than the principal point's distance to every image edge";
-      return Status::kInvalidArgument;
-    }
-    if (!(c.fov_reach_deg > S(0)) || !(c.fov_reach_deg <= S(90))) {
-      *why = "fov_reach_deg must be in (0, 90] deg";
-      return Status::kInvalidArgument;
-    }
-  }
-  if (std::fabs(c.q_B_C.norm() - S(1)) > S(1e-3)) {
-    *why = "q_B_C must be a unit quaternion (|q| within 1e-3 of 1)";
-    return Status::kInvalidArgument;
-  }
-
-  // 5. Horizon and timing. Upper bounds too: a stale timeout of 1e30 s passed and switched the
-  // stale-estimate check off; a control period of hours shifted the warm start past its end.
-  if (!(p.dt_s >= S(0.005)) || p.dt_s > S(1)) {
-    *why = "dt_s must lie in [0.005, 1] s";
-    return Status::kInvalidArgument;
-  }
-  if (!(p.horizon_s > S(0)) || p.horizon_s > S(20)) {
-    *why = "horizon_s must lie in (0, 20] s";
-    return Status::kInvalidArgument;
-  }
-  const int nodes = horizonNodes(p);
-  if (nodes < 0) {
-    *why = "horizon_s / dt_s must be an integer number of nodes";
-    return Status::kInvalidArgument;
-  }
-  if (nodes < 1 || nodes > n_max) {
-    *why = "horizon_s / dt_s nodes must lie in [1, N_MAX]";
-    return Status::kInvalidArgument;
-  }
-  if (!(p.control_period_s >= S(0.001)) || p.control_period_s > S(1)) {
-    *why = "control_period_s must lie in [0.001, 1] s";
-    return Status::kInvalidArgument;
-  }
-  if (!(p.gravity_m_s2 > S(0))) {
-    *why = "gravity_m_s2 must be > 0";
-    return Status::kInvalidArgument;
-  }
-  if (p.latency_compensation_s < S(0) || p.latency_compensation_s > p.dt_s) {
-    *why = "latency_compensation_s must lie in [0, dt_s]";
-    return Status::kInvalidArgument;
-  }
-  if (p.poi_hold_s < S(0) || p.poi_hold_s > S(10)) {
-    *why = "poi_hold_s must lie in [0, 10] s";
-    return Status::kInvalidArgument;
-  }
-  if (!(p.poi_stale_timeout_s > S(0)) || p.poi_stale_timeout_s > S(10)) {
-    *why = "poi_stale_timeout_s must lie in (0, 10] s";
-    return Status::kInvalidArgument;
-  }
-  if (!(p.estimate_stale_timeout_s > S(0)) || p.estimate_stale_timeout_s > S(1)) {
-    *why = "estimate_stale_timeout_s must lie in (0, 1] s";
-    return Status::kInvalidArgument;
-  }
-  if (p.shifted_solution_max_age_s < S(0) || p.shifted_solution_max_age_s > p.horizon_s) {
-    *why = "shifted_solution_max_age_s must lie in [0, horizon_s]";
-    return Status::kInvalidArgument;
-  }
-  if (!(p.estimate_quaternion_norm_tolerance > S(0)) ||
-      p.estimate_quaternion_norm_tolerance > S(0.5)) {
-    *why = "estimate_quaternion_norm_tolerance must lie in (0, 0.5]";
-    return Status::kInvalidArgument;
-  }
-  if (p.perception_residual != 0 && p.perception_residual != 1) {
-    *why = "perception_residual must be 0 (image plane) or 1 (bearing)";
-    return Status::kInvalidArgument;
-  }
-  if (p.perception_weight_unit != 0 && p.perception_weight_unit != 1) {
-    *why = "perception_weight_unit must be 0 (normalised) or 1 (pixel)";
-    return Status::kInvalidArgument;
-  }
-  if (p.perception_weight_unit == 1) {
-    // the weights the OCP uses are Q * fx^2 (ocp/pampc_ocp.hpp): they must stay finite
-    const S f2 = std::fmax(p.camera.fx * p.camera.fx, p.camera.fy * p.camera.fy);
-    if (!std::isfinite(p.weights.Q_perception * f2) || !std::isfinite(p.weights.Q_perception_velocity * f2)) {
-      *why = "Q_perception, Q_perception_velocity per pixel times fx^2, fy^2 overflow";
-      return Status::kInvalidArgument;
-    }
-  }
-  if (p.integrator_substeps < 1 || p.integrator_substeps > 16) {
-    *why = "integrator_substeps must lie in [1, 16]";
-    return Status::kInvalidArgument;
-  }
-  if (p.init_max_iterations < 1 || p.init_max_iterations > 1000 || !(p.init_tolerance > S(0))) {
-    *why = "init_max_iterations must lie in [1, 1000] and init_tolerance be > 0";
-    return Status::kInvalidArgument;
-  }
-
-  {
-    const Status d = validate(p.disturbance, why);
-    if (d != Status::kOk) return d;
-  }
-
-  // 6. Fallback law.
-  if (h.attitude_gain_1_s < S(0) || h.velocity_gain_1_s < S(0)) {
-    *why = "hover_hold gains must be >= 0";
-    return Status::kInvalidArgument;
-  }
-  if (!(h.max_tilt_rad > S(0)) || h.max_tilt_rad > S(1.2)) {
-    *why = "hover_hold max_tilt_rad must lie in (0, 1.2]";
-    return Status::kInvalidArgument;
-  }
-  if (!(h.max_bodyrate_rad_s > S(0))) {
-    *why = "hover_hold max_bodyrate_rad_s must be > 0";
-    return Status::kInvalidArgument;
-  }
-  return Status::kOk;
-}
-
-// The default horizon capacity of PampcController (N_MAX = 40).
-constexpr int kDefaultHorizonCapacity = 40;
-
-template <typename S>
-Status validate(const ControllerParams<S>& p, const char** reason) {
-  return validate(p, kDefaultHorizonCapacity, reason);
+// The range of a controller parameter by name (any of the tables above), nullptr when it has
+// none (p_B_C.*, or not a parameter). Index forms (q_B_C.0) are not looked up: use the letters.
+inline const ValueRange* findControllerRange(const char* name) {
+  if (const ValueRange* r = findRange(kWeightRanges, name)) return r;
+  if (const ValueRange* r = findRange(kBoundRanges, name)) return r;
+  if (const ValueRange* r = findRange(kCameraRanges, name)) return r;
+  if (const ValueRange* r = findRange(kOcpSettingRanges, name)) return r;
+  if (const ValueRange* r = findRange(kDisturbanceRanges, name)) return r;
+  return findRange(kControllerRanges, name);
 }
 
 // ---- Name-based access (SIL `--set controller.X=v`, parameter store) ----------------------
@@ -391,59 +173,17 @@ namespace detail {
 
 template <typename S>
 S* scalarSlot(ControllerParams<S>& p, const char* name) {
+  // the OCP's and the observer's own names (firmware/ocp/pampc_param_ranges.hpp, disturbance_observer.hpp)
+  if (S* s = weightSlot(p.weights, name)) return s;
+  if (S* s = boundSlot(p.bounds, name)) return s;
+  if (S* s = cameraSlot(p.camera, name)) return s;
+  if (S* s = disturbanceSlot(p.disturbance, name)) return s;
   struct Entry {
     const char* name;
     S* slot;
   };
-  PampcWeights<S>& w = p.weights;
-  PampcBounds<S>& b = p.bounds;
-  PampcCamera<S>& c = p.camera;
   HoverHoldGains<S>& h = p.hover_hold;
   const Entry table[] = {
-      {"Q_pos_xy", &w.Q_pos_xy},
-      {"Q_pos_z", &w.Q_pos_z},
-      {"Q_attitude", &w.Q_attitude},
-      {"Q_velocity", &w.Q_velocity},
-      {"Q_perception", &w.Q_perception},
-      {"Q_perception_velocity", &w.Q_perception_velocity},
-      {"Q_field_of_view", &w.Q_field_of_view},
-      {"R_thrust", &w.R_thrust},
-      {"R_pitchroll", &w.R_pitchroll},
-      {"R_yaw", &w.R_yaw},
-      {"state_cost_exponential", &w.state_cost_exponential},
-      {"perception_cost_exponential", &w.perception_cost_exponential},
-      {"terminal_state_scale", &w.terminal_state_scale},
-      {"min_thrust", &b.min_thrust},
-      {"max_thrust", &b.max_thrust},
-      {"max_bodyrate_xy", &b.max_bodyrate_xy},
-      {"max_bodyrate_z", &b.max_bodyrate_z},
-      {"max_velocity", &b.max_velocity},
-      {"velocity_slack_weight", &b.velocity_slack_weight},
-      {"fx", &c.fx},
-      {"fy", &c.fy},
-      {"min_depth_m", &c.min_depth_m},
-      {"image_width_px", &c.width_px},
-      {"image_height_px", &c.height_px},
-      {"cx", &c.cx_px},
-      {"cy", &c.cy_px},
-      {"fov_margin_px", &c.fov_margin_px},
-      {"fov_band_px", &c.fov_band_px},
-      {"fov_reach_deg", &c.fov_reach_deg},
-      {"p_B_C.x", &c.p_B_C[0]},
-      {"p_B_C.y", &c.p_B_C[1]},
-      {"p_B_C.z", &c.p_B_C[2]},
-      {"q_B_C.w", &c.q_B_C[0]},
-      {"q_B_C.x", &c.q_B_C[1]},
-      {"q_B_C.y", &c.q_B_C[2]},
-      {"q_B_C.z", &c.q_B_C[3]},
-      // the parameter store's index form (hal/interfaces/parameter_store.hpp)
-      {"p_B_C.0", &c.p_B_C[0]},
-      {"p_B_C.1", &c.p_B_C[1]},
-      {"p_B_C.2", &c.p_B_C[2]},
-      {"q_B_C.0", &c.q_B_C[0]},
-      {"q_B_C.1", &c.q_B_C[1]},
-      {"q_B_C.2", &c.q_B_C[2]},
-      {"q_B_C.3", &c.q_B_C[3]},
       {"horizon_s", &p.horizon_s},
       {"dt_s", &p.dt_s},
       {"control_period_s", &p.control_period_s},
@@ -455,9 +195,6 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
       {"shifted_solution_max_age_s", &p.shifted_solution_max_age_s},
       {"estimate_quaternion_norm_tolerance", &p.estimate_quaternion_norm_tolerance},
       {"init_tolerance", &p.init_tolerance},
-      {"disturbance_time_constant_s", &p.disturbance.time_constant_s},
-      {"disturbance_max_m_s2", &p.disturbance.max_accel_m_s2},
-      {"disturbance_max_rate_m_s3", &p.disturbance.max_rate_m_s3},
       {"hover_hold.attitude_gain_1_s", &h.attitude_gain_1_s},
       {"hover_hold.velocity_gain_1_s", &h.velocity_gain_1_s},
       {"hover_hold.max_tilt_rad", &h.max_tilt_rad},
@@ -472,43 +209,42 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
 }  // namespace detail
 
 // Sets one scalar parameter by name. kInvalidArgument for an unknown name, kNonFiniteInput for
-// NaN/Inf (the set is left unchanged in both cases).
+// NaN/Inf (the set is left unchanged in both cases). The switches and counts (an integer
+// range: perception_enabled, integrator_substeps, ...) cannot hold another value and are
+// checked against their range here too (kInvalidArgument); every other range is validate()'s.
 template <typename S>
 Status setParameter(ControllerParams<S>& p, const char* name, double value) {
   if (name == nullptr) return Status::kInvalidArgument;
   if (!std::isfinite(value)) return Status::kNonFiniteInput;
+  {
+    const ValueRange* r = findControllerRange(name);
+    if (r != nullptr && r->integer && !contains(*r, value)) return Status::kInvalidArgument;
+  }
   if (std::strcmp(name, "perception_enabled") == 0) {
-    if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
     p.perception_enabled = (value != 0.0);
     return Status::kOk;
   }
   if (std::strcmp(name, "heading_to_poi") == 0) {
-    if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
     p.heading_to_poi = (value != 0.0);
     return Status::kOk;
   }
   if (std::strcmp(name, "disturbance_observer") == 0) {
-    if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
     p.disturbance_observer = (value != 0.0);
     return Status::kOk;
   }
   if (std::strcmp(name, "perception_residual") == 0) {
-    if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
     p.perception_residual = static_cast<int>(value);
     return Status::kOk;
   }
   if (std::strcmp(name, "perception_weight_unit") == 0) {
-    if (value != 0.0 && value != 1.0) return Status::kInvalidArgument;
     p.perception_weight_unit = static_cast<int>(value);
     return Status::kOk;
   }
   if (std::strcmp(name, "integrator_substeps") == 0) {
-    if (value != std::floor(value) || value < 1.0 || value > 16.0) return Status::kInvalidArgument;
     p.integrator_substeps = static_cast<int>(value);
     return Status::kOk;
   }
   if (std::strcmp(name, "init_max_iterations") == 0) {
-    if (value != std::floor(value) || value < 1.0 || value > 1000.0) return Status::kInvalidArgument;
     p.init_max_iterations = static_cast<int>(value);
     return Status::kOk;
   }
@@ -573,6 +309,146 @@ Status setParameterVector(ControllerParams<S>& p, const char* name, const double
     return Status::kOk;
   }
   return Status::kInvalidArgument;
+}
+
+// ---- Validation of the complete set ------------------------------------------------------
+
+// The first range entry that p violates (NaN violates every range), nullptr when none.
+template <typename S>
+const ValueRange* outOfRange(const ControllerParams<S>& p) {
+  if (const ValueRange* r = outOfRange(p.weights)) return r;
+  if (const ValueRange* r = outOfRange(p.bounds)) return r;
+  if (const ValueRange* r = outOfRange(p.camera)) return r;
+  // by name, compared in S (getParameter's double holds an S or an int exactly)
+  const auto read = [&p](const char* key, S* v) {
+    double d = 0.0;
+    if (!getParameter(p, key, &d)) return false;
+    *v = static_cast<S>(d);
+    return true;
+  };
+  if (const ValueRange* r = firstOutside<S>(kOcpSettingRanges, read)) return r;
+  if (const ValueRange* r = firstOutside<S>(kDisturbanceRanges, read)) return r;
+  return firstOutside<S>(kControllerRanges, read);
+}
+
+// Checks every parameter. Returns kOk, or kNonFiniteInput / kInvalidArgument with *reason set to
+// a static string naming the first bad parameter (reason may be null):
+//   1. finiteness of everything (kNonFiniteInput), first, so later comparisons never see NaN;
+//   2. each value on its own against its range (the tables above); the reason is the entry's
+//      message, e.g. "dt_s must lie in [0.005, 1]", "R_yaw must lie in (0, 1e8]";
+//   3. the relations between values.
+template <typename S>
+Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
+  const char* dummy = nullptr;
+  const char** why = reason ? reason : &dummy;
+  *why = "ok";
+  using detail::finite;
+  const PampcWeights<S>& w = p.weights;
+  const PampcBounds<S>& b = p.bounds;
+  const PampcCamera<S>& c = p.camera;
+  const HoverHoldGains<S>& h = p.hover_hold;
+
+  // 1. Finiteness of everything, first, so later comparisons never see NaN.
+  const S scalars[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity, w.Q_perception,
+                       w.Q_perception_velocity, w.R_thrust, w.R_pitchroll, w.R_yaw,
+                       w.state_cost_exponential, w.perception_cost_exponential,
+                       w.terminal_state_scale, w.Q_field_of_view, c.width_px, c.height_px,
+                       c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px, c.fov_reach_deg, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
+                       b.max_bodyrate_z, b.max_velocity, b.velocity_slack_weight, c.fx, c.fy,
+                       c.min_depth_m, p.horizon_s, p.dt_s, p.control_period_s, p.gravity_m_s2,
+                       p.latency_compensation_s, p.poi_hold_s, p.poi_stale_timeout_s, p.estimate_stale_timeout_s,
+                       p.shifted_solution_max_age_s, p.estimate_quaternion_norm_tolerance,
+                       p.init_tolerance, p.disturbance.time_constant_s, p.disturbance.max_accel_m_s2,
+                       p.disturbance.max_rate_m_s3, h.attitude_gain_1_s,
+                       h.velocity_gain_1_s, h.max_tilt_rad, h.max_bodyrate_rad_s};
+  for (S v : scalars) {
+    if (!finite(v)) {
+      *why = "a parameter is NaN or infinite";
+      return Status::kNonFiniteInput;
+    }
+  }
+  if (!finite(c.p_B_C) || !finite(c.q_B_C)) {
+    *why = "camera extrinsics p_B_C / q_B_C are NaN or infinite";
+    return Status::kNonFiniteInput;
+  }
+
+  // 2. Each value on its own.
+  if (const ValueRange* bad = outOfRange(p)) {
+    *why = bad->message;
+    return Status::kInvalidArgument;
+  }
+
+  // 3. Relations. Thrust bounds against each other and the hover thrust.
+  if (b.min_thrust > b.max_thrust) {
+    *why = "min_thrust must not exceed max_thrust";
+    return Status::kInvalidArgument;
+  }
+  if (!(b.max_thrust > p.gravity_m_s2 * S(1.05))) {
+    *why = "max_thrust must exceed the hover thrust (gravity) by at least 5%";
+    return Status::kInvalidArgument;
+  }
+  if (!(b.min_thrust < p.gravity_m_s2)) {
+    *why = "min_thrust must be below the hover thrust (gravity)";
+    return Status::kInvalidArgument;
+  }
+
+  // The camera: the principal point inside the image, the field-of-view margin and band inside
+  // it, a unit q_B_C.
+  if (!(c.cx_px < c.width_px) || !(c.cy_px < c.height_px)) {
+    *why = "the principal point cx, cy must lie inside the image (cx < image_width_px, cy < image_height_px)";
+    return Status::kInvalidArgument;
+  }
+  {
+    const S edge_px = std::fmin(std::fmin(c.cx_px, c.width_px - c.cx_px), std::fmin(c.cy_px, c.height_px - c.cy_px));
+    if (!(c.fov_margin_px < edge_px)) {
+      *why = "fov_margin_px must be smaller than the principal point's distance to every image edge";
+      return Status::kInvalidArgument;
+    }
+    if (!(c.fov_margin_px + c.fov_band_px < edge_px)) {
+      *why = "fov_margin_px + fov_band_px must be smaller than the principal point's distance to every image edge";
+      return Status::kInvalidArgument;
+    }
+  }
+  if (std::fabs(c.q_B_C.norm() - S(1)) > S(1e-3)) {
+    *why = "q_B_C must be a unit quaternion (|q| within 1e-3 of 1)";
+    return Status::kInvalidArgument;
+  }
+
+  // Horizon and timing.
+  const int nodes = horizonNodes(p);
+  if (nodes < 0) {
+    *why = "horizon_s / dt_s must be an integer number of nodes";
+    return Status::kInvalidArgument;
+  }
+  if (nodes < 1 || nodes > n_max) {
+    *why = "horizon_s / dt_s nodes must lie in [1, N_MAX]";
+    return Status::kInvalidArgument;
+  }
+  if (p.latency_compensation_s > p.dt_s) {
+    *why = "latency_compensation_s must lie in [0, dt_s]";
+    return Status::kInvalidArgument;
+  }
+  if (p.shifted_solution_max_age_s > p.horizon_s) {
+    *why = "shifted_solution_max_age_s must lie in [0, horizon_s]";
+    return Status::kInvalidArgument;
+  }
+  if (p.perception_weight_unit == 1) {
+    // the weights the OCP uses are Q * fx^2 (ocp/pampc_ocp.hpp): they must stay finite
+    const S f2 = std::fmax(p.camera.fx * p.camera.fx, p.camera.fy * p.camera.fy);
+    if (!std::isfinite(p.weights.Q_perception * f2) || !std::isfinite(p.weights.Q_perception_velocity * f2)) {
+      *why = "Q_perception, Q_perception_velocity per pixel times fx^2, fy^2 overflow";
+      return Status::kInvalidArgument;
+    }
+  }
+  return Status::kOk;
+}
+
+// The default horizon capacity of PampcController (N_MAX = 40).
+constexpr int kDefaultHorizonCapacity = 40;
+
+template <typename S>
+Status validate(const ControllerParams<S>& p, const char** reason) {
+  return validate(p, kDefaultHorizonCapacity, reason);
 }
 
 }  // namespace pampc

@@ -20,9 +20,11 @@
 #pragma once
 
 #include <cmath>
+#include <cstring>
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
+#include "firmware/common/value_range.hpp"
 
 namespace pampc {
 
@@ -33,18 +35,31 @@ struct DisturbanceObserverParams {
   S max_rate_m_s3 = S(10);     // |d change| per second limit
 };
 
+// Ranges by the controller's parameter names (controller_params.hpp setParameter(), the board
+// file, --set): the one source of validate() below and the board's line check.
+inline constexpr ValueRange kDisturbanceRanges[] = {
+    PAMPC_RANGE_CLOSED("disturbance_time_constant_s", 0.05, 60),  // s
+    PAMPC_RANGE_CLOSED("disturbance_max_m_s2", 0, 20),            // m/s^2
+    PAMPC_RANGE_LEFT_OPEN("disturbance_max_rate_m_s3", 0, 1000),  // m/s^3
+};
+
+namespace detail {
+template <typename S>
+S* disturbanceSlot(DisturbanceObserverParams<S>& p, const char* name) {
+  if (std::strcmp(name, "disturbance_time_constant_s") == 0) return &p.time_constant_s;
+  if (std::strcmp(name, "disturbance_max_m_s2") == 0) return &p.max_accel_m_s2;
+  if (std::strcmp(name, "disturbance_max_rate_m_s3") == 0) return &p.max_rate_m_s3;
+  return nullptr;
+}
+}  // namespace detail
+
 template <typename S>
 Status validate(const DisturbanceObserverParams<S>& p, const char** why) {
-  if (!(p.time_constant_s >= S(0.05) && p.time_constant_s <= S(60))) {
-    *why = "disturbance_time_constant_s must lie in [0.05, 60] s";
-    return Status::kInvalidArgument;
-  }
-  if (!(p.max_accel_m_s2 >= S(0) && p.max_accel_m_s2 <= S(20))) {
-    *why = "disturbance_max_m_s2 must lie in [0, 20] m/s^2";
-    return Status::kInvalidArgument;
-  }
-  if (!(p.max_rate_m_s3 > S(0) && p.max_rate_m_s3 <= S(1000))) {
-    *why = "disturbance_max_rate_m_s3 must lie in (0, 1000] m/s^3";
+  const ValueRange* bad = firstOutside<S>(
+      kDisturbanceRanges,
+      detail::SlotReader<S, DisturbanceObserverParams<S>, &detail::disturbanceSlot<S>>{p});
+  if (bad != nullptr) {
+    *why = bad->message;
     return Status::kInvalidArgument;
   }
   return Status::kOk;

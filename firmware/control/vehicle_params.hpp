@@ -5,9 +5,11 @@
 #pragma once
 
 #include <cmath>
+#include <cstring>
 
 #include "firmware/common/status.hpp"
 #include "firmware/common/types.hpp"
+#include "firmware/common/value_range.hpp"
 
 namespace pampc {
 
@@ -27,6 +29,43 @@ struct VehicleParams {
   S motor_max_thrust_n = S(2.06);
 };
 
+// Ranges by the board file's names (hal/linux/board_params.hpp): the one source of validate()
+// below and the board's line check.
+inline constexpr ValueRange kVehicleRanges[] = {
+    PAMPC_RANGE_ABOVE("mass_kg", 0),
+    PAMPC_RANGE_ABOVE("inertia_kg_m2.x", 0),
+    PAMPC_RANGE_ABOVE("inertia_kg_m2.y", 0),
+    PAMPC_RANGE_ABOVE("inertia_kg_m2.z", 0),
+    PAMPC_RANGE_ABOVE("arm_length_m", 0),
+    PAMPC_RANGE_ABOVE("rotor_torque_constant_m", 0),
+    PAMPC_RANGE_AT_LEAST("motor_min_thrust_n", 0),
+    PAMPC_RANGE_ABOVE("motor_max_thrust_n", 0),  // and > motor_min_thrust_n (a relation)
+};
+
+namespace detail {
+// The member of VehicleParams by its name (as kVehicleRanges); nullptr if none.
+template <typename S>
+S* vehicleSlot(VehicleParams<S>& v, const char* name) {
+  struct Entry {
+    const char* name;
+    S* slot;
+  };
+  const Entry table[] = {
+      {"mass_kg", &v.mass_kg},
+      {"inertia_kg_m2.x", &v.inertia_kg_m2[0]},
+      {"inertia_kg_m2.y", &v.inertia_kg_m2[1]},
+      {"inertia_kg_m2.z", &v.inertia_kg_m2[2]},
+      {"arm_length_m", &v.arm_length_m},
+      {"rotor_torque_constant_m", &v.rotor_torque_constant_m},
+      {"motor_min_thrust_n", &v.motor_min_thrust_n},
+      {"motor_max_thrust_n", &v.motor_max_thrust_n},
+  };
+  for (const Entry& e : table)
+    if (std::strcmp(e.name, name) == 0) return e.slot;
+  return nullptr;
+}
+}  // namespace detail
+
 // Readable refusal of bad vehicle parameters (reason may be null).
 template <typename S>
 Status validate(const VehicleParams<S>& v, const char** reason) {
@@ -42,19 +81,13 @@ Status validate(const VehicleParams<S>& v, const char** reason) {
       return Status::kNonFiniteInput;
     }
   }
-  if (!(v.mass_kg > S(0))) {
-    *why = "mass_kg must be > 0";
+  const ValueRange* bad =
+      firstOutside<S>(kVehicleRanges, detail::SlotReader<S, VehicleParams<S>, &detail::vehicleSlot<S>>{v});
+  if (bad != nullptr) {
+    *why = bad->message;
     return Status::kInvalidArgument;
   }
-  if (!(v.inertia_kg_m2.minCoeff() > S(0))) {
-    *why = "inertia_kg_m2 must be > 0 on every axis";
-    return Status::kInvalidArgument;
-  }
-  if (!(v.arm_length_m > S(0)) || !(v.rotor_torque_constant_m > S(0))) {
-    *why = "arm_length_m and rotor_torque_constant_m must be > 0";
-    return Status::kInvalidArgument;
-  }
-  if (v.motor_min_thrust_n < S(0) || !(v.motor_max_thrust_n > v.motor_min_thrust_n)) {
+  if (!(v.motor_max_thrust_n > v.motor_min_thrust_n)) {
     *why = "motor thrust limits must satisfy 0 <= min < max (N)";
     return Status::kInvalidArgument;
   }

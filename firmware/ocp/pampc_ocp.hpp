@@ -54,14 +54,18 @@
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
 #include "firmware/common/state_layout.hpp"
+#include "firmware/ocp/pampc_param_ranges.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
 
 namespace pampc {
 
 // Result of a PampcOcp setter: converts to Status, but is not [[nodiscard]]: the controller
 // validates parameters before setting them and may ignore it. setHorizon returns a plain Status.
+// why: for a value outside its range (pampc_param_ranges.hpp), the range entry's static message
+// ("R_yaw must lie in (0, 1e8]"); nullptr otherwise.
 struct OcpSetResult {
   Status status;
+  const char* why = nullptr;
   constexpr operator Status() const { return status; }  // NOLINT: implicit on purpose
 };
 
@@ -105,19 +109,24 @@ class PampcOcp {
   // nodes in [1, N_MAX], dt_s > 0 and finite.
   Status setHorizon(int nodes, S dt_s);
 
+  // integrator_substeps of pampc_param_ranges.hpp: [1, 16]
   OcpSetResult setIntegratorSubsteps(int substeps) {
-    if (substeps < 1 || substeps > 16) return {Status::kInvalidArgument};
+    const ValueRange& range = kOcpSettingRanges[0];
+    if (!contains(range, static_cast<double>(substeps))) return {Status::kInvalidArgument, range.message};
     substeps_ = substeps;
     return {Status::kOk};
   }
 
+  // Every weight within its range of pampc_param_ranges.hpp (kWeightRanges).
   OcpSetResult setWeights(const PampcWeights<S>& w);
 
+  // Every bound within its range (kBoundRanges), and min_thrust <= max_thrust.
   OcpSetResult setBounds(const PampcBounds<S>& b);
 
-  // q_B_C must be unit within 1e-3 (renormalised), fx, fy, min_depth_m > 0; the principal point
-  // inside the image and the field-of-view margin smaller than its distance to every edge;
-  // fov_reach_deg in (0, 90].
+  // Every value within its range (kCameraRanges: fx, fy, min_depth_m > 0, fov_reach_deg in
+  // (0, 90], each q_B_C component in [-1, 1], ...); q_B_C must be unit within 1e-3
+  // (renormalised); the principal point inside the image and the field-of-view margin smaller
+  // than its distance to every edge.
   OcpSetResult setCamera(const PampcCamera<S>& c);
 
   // node in [0, N_MAX] (node N is the terminal reference). The attitude is renormalised.

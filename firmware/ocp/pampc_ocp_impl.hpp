@@ -45,11 +45,7 @@ OcpSetResult PampcOcp<S, N_MAX, K_MAX>::setWeights(const PampcWeights<S>& w) {
                    w.terminal_state_scale, w.Q_field_of_view};
   for (S v : all)
     if (!std::isfinite(v)) return {Status::kNonFiniteInput};
-  const S non_negative[] = {w.Q_pos_xy, w.Q_pos_z, w.Q_attitude, w.Q_velocity,
-                            w.Q_perception, w.Q_perception_velocity, w.R_thrust,
-                            w.R_pitchroll, w.R_yaw, w.terminal_state_scale, w.Q_field_of_view};
-  for (S v : non_negative)
-    if (v < S(0)) return {Status::kInvalidArgument};
+  if (const ValueRange* bad = outOfRange(w)) return {Status::kInvalidArgument, bad->message};
   const PampcWeights<S> old = weights_;
   weights_ = w;
   if (!refreshAllWeights()) {  // e.g. a strongly negative decay overflows exp()
@@ -66,23 +62,20 @@ OcpSetResult PampcOcp<S, N_MAX, K_MAX>::setBounds(const PampcBounds<S>& b) {
                    b.max_velocity, b.velocity_slack_weight};
   for (S v : all)
     if (!std::isfinite(v)) return {Status::kNonFiniteInput};
-  if (b.min_thrust < S(0) || b.min_thrust > b.max_thrust || !(b.max_bodyrate_xy > S(0)) ||
-      !(b.max_bodyrate_z > S(0)) || !(b.max_velocity > S(0)) ||
-      !(b.velocity_slack_weight > S(0)))
-    return {Status::kInvalidArgument};
+  if (const ValueRange* bad = outOfRange(b)) return {Status::kInvalidArgument, bad->message};
+  if (b.min_thrust > b.max_thrust) return {Status::kInvalidArgument};
   bounds_ = b;
   return {Status::kOk};
 }
 
 template <typename S, int N_MAX, int K_MAX>
 OcpSetResult PampcOcp<S, N_MAX, K_MAX>::setCamera(const PampcCamera<S>& c) {
-  const S image[] = {c.width_px, c.height_px, c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px, c.fov_reach_deg};
-  for (S v : image)
+  const S all[] = {c.width_px, c.height_px, c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px,
+                   c.fov_reach_deg, c.fx, c.fy, c.min_depth_m};
+  for (S v : all)
     if (!std::isfinite(v)) return {Status::kNonFiniteInput};
-  if (!(c.fov_margin_px >= S(0)) || !(c.fov_band_px >= S(0))) return {Status::kInvalidArgument};
-  if (!(c.fov_reach_deg > S(0)) || !(c.fov_reach_deg <= S(90))) return {Status::kInvalidArgument};
-  if (!std::isfinite(c.fx) || !std::isfinite(c.fy)) return {Status::kNonFiniteInput};
-  if (!(c.fx > S(0)) || !(c.fy > S(0))) return {Status::kInvalidArgument};
+  if (!c.p_B_C.allFinite() || !c.q_B_C.allFinite()) return {Status::kNonFiniteInput};
+  if (const ValueRange* bad = outOfRange(c)) return {Status::kInvalidArgument, bad->message};
   return {applyCamera(c)};
 }
 

@@ -3,9 +3,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "firmware/control/controller_params.hpp"
 #include "firmware/control/thrust_chain.hpp"
+#include "tests/support/value_range_probe.hpp"
 
 namespace pampc {
 namespace {
@@ -83,7 +86,8 @@ TYPED_TEST(ControllerParamsTest, RefusesNegativeWeights) {
                            "Q_perception_velocity", "R_thrust", "R_pitchroll", "R_yaw"}) {
     ControllerParams<S> p;
     ASSERT_EQ(setParameter(p, name, -0.5), Status::kOk) << name;
-    expectRefused(p, Status::kInvalidArgument, "negative");
+    expectRefused(p, Status::kInvalidArgument, name);
+    expectRefused(p, Status::kInvalidArgument, "1e8]");  // and its range
   }
 }
 
@@ -92,12 +96,12 @@ TYPED_TEST(ControllerParamsTest, RefusesNonPositiveIntervalAndBadHorizons) {
   {
     ControllerParams<S> p;
     p.dt_s = S(0);
-    expectRefused(p, Status::kInvalidArgument, "dt_s must lie in [0.005, 1] s");
+    expectRefused(p, Status::kInvalidArgument, "dt_s must lie in [0.005, 1]");
   }
   {
     ControllerParams<S> p;
     p.dt_s = S(-0.1);
-    expectRefused(p, Status::kInvalidArgument, "dt_s must lie in [0.005, 1] s");
+    expectRefused(p, Status::kInvalidArgument, "dt_s must lie in [0.005, 1]");
   }
   {
     ControllerParams<S> p;
@@ -128,12 +132,12 @@ TYPED_TEST(ControllerParamsTest, RefusesNonUnitCameraQuaternionAndBadFocalLength
   {
     ControllerParams<S> p;
     p.camera.fx = S(0);
-    expectRefused(p, Status::kInvalidArgument, "focal");
+    expectRefused(p, Status::kInvalidArgument, "fx must be > 0");
   }
   {
     ControllerParams<S> p;
     p.camera.fy = S(-260);
-    expectRefused(p, Status::kInvalidArgument, "focal");
+    expectRefused(p, Status::kInvalidArgument, "fy must be > 0");
   }
   for (S reach : {S(0), S(120)}) {
     ControllerParams<S> p;
@@ -317,6 +321,108 @@ TYPED_TEST(ControllerParamsTest, SetsCameraExtrinsicsAsVectorsAndComponents) {
   EXPECT_EQ(setParameterVector(p, "q_B_C", pbc, 3), Status::kInvalidArgument);  // wrong length
   ASSERT_EQ(setParameter(p, "p_B_C.y", 0.01), Status::kOk);
   EXPECT_NEAR(p.camera.p_B_C[1], S(0.01), S(1e-7));
+  const char* why = nullptr;
+  EXPECT_EQ(validate(p, &why), Status::kOk) << why;
+}
+
+// ---- The range tables (controller_params.hpp, firmware/ocp/pampc_param_ranges.hpp) ----------
+
+// Every range entry of the controller's parameters, in the order of the tables.
+std::vector<const ValueRange*> allControllerRanges() {
+  std::vector<const ValueRange*> all;
+  for (const ValueRange& r : kWeightRanges) all.push_back(&r);
+  for (const ValueRange& r : kBoundRanges) all.push_back(&r);
+  for (const ValueRange& r : kCameraRanges) all.push_back(&r);
+  for (const ValueRange& r : kOcpSettingRanges) all.push_back(&r);
+  for (const ValueRange& r : kDisturbanceRanges) all.push_back(&r);
+  for (const ValueRange& r : kControllerRanges) all.push_back(&r);
+  return all;
+}
+
+// The tables are keyed by the parameter names (a misspelt key would refuse every set) and each
+// key appears once; findControllerRange() finds each entry; the message names the key and the range.
+TEST(ControllerParamRanges, EveryKeyIsAParameterNameOnceAndItsMessageNamesKeyAndRange) {
+  const ControllerParams<double> p;
+  const std::vector<const ValueRange*> all = allControllerRanges();
+  EXPECT_GT(all.size(), 50u);
+  for (const ValueRange* r : all) {
+    double v = 0.0;
+    EXPECT_TRUE(getParameter(p, r->key, &v)) << r->key;
+    EXPECT_EQ(findControllerRange(r->key), r) << r->key << " (a second entry of the same key?)";
+    EXPECT_EQ(std::string(r->message), std::string(r->key) + " " + r->must);
+    EXPECT_TRUE(contains(*r, v)) << r->key << " = " << v << ": the default is outside " << r->must;
+  }
+  EXPECT_EQ(findControllerRange("p_B_C.x"), nullptr);  // any finite offset
+  EXPECT_EQ(findControllerRange("Q_banana"), nullptr);
+  EXPECT_STREQ(findControllerRange("R_yaw")->message, "R_yaw must lie in (0, 1e8]");
+  EXPECT_STREQ(findControllerRange("min_thrust")->message, "min_thrust must be >= 0");
+  EXPECT_STREQ(findControllerRange("integrator_substeps")->message, "integrator_substeps must be an integer in [1, 16]");
+  EXPECT_EQ(findControllerRange("Q_pos_xy")->hi, kMaxCostWeight);
+}
+
+// Each entry is enforced by validate(): one step outside (in the type the value is kept in) is
+// refused with the entry's message, which names the key and the range; one step inside is not
+// refused for that range (a relation to another value may still refuse it, with its own reason).
+// Switches and counts cannot hold an outside value: setParameter() refuses it.
+TYPED_TEST(ControllerParamsTest, ValidateEnforcesEveryRangeEntryJustOutsideAndJustInside) {
+  using S = TypeParam;
+  for (const ValueRange* r : allControllerRanges()) {
+    const test::RangeProbe<S> values = test::probe<S>(*r);
+    EXPECT_FALSE(values.outside.empty()) << r->key << " has no bound";
+    for (S v : values.outside) {
+      ControllerParams<S> p;
+      const Status set = setParameter(p, r->key, static_cast<double>(v));
+      if (r->integer) {
+        EXPECT_EQ(set, Status::kInvalidArgument) << r->key << " = " << v;
+        continue;
+      }
+      ASSERT_EQ(set, Status::kOk) << r->key;
+      const char* why = nullptr;
+      EXPECT_EQ(validate(p, &why), Status::kInvalidArgument) << r->key << " = " << v;
+      EXPECT_EQ(why, r->message) << r->key << " = " << v << ": " << (why ? why : "null");
+    }
+    for (S v : values.inside) {
+      ControllerParams<S> p;
+      ASSERT_EQ(setParameter(p, r->key, static_cast<double>(v)), Status::kOk) << r->key << " = " << v;
+      const char* why = nullptr;
+      (void)validate(p, &why);
+      EXPECT_NE(why, r->message) << r->key << " = " << v << " is inside " << r->must;
+    }
+  }
+}
+
+// The integer parameters that are ints (not bools) can be given an outside value directly:
+// validate() refuses it by the same entry.
+TYPED_TEST(ControllerParamsTest, ValidateRefusesIntegerParametersOutsideTheirRange) {
+  using S = TypeParam;
+  struct Case {
+    const char* key;
+    int ControllerParams<S>::*field;
+    int bad;
+  };
+  const Case cases[] = {{"perception_residual", &ControllerParams<S>::perception_residual, 2},
+                        {"perception_weight_unit", &ControllerParams<S>::perception_weight_unit, -1},
+                        {"integrator_substeps", &ControllerParams<S>::integrator_substeps, 17},
+                        {"integrator_substeps", &ControllerParams<S>::integrator_substeps, 0},
+                        {"init_max_iterations", &ControllerParams<S>::init_max_iterations, 1001}};
+  for (const Case& c : cases) {
+    ControllerParams<S> p;
+    p.*c.field = c.bad;
+    const char* why = nullptr;
+    EXPECT_EQ(validate(p, &why), Status::kInvalidArgument) << c.key;
+    EXPECT_EQ(why, findControllerRange(c.key)->message) << c.key;
+  }
+}
+
+// Where the old copies disagreed, the strictest range is the one: a camera quaternion
+// component beyond 1 is refused by validate() as the board file refused it, although the norm
+// tolerance (1e-3) alone let it pass.
+TYPED_TEST(ControllerParamsTest, AQuaternionComponentBeyondOneIsRefusedThoughWithinTheNormTolerance) {
+  using S = TypeParam;
+  ControllerParams<S> p;
+  p.camera.q_B_C = Vec4<S>(S(1.0005), S(0), S(0), S(0));
+  expectRefused(p, Status::kInvalidArgument, "q_B_C.w must lie in [-1, 1]");
+  p.camera.q_B_C = Vec4<S>(S(0.9995), S(0), S(0), S(0));  // within both
   const char* why = nullptr;
   EXPECT_EQ(validate(p, &why), Status::kOk) << why;
 }

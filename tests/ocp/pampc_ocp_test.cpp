@@ -8,6 +8,7 @@
 
 #include "firmware/model/quaternion.hpp"
 #include "tests/support/allocation_counter.hpp"
+#include "tests/support/value_range_probe.hpp"
 
 namespace pampc {
 namespace {
@@ -493,11 +494,17 @@ TEST(PampcOcp, PerceptionWeightUnitRefusesUnknownValuesAndOverflow) {
   EXPECT_EQ(Status(ocp.setPerceptionWeightUnit(static_cast<PerceptionWeightUnit>(7))), Status::kInvalidArgument);
   EXPECT_EQ(ocp.perceptionWeightUnit(), PerceptionWeightUnit::kNormalised);
   PampcWeights<float> w;
-  w.Q_perception = 1e35f;  // finite in float; * 260^2 is not
+  w.Q_perception = float(kMaxCostWeight);  // the largest weight in range
   ASSERT_EQ(Status(ocp.setWeights(w)), Status::kOk);
+  PampcCamera<float> far;
+  far.fx = 1e16f;  // in normalised units harmless; 1e8 * fx^2 = 1e40 is not finite in float
+  far.width_px = 3e16f;
+  far.cx_px = 1.5e16f;
+  ASSERT_EQ(Status(ocp.setCamera(far)), Status::kOk);
   EXPECT_EQ(Status(ocp.setPerceptionWeightUnit(PerceptionWeightUnit::kPixel)), Status::kInvalidArgument);
   EXPECT_EQ(ocp.perceptionWeightUnit(), PerceptionWeightUnit::kNormalised);
   ASSERT_EQ(Status(ocp.setWeights(PampcWeights<float>())), Status::kOk);
+  ASSERT_EQ(Status(ocp.setCamera(PampcCamera<float>())), Status::kOk);
   ASSERT_EQ(Status(ocp.setPerceptionWeightUnit(PerceptionWeightUnit::kPixel)), Status::kOk);
   PampcCamera<float> cam;
   cam.fx = 1e19f;  // fx^2 = 1e38 is finite in float, Q_perception fx^2 is not
@@ -752,6 +759,61 @@ TEST(PampcOcp, ResidualEvaluationsAllocateNothing) {
   }
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_TRUE(std::isfinite(sink));
+}
+
+// The setters apply the range tables of pampc_param_ranges.hpp (the same entries as the
+// controller's validate() and the board file): for every entry, a value one step outside is
+// refused with the entry's message and the old value kept; one step inside is not refused for
+// that range (a relation, e.g. the principal point against the margin, may refuse it).
+template <typename S, typename Params, typename Slot, typename Set, typename Get>
+void expectSetterEnforces(const ValueRange* begin, const ValueRange* end, Slot slot, Set set, Get get) {
+  for (const ValueRange* r = begin; r != end; ++r) {
+    const test::RangeProbe<S> values = test::probe<S>(*r);
+    for (S v : values.outside) {
+      Params params;
+      *slot(params, r->key) = v;
+      const OcpSetResult res = set(params);
+      EXPECT_EQ(res.status, Status::kInvalidArgument) << r->key << " = " << v;
+      EXPECT_EQ(res.why, r->message) << r->key << " = " << v;
+      Params now = get();
+      EXPECT_NE(*slot(now, r->key), v) << r->key << ": the refused value was kept";
+    }
+    for (S v : values.inside) {
+      Params params;
+      *slot(params, r->key) = v;
+      const OcpSetResult res = set(params);
+      EXPECT_NE(res.why, r->message) << r->key << " = " << v << " is inside " << r->must;
+    }
+  }
+}
+
+template <typename S>
+void expectSettersEnforceTheRangeTables() {
+  PampcOcp<S, 40, 2> ocp;
+  expectSetterEnforces<S, PampcWeights<S>>(
+      std::begin(kWeightRanges), std::end(kWeightRanges), &detail::weightSlot<S>,
+      [&](const PampcWeights<S>& w) { return ocp.setWeights(w); }, [&] { return ocp.weights(); });
+  expectSetterEnforces<S, PampcBounds<S>>(
+      std::begin(kBoundRanges), std::end(kBoundRanges), &detail::boundSlot<S>,
+      [&](const PampcBounds<S>& b) { return ocp.setBounds(b); }, [&] { return ocp.bounds(); });
+  expectSetterEnforces<S, PampcCamera<S>>(
+      std::begin(kCameraRanges), std::end(kCameraRanges), &detail::cameraSlot<S>,
+      [&](const PampcCamera<S>& c) { return ocp.setCamera(c); }, [&] { return ocp.camera(); });
+  const ValueRange& substeps = kOcpSettingRanges[0];
+  EXPECT_STREQ(substeps.key, "integrator_substeps");
+  for (S v : test::probe<S>(substeps).outside) {
+    if (v != std::floor(v)) continue;  // an int argument
+    const OcpSetResult res = ocp.setIntegratorSubsteps(static_cast<int>(v));
+    EXPECT_EQ(res.status, Status::kInvalidArgument) << v;
+    EXPECT_EQ(res.why, substeps.message);
+  }
+  for (S v : test::probe<S>(substeps).inside)
+    EXPECT_EQ(Status(ocp.setIntegratorSubsteps(static_cast<int>(v))), Status::kOk) << v;
+}
+
+TEST(PampcOcp, SettersEnforceEveryRangeEntryJustOutsideAndJustInside) {
+  expectSettersEnforceTheRangeTables<double>();
+  expectSettersEnforceTheRangeTables<float>();
 }
 
 }  // namespace
