@@ -9,124 +9,40 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <limits>
 #include <map>
 
+#include "firmware/common/value_range.hpp"
 #include "firmware/control/controller_params.hpp"
 #include "firmware/control/thrust_chain.hpp"
+#include "firmware/control/vehicle_params.hpp"
 
 namespace pampc {
 namespace board {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Single-value range of a key, checked line by line so the message can name the line. Only
-// what a value must satisfy on its own; relations between values (min < max, horizon / dt an
-// integer, |q_B_C| = 1) are the complete set's check (validateSettings).
-struct Range {
-  const char* key;
-  double lo, hi;
-  bool lo_open, hi_open;  // true: the bound itself is outside
-  bool integer;
+// Single-value ranges are checked line by line so the message can name the line. The ranges
+// are the firmware's own tables (findControllerRange(): controller_params.hpp and
+// firmware/ocp/pampc_param_ranges.hpp; kVehicleRanges: vehicle_params.hpp), so the file refuses
+// exactly what validate() refuses; only the keys that exist on the board alone have their
+// ranges here. Relations between values (min < max, horizon / dt an integer, |q_B_C| = 1) are
+// the complete set's check (validateSettings).
+constexpr ValueRange kHoverThrustRange = PAMPC_RANGE_LEFT_OPEN("hover_thrust_normalised", 0, 1);  // PX4 link
+const ValueRange kBoardRanges[] = {
+    kHoverThrustRange,
+    PAMPC_RANGE_CLOSED("hover_yaw_deg", -360, 360),  // reference
 };
 
-const Range kRanges[] = {
-    {"Q_pos_xy", 0, kMaxCostWeight, false, false, false},
-    {"Q_pos_z", 0, kMaxCostWeight, false, false, false},
-    {"Q_attitude", 0, kMaxCostWeight, false, false, false},
-    {"Q_velocity", 0, kMaxCostWeight, false, false, false},
-    {"Q_perception", 0, kMaxCostWeight, false, false, false},
-    {"Q_perception_velocity", 0, kMaxCostWeight, false, false, false},
-    {"Q_field_of_view", 0, kMaxCostWeight, false, false, false},
-    {"R_thrust", 0, kMaxCostWeight, true, false, false},
-    {"R_pitchroll", 0, kMaxCostWeight, true, false, false},
-    {"R_yaw", 0, kMaxCostWeight, true, false, false},
-    {"terminal_state_scale", 0, 1e4, false, false, false},
-    {"state_cost_exponential", -10, 10, false, false, false},
-    {"perception_cost_exponential", -10, 10, false, false, false},
-    {"min_thrust", 0, kInf, false, true, false},
-    {"max_thrust", 0, kInf, true, true, false},
-    {"max_bodyrate_xy", 0, kInf, true, true, false},
-    {"max_bodyrate_z", 0, kInf, true, true, false},
-    {"max_velocity", 0, kInf, true, true, false},
-    {"velocity_slack_weight", 0, kMaxCostWeight, true, false, false},
-    {"fx", 0, kInf, true, true, false},
-    {"fy", 0, kInf, true, true, false},
-    {"min_depth_m", 0, kInf, true, true, false},
-    {"image_width_px", 0, kInf, true, true, false},
-    {"image_height_px", 0, kInf, true, true, false},
-    {"cx", 0, kInf, true, true, false},
-    {"cy", 0, kInf, true, true, false},
-    {"fov_margin_px", 0, kInf, false, true, false},
-    {"fov_band_px", 0, kInf, false, true, false},
-    {"fov_reach_deg", 0, 90, true, false, false},
-    {"q_B_C.w", -1, 1, false, false, false},
-    {"q_B_C.x", -1, 1, false, false, false},
-    {"q_B_C.y", -1, 1, false, false, false},
-    {"q_B_C.z", -1, 1, false, false, false},
-    {"horizon_s", 0, 20, true, false, false},
-    {"dt_s", 0.005, 1, false, false, false},
-    {"control_period_s", 0.001, 1, false, false, false},
-    {"perception_enabled", 0, 1, false, false, true},
-    {"heading_to_poi", 0, 1, false, false, true},
-    {"perception_residual", 0, 1, false, false, true},
-    {"perception_weight_unit", 0, 1, false, false, true},
-    {"integrator_substeps", 1, 16, false, false, true},
-    {"gravity_m_s2", 0, kInf, true, true, false},
-    {"latency_compensation_s", 0, kInf, false, true, false},
-    {"poi_hold_s", 0, 10, false, false, false},
-    {"poi_stale_timeout_s", 0, 10, true, false, false},
-    {"disturbance_observer", 0, 1, false, false, true},
-    {"disturbance_time_constant_s", 0.05, 60, false, false, false},
-    {"disturbance_max_m_s2", 0, 20, false, false, false},
-    {"disturbance_max_rate_m_s3", 0, 1000, true, false, false},
-    {"estimate_stale_timeout_s", 0, 1, true, false, false},
-    {"shifted_solution_max_age_s", 0, kInf, false, true, false},
-    {"estimate_quaternion_norm_tolerance", 0, 0.5, true, false, false},
-    {"init_max_iterations", 1, 1000, false, false, true},
-    {"init_tolerance", 0, kInf, true, true, false},
-    {"hover_hold.attitude_gain_1_s", 0, kInf, false, true, false},
-    {"hover_hold.velocity_gain_1_s", 0, kInf, false, true, false},
-    {"hover_hold.max_tilt_rad", 0, 1.2, true, false, false},
-    {"hover_hold.max_bodyrate_rad_s", 0, kInf, true, true, false},
-    // vehicle
-    {"mass_kg", 0, kInf, true, true, false},
-    {"inertia_kg_m2.x", 0, kInf, true, true, false},
-    {"inertia_kg_m2.y", 0, kInf, true, true, false},
-    {"inertia_kg_m2.z", 0, kInf, true, true, false},
-    {"arm_length_m", 0, kInf, true, true, false},
-    {"rotor_torque_constant_m", 0, kInf, true, true, false},
-    {"motor_min_thrust_n", 0, kInf, false, true, false},
-    {"motor_max_thrust_n", 0, kInf, true, true, false},
-    // PX4 link, reference
-    {"hover_thrust_normalised", 0, 1, true, false, false},
-    {"hover_yaw_deg", -360, 360, false, false, false},
-};
-
-const Range* findRange(const std::string& component) {
-  for (const Range& r : kRanges)
-    if (component == r.key) return &r;
-  return nullptr;
+const ValueRange* findRange(const std::string& component) {
+  const char* key = component.c_str();
+  if (const ValueRange* r = findControllerRange(key)) return r;
+  if (const ValueRange* r = pampc::findRange(kVehicleRanges, key)) return r;
+  return pampc::findRange(kBoardRanges, key);
 }
 
 std::string formatNumber(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.9g", v);
   return buf;
-}
-
-// "" when v is inside; else what it must be.
-std::string rangeViolation(const Range& r, double v) {
-  if (r.integer && v != std::floor(v)) return "must be an integer";
-  const bool low = r.lo_open ? !(v > r.lo) : !(v >= r.lo);
-  const bool high = r.hi_open ? !(v < r.hi) : !(v <= r.hi);
-  if (!low && !high) return "";
-  std::string lo = r.lo == -kInf ? "" : (r.lo_open ? "> " : ">= ") + formatNumber(r.lo);
-  std::string hi = r.hi == kInf ? "" : (r.hi_open ? "< " : "<= ") + formatNumber(r.hi);
-  if (r.integer && r.lo == 0 && r.hi == 1) return "must be 0 or 1";
-  if (!lo.empty() && !hi.empty()) return "must be " + lo + " and " + hi;
-  return "must be " + (lo.empty() ? hi : lo);
 }
 
 std::string trim(const std::string& t) {
@@ -201,26 +117,9 @@ std::string canonical(const std::string& key) {
 // One scalar slot, by canonical name. False: unknown.
 template <typename S>
 bool setScalar(BoardSettings<S>& s, const std::string& name, double v) {
-  VehicleParams<S>& veh = s.vehicle;
-  struct VehEntry {
-    const char* name;
-    S* slot;
-  };
-  const VehEntry vehicle[] = {
-      {"mass_kg", &veh.mass_kg},
-      {"inertia_kg_m2.x", &veh.inertia_kg_m2[0]},
-      {"inertia_kg_m2.y", &veh.inertia_kg_m2[1]},
-      {"inertia_kg_m2.z", &veh.inertia_kg_m2[2]},
-      {"arm_length_m", &veh.arm_length_m},
-      {"rotor_torque_constant_m", &veh.rotor_torque_constant_m},
-      {"motor_min_thrust_n", &veh.motor_min_thrust_n},
-      {"motor_max_thrust_n", &veh.motor_max_thrust_n},
-  };
-  for (const VehEntry& e : vehicle) {
-    if (name == e.name) {
-      *e.slot = static_cast<S>(v);
-      return true;
-    }
+  if (S* slot = pampc::detail::vehicleSlot(s.vehicle, name.c_str())) {
+    *slot = static_cast<S>(v);
+    return true;
   }
   if (name == "hover_thrust_normalised") {
     s.hover_thrust_normalised = v;
@@ -286,10 +185,9 @@ bool applySetting(BoardSettings<S>& s, const std::string& key, const std::string
     return false;
   }
   for (std::size_t i = 0; i < slots.size(); ++i) {
-    const Range* r = findRange(slots[i]);
-    const std::string why = r != nullptr ? rangeViolation(*r, numbers[i]) : "";
-    if (!why.empty()) {
-      reason = "'" + slots[i] + "' = " + formatNumber(numbers[i]) + " is out of range: " + why;
+    const ValueRange* r = findRange(slots[i]);
+    if (r != nullptr && !contains(*r, numbers[i])) {
+      reason = "'" + slots[i] + "' = " + formatNumber(numbers[i]) + " is out of range: " + r->must;
       return false;
     }
   }
@@ -355,8 +253,8 @@ bool validateSettings(const BoardSettings<S>& s, std::string& reason) {
     reason = std::string("vehicle parameters: ") + (why ? why : "refused");
     return false;
   }
-  if (!(s.hover_thrust_normalised > 0.0 && s.hover_thrust_normalised <= 1.0)) {
-    reason = "hover_thrust_normalised must lie in (0, 1]";
+  if (!contains(kHoverThrustRange, s.hover_thrust_normalised)) {
+    reason = kHoverThrustRange.message;
     return false;
   }
   if (!thrustChainAgrees(s, reason)) return false;

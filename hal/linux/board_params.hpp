@@ -19,7 +19,8 @@
 //               without them the vehicle holds where it is at the first estimate
 //
 // Errors: every bad line is reported as "FILE:LINE: reason" (syntax, unknown key, duplicate
-// key, not a number, wrong number of values, value out of range); then the complete set is
+// key, not a number, wrong number of values, value out of range: the firmware's own range of the
+// key, firmware/common/value_range.hpp, the tables validate() uses); then the complete set is
 // checked for consistency (min_thrust < max_thrust, whole horizon nodes, unit q_B_C, ...).
 // Reading works on a copy: on any error nothing is applied.
 #pragma once

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hal/linux/board_params.hpp"
+#include "tests/support/value_range_probe.hpp"
 
 namespace {
 
@@ -130,19 +131,19 @@ TEST(BoardParams, AWrongNumberOfVectorValuesIsRefused) {
 
 TEST(BoardParams, AnOutOfRangeValueIsRefusedWithItsRange) {
   EXPECT_EQ(onlyError("Q_pos_xy = -1\n"),
-            "board.conf:1: 'Q_pos_xy' = -1 is out of range: must be >= 0 and <= 100000000");
+            "board.conf:1: 'Q_pos_xy' = -1 is out of range: must lie in [0, 1e8]");
   EXPECT_EQ(onlyError("R_thrust = 0\n"),
-            "board.conf:1: 'R_thrust' = 0 is out of range: must be > 0 and <= 100000000");
-  // the float-safe weight range (controller_params.hpp kMaxCostWeight)
+            "board.conf:1: 'R_thrust' = 0 is out of range: must lie in (0, 1e8]");
+  // the float-safe weight range (firmware/ocp/pampc_param_ranges.hpp kMaxCostWeight)
   EXPECT_EQ(onlyError("Q_perception = 2e8\n"),
-            "board.conf:1: 'Q_perception' = 200000000 is out of range: must be >= 0 and <= 100000000");
+            "board.conf:1: 'Q_perception' = 200000000 is out of range: must lie in [0, 1e8]");
   EXPECT_EQ(onlyError("mass_kg = 0\n"), "board.conf:1: 'mass_kg' = 0 is out of range: must be > 0");
   EXPECT_EQ(onlyError("hover_thrust_normalised = 1.2\n"),
-            "board.conf:1: 'hover_thrust_normalised' = 1.2 is out of range: must be > 0 and <= 1");
+            "board.conf:1: 'hover_thrust_normalised' = 1.2 is out of range: must lie in (0, 1]");
   EXPECT_EQ(onlyError("perception_enabled = 2\n"),
             "board.conf:1: 'perception_enabled' = 2 is out of range: must be 0 or 1");
   EXPECT_EQ(onlyError("integrator_substeps = 2.5\n"),
-            "board.conf:1: 'integrator_substeps' = 2.5 is out of range: must be an integer");
+            "board.conf:1: 'integrator_substeps' = 2.5 is out of range: must be an integer in [1, 16]");
   EXPECT_EQ(onlyError("inertia_kg_m2 = 0.001, -0.001, 0.002\n"),
             "board.conf:1: 'inertia_kg_m2.y' = -0.001 is out of range: must be > 0");
 }
@@ -218,6 +219,51 @@ TEST(BoardParams, AMissingFileIsAnErrorNamingIt) {
   EXPECT_FALSE(readSettingsFile("/nonexistent/pampc.conf", s, errors));
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_EQ(errors[0].rfind("/nonexistent/pampc.conf: cannot open the parameter file", 0), 0u) << errors[0];
+}
+
+// Every range entry of the firmware's tables (controller, OCP, disturbance observer, vehicle) is
+// enforced by the file's line check with the firmware's own words: one step outside is refused
+// naming the file line, the key and the range (as validate() refuses it); one step inside is
+// accepted on its line (the complete set may still refuse a relation).
+TEST(BoardParams, EveryFirmwareRangeEntryIsEnforcedOnItsLineJustOutsideAndJustInside) {
+  std::vector<const pampc::ValueRange*> all;
+  for (const pampc::ValueRange& r : pampc::kWeightRanges) all.push_back(&r);
+  for (const pampc::ValueRange& r : pampc::kBoundRanges) all.push_back(&r);
+  for (const pampc::ValueRange& r : pampc::kCameraRanges) all.push_back(&r);
+  for (const pampc::ValueRange& r : pampc::kOcpSettingRanges) all.push_back(&r);
+  for (const pampc::ValueRange& r : pampc::kDisturbanceRanges) all.push_back(&r);
+  for (const pampc::ValueRange& r : pampc::kControllerRanges) all.push_back(&r);
+  for (const pampc::ValueRange& r : pampc::kVehicleRanges) all.push_back(&r);
+  char text[64];
+  for (const pampc::ValueRange* r : all) {
+    const pampc::test::RangeProbe<double> values = pampc::test::probe<double>(*r);
+    for (double v : values.outside) {
+      std::snprintf(text, sizeof text, "%.17g", v);
+      const std::string e = onlyError(std::string(r->key) + " = " + text + "\n");
+      EXPECT_EQ(e.rfind("board.conf:1: '" + std::string(r->key) + "' = ", 0), 0u) << e;
+      EXPECT_NE(e.find(std::string("is out of range: ") + r->must), std::string::npos) << e;
+    }
+    for (double v : values.inside) {
+      std::snprintf(text, sizeof text, "%.17g", v);
+      BoardSettings<double> s;
+      std::string reason;
+      EXPECT_TRUE(pampc::board::applySetting(s, r->key, text, reason)) << r->key << " = " << text << ": " << reason;
+    }
+  }
+}
+
+// The board file refuses what validate() refuses and no more on each line: the vehicle's
+// parameters and the board's own keys (PX4 link, hover reference) are the only ranges it adds.
+TEST(BoardParams, TheBoardOnlyKeysKeepTheirRanges) {
+  EXPECT_EQ(onlyError("hover_yaw_deg = 360.5\n"),
+            "board.conf:1: 'hover_yaw_deg' = 360.5 is out of range: must lie in [-360, 360]");
+  EXPECT_EQ(onlyError("hover_thrust_normalised = 0\n"),
+            "board.conf:1: 'hover_thrust_normalised' = 0 is out of range: must lie in (0, 1]");
+  BoardSettings<double> s;
+  std::string reason;
+  EXPECT_TRUE(pampc::board::applySetting(s, "hover_thrust_normalised", "1", reason)) << reason;
+  EXPECT_TRUE(pampc::board::applySetting(s, "hover_yaw_deg", "-360", reason)) << reason;
+  EXPECT_TRUE(pampc::board::applySetting(s, "p_B_C", "-5, 0, 5", reason)) << reason;  // no range
 }
 
 }  // namespace
