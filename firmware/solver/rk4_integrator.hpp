@@ -52,19 +52,20 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kDense> {
   }
 
   // x_next = F(x, u) and A = dF/dx, B = dF/du, by the recursion of the file comment:
-  //   K_i = f_x(x_i) G_i + [0 f_u(x_i)],  G_1 = G, G_2 = G_3 = G + h/2 K_{i-1}, G_4 = G + h K_3
+  //   K_i = f_x(x_i) G_i + [0 f_u(x_i)],
+  //   G_1 = G,  G_i = G + h/2 K_{i-1} (i = 2, 3),  G_4 = G + h K_3,
   //   G += h/6 (K_1 + 2 K_2 + 2 K_3 + K_4),  G = [I 0] at the start; [A B] = G at the end.
   static void simulateWithSensitivities(const Ocp& ocp, const State& x, const Input& u, S dt_s,
                                         int substeps, State& x_next, MatA& A, MatB& B) {
     const S h = dt_s / S(substeps);
-    State x_sub = x;   // NX: the state at the start of the current substep
-    State k;           // NX: k_i = f(x_i), the RK4 slope at the current stage point
-    State k_sum;       // NX: k_1 + 2 k_2 + 2 k_3 + k_4, accumulated stage by stage
-    State x_stage;     // NX: the stage point x_i = x_sub + (h/2 or h) k_{i-1}
-    Sens sens;             // NX x (NX + NU): G = d x_sub / d[x0, u]
-    Sens sens_slope;       // NX x (NX + NU): K_i = f_x G_i + [0 f_u] at the current stage point
-    Sens sens_slope_sum;   // NX x (NX + NU): K_1 + 2 K_2 + 2 K_3 + K_4
-    Sens sens_at_stage;    // NX x (NX + NU): G_i = G + (h/2 or h) K_{i-1}
+    State x_sub = x;  // NX: the state at the start of the current substep
+    State k;          // NX: k_i = f(x_i), the RK4 slope at the current stage point
+    State k_sum;      // NX: k_1 + 2 k_2 + 2 k_3 + k_4, accumulated stage by stage
+    State x_stage;    // NX: the stage point x_i = x_sub + (h/2 or h) k_{i-1}
+    Sens sens;            // NX x (NX + NU): G = d x_sub / d[x0, u]
+    Sens sens_slope;      // NX x (NX + NU): K_i = f_x G_i + [0 f_u] at the current stage point
+    Sens sens_slope_sum;  // NX x (NX + NU): K_1 + 2 K_2 + 2 K_3 + K_4
+    Sens sens_at_stage;   // NX x (NX + NU): G_i = G + (h/2 or h) K_{i-1}
     MatA fx;  // NX x NX: df/dx at the current stage point
     MatB fu;  // NX x NU: df/du at the current stage point
     sens.setZero();
@@ -163,7 +164,7 @@ struct Rk4Integrator<Ocp, DynamicsStructure::kQuadrotor> {
   using MatA = Mat<S, NX, NX>;
   using MatB = Mat<S, NX, NU>;
 
-  // x_next = F(x, u): the state map has no structure to exploit, the dense kernel's.
+  // x_next = F(x, u), the dense kernel's (without sensitivities there is nothing to skip).
   static void simulate(const Ocp& ocp, const State& x, const Input& u, S dt_s, int substeps,
                        State& x_next) {
     Rk4Integrator<Ocp, DynamicsStructure::kDense>::simulate(ocp, x, u, dt_s, substeps, x_next);
