@@ -3,8 +3,8 @@
 // 1/2 sum r'Wr + 1/2 r_N'W_N r_N, the same hard input bounds, and the soft state bounds as
 // slack variables: x[idx] + s_lo >= lb, x[idx] - s_up <= ub, s >= 0, cost 1/2 rho s^2
 // (which equals the SQP's 1/2 rho max(0, .)^2 at the optimum over s).
-// Exact first derivatives: residual Jacobians from the OCP, dF/d(x, u) from a plain dense RK4
-// chain rule written here (independent of the product's structured kernel). Hessian: the
+// Exact first derivatives: residual Jacobians from the OCP, dF/d(x, u) from the RK4 step of the
+// augmented system [x; G] (referenceRk4 below: independent of the product's structured kernel). Hessian: the
 // Gauss-Newton Hessian of the cost (J'WJ per stage, rho on the slacks) without the constraint
 // curvature (gauss_newton_hessian = true), or Ipopt's limited-memory quasi-Newton. Neither
 // changes the KKT point Ipopt converges to, only how fast.
@@ -15,47 +15,48 @@
 #include <Eigen/Dense>
 #include <vector>
 
+#include "firmware/model/rk4_step.hpp"
+
 namespace pampc {
 namespace test {
 
-// Plain RK4 with dense sensitivities, independent of firmware/solver/rk4_integrator.hpp.
+// The shooting map and its dense sensitivities G = dx/d[x0, u], as the RK4 step of
+// firmware/model/rk4_step.hpp on the augmented system y = [x; vec(G)],
+//   x' = f(x, u),  G' = f_x G + [0 f_u]:
+// the code base's one RK4 formula, but none of firmware/solver/rk4_integrator.hpp's structured
+// sensitivity kernels, which this oracle checks.
 template <class Ocp>
 void referenceRk4(const Ocp& ocp, const Eigen::Matrix<double, Ocp::kNx, 1>& x0,
                   const Eigen::Matrix<double, Ocp::kNu, 1>& u,
                   Eigen::Matrix<double, Ocp::kNx, 1>& x1,
                   Eigen::Matrix<double, Ocp::kNx, Ocp::kNx + Ocp::kNu>& J) {
   constexpr int NX = Ocp::kNx, NU = Ocp::kNu, NZ = NX + NU;
+  constexpr int NA = NX + NX * NZ;  // x and the column-major G
   using V = Eigen::Matrix<double, NX, 1>;
   using M = Eigen::Matrix<double, NX, NZ>;
+  using A = Eigen::Matrix<double, NA, 1>;
+  const auto augmented = [&ocp, &u](double, const A& y, A& ydot) {
+    const V x = y.template head<NX>();
+    const Eigen::Map<const M> G(y.data() + NX);
+    V xdot;
+    Eigen::Matrix<double, NX, NX> fx;
+    Eigen::Matrix<double, NX, NU> fu;
+    ocp.dynamicsWithJacobians(x, u, xdot, fx, fu);
+    ydot.template head<NX>() = xdot;
+    Eigen::Map<M> Gdot(ydot.data() + NX);
+    Gdot = fx * G;
+    Gdot.template rightCols<NU>() += fu;
+  };
+  A y;
+  y.template head<NX>() = x0;
+  Eigen::Map<M> G0(y.data() + NX);
+  G0.setZero();
+  G0.template leftCols<NX>().setIdentity();
   const int m = ocp.integratorSubsteps();
   const double h = ocp.dt() / m;
-  V x = x0;
-  M G = M::Zero();
-  G.template leftCols<NX>().setIdentity();  // d x / d [x0, u]
-  const double c[4] = {0.0, 0.5, 0.5, 1.0};
-  const double b[4] = {1.0 / 6, 2.0 / 6, 2.0 / 6, 1.0 / 6};
-  for (int s = 0; s < m; ++s) {
-    V k_prev = V::Zero(), x_next = x;
-    M dk_prev = M::Zero(), G_next = G;
-    for (int j = 0; j < 4; ++j) {
-      const V xs = x + c[j] * h * k_prev;
-      const M dxs = G + c[j] * h * dk_prev;
-      V k;
-      Eigen::Matrix<double, NX, NX> fx;
-      Eigen::Matrix<double, NX, NU> fu;
-      ocp.dynamicsWithJacobians(xs, u, k, fx, fu);
-      M dk = fx * dxs;
-      dk.template rightCols<NU>() += fu;
-      x_next += b[j] * h * k;
-      G_next += b[j] * h * dk;
-      k_prev = k;
-      dk_prev = dk;
-    }
-    x = x_next;
-    G = G_next;
-  }
-  x1 = x;
-  J = G;
+  for (int s = 0; s < m; ++s) rk4Step(augmented, h, y);
+  x1 = y.template head<NX>();
+  J = Eigen::Map<const M>(y.data() + NX);
 }
 
 template <class Ocp>
