@@ -1,5 +1,7 @@
 #include "sim/run_log.hpp"
 
+#include "firmware/messages/controller_io.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -44,6 +46,8 @@ Summary summarise(const std::vector<TickRow>& rows) {
   int visible = 0, speed_n = 0, min_feat = rows.front().tracked_features, since_first = 0;
   double reproj = 0, speed = 0, se = 0, feats = 0;
   std::vector<double> rti;
+  double qp_iter = 0;
+  int qp_ticks = 0;
   for (const TickRow& r : rows) {
     if (r.poi_visible) {
       ++visible;
@@ -68,6 +72,10 @@ Summary summarise(const std::vector<TickRow>& rows) {
     if (!r.cmd_in_bounds) ++s.commands_out_of_bounds;
     if (r.fallback) ++s.fallback_ticks;
     if (!r.init_tick) rti.push_back(r.total_us);
+    if (!r.init_tick && r.cmd_source == static_cast<int>(CommandSource::kPampc)) {
+      qp_iter += r.qp_iterations;
+      ++qp_ticks;
+    }
     feats += r.tracked_features;
     if (r.landmarks_total > 0 && r.landmarks_tracked == r.landmarks_total) ++all_landmarks;
     min_feat = std::min(min_feat, r.tracked_features);
@@ -79,6 +87,7 @@ Summary summarise(const std::vector<TickRow>& rows) {
   s.position_rmse_m = std::sqrt(se / rows.size());
   s.final_position_error_m = (rows.back().p_m - rows.back().ref_p_m).norm();
   s.rti_time_us = statsOf(rti);
+  s.qp_iterations_mean = qp_ticks ? qp_iter / qp_ticks : 0.0;
   s.mean_tracked_features = feats / rows.size();
   s.min_tracked_features = min_feat;
   s.all_landmarks_tracked_fraction = static_cast<double>(all_landmarks) / rows.size();
@@ -99,7 +108,7 @@ void writeLogCsv(const std::string& path, const std::vector<TickRow>& rows) {
                "poi_image_speed_px_s,tracked_features,vio_drift_m,feedback_us,prepare_us,total_us,init_tick,"
                "motor0_n,motor1_n,motor2_n,motor3_n,cam_axis_x,cam_axis_y,cam_axis_z,"
                "poi_meas_stamp_s,poi_meas_x,poi_meas_y,poi_meas_z,poi_meas_vx,poi_meas_vy,poi_meas_vz,"
-               "poi_meas_valid,cmd_edge_flags,dist_ax,dist_ay,dist_az,landmarks_tracked,solver_layer\n");
+               "poi_meas_valid,cmd_edge_flags,dist_ax,dist_ay,dist_az,landmarks_tracked,solver_layer,qp_iterations\n");
   for (const TickRow& r : rows) {
     const Eigen::Vector3d rpy = rollPitchYaw(r.q) * 180 / M_PI;
     std::fprintf(f, "%.4f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.3f,",
@@ -123,8 +132,8 @@ void writeLogCsv(const std::string& path, const std::vector<TickRow>& rows) {
     std::fprintf(f, "%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,", r.poi_meas_stamp_s, r.poi_meas_w_m.x(),
                  r.poi_meas_w_m.y(), r.poi_meas_w_m.z(), r.poi_meas_v_m_s.x(), r.poi_meas_v_m_s.y(),
                  r.poi_meas_v_m_s.z(), r.poi_meas_valid ? 1 : 0);
-    std::fprintf(f, "%d,%.4f,%.4f,%.4f,%d,%d\n", r.cmd_edge_flags, r.disturbance_w_m_s2.x(), r.disturbance_w_m_s2.y(),
-                 r.disturbance_w_m_s2.z(), r.landmarks_tracked, r.solver_layer);
+    std::fprintf(f, "%d,%.4f,%.4f,%.4f,%d,%d,%d\n", r.cmd_edge_flags, r.disturbance_w_m_s2.x(), r.disturbance_w_m_s2.y(),
+                 r.disturbance_w_m_s2.z(), r.landmarks_tracked, r.solver_layer, r.qp_iterations);
   }
   std::fclose(f);
 }
@@ -180,6 +189,7 @@ std::string summaryJson(const Summary& s) {
     << "  \"mean_tracked_features\": " << num(s.mean_tracked_features) << ",\n"
     << "  \"min_tracked_features\": " << s.min_tracked_features << ",\n"
     << "  \"all_landmarks_tracked_fraction\": " << num(s.all_landmarks_tracked_fraction) << ",\n"
+    << "  \"qp_iterations_mean\": " << num(s.qp_iterations_mean) << ",\n"
     << "  \"final_vio_drift_m\": " << num(s.final_vio_drift_m) << ",\n"
     << "  \"wall_time_s\": " << num(s.wall_time_s) << ",\n"
     << "  \"ticks_over_budget\": " << s.ticks_over_budget << ",\n"

@@ -35,6 +35,7 @@ struct TickRow {
   int fallback_reasons = 0;
   int solver_status = 0;
   int solver_layer = 0;  // StatusLayer that decided solver_status
+  int qp_iterations = 0;  // working-set changes of this tick's QP (meaningful on PAMPC ticks)
   bool solver_usable = true;
   bool cmd_finite = true;
   bool cmd_in_bounds = true;
@@ -87,6 +88,7 @@ struct Summary {
   double max_pitch_deg = 0, max_tilt_deg = 0, max_altitude_gain_m = 0;
   int solver_failures = 0;
   Stats rti_time_us;
+  double qp_iterations_mean = 0;  // over the ticks PAMPC flew (not the initialising one)
   // before the output clamp (a figure that can fail); the ticks the clamp acted on
   int commands_non_finite = 0, commands_out_of_bounds = 0, fallback_ticks = 0;
   int output_clamped_ticks = 0;

@@ -245,6 +245,7 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
     row.fallback_reasons = cmd.fallback_reasons;
     row.solver_status = static_cast<int>(cmd.solver_status);
     row.solver_layer = static_cast<int>(cmd.status_layer);
+    row.qp_iterations = flight->controller().solver().lastQpIterations();
     row.solver_usable = (cmd.fallback_reasons & kFallbackSolverFailed) == 0;
     // counted on what the controller produced, before its output clamp (DESIGN.md contract)
     row.cmd_finite = (cmd.edge_flags & kEdgeNonFinite) == 0 && std::isfinite(cmd.thrust_m_s2) &&

@@ -81,6 +81,12 @@ struct ControllerParams {
   bool disturbance_observer = true;
   DisturbanceObserverParams<S> disturbance;
 
+  // Warm start of each preparation: 0 = shift the last solution by round(control_period_s /
+  // dt_s) whole nodes (0 at 100 Hz with 0.1 s nodes: never moved in time); 1 = shift it by the
+  // time that really elapsed since its node 0, whole nodes and the rest interpolated
+  // (SqpRti::shiftByFraction), for any ratio of tick period to node spacing.
+  bool warm_start_time_shift = false;
+
   // initialise(): SQP iterations and tolerance of the solve to convergence.
   int init_max_iterations = 20;
   S init_tolerance = S(1e-4);
@@ -135,6 +141,7 @@ inline constexpr ValueRange kControllerRanges[] = {
     PAMPC_RANGE_AT_LEAST("shifted_solution_max_age_s", 0),  // s; and <= horizon_s
     PAMPC_RANGE_LEFT_OPEN("estimate_quaternion_norm_tolerance", 0, 0.5),
     PAMPC_RANGE_FLAG("disturbance_observer"),
+    PAMPC_RANGE_FLAG("warm_start_time_shift"),
     PAMPC_RANGE_INTEGER("init_max_iterations", 1, 1000),
     PAMPC_RANGE_ABOVE("init_tolerance", 0),
     PAMPC_RANGE_AT_LEAST("hover_hold.attitude_gain_1_s", 0),
@@ -160,7 +167,8 @@ inline const ValueRange* findControllerRange(const char* name) {
 // and horizon_s, dt_s, control_period_s, perception_enabled (0 / 1),
 // heading_to_poi (0 / 1), perception_residual (0 image plane / 1 bearing),
 // perception_weight_unit (0 normalised / 1 pixel),
-// integrator_substeps, gravity_m_s2, disturbance_observer (0 / 1), disturbance_time_constant_s,
+// integrator_substeps, gravity_m_s2, disturbance_observer (0 / 1), warm_start_time_shift (0 / 1),
+// disturbance_time_constant_s,
 // disturbance_max_m_s2, disturbance_max_rate_m_s3,
 // latency_compensation_s, poi_hold_s, poi_stale_timeout_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
 // estimate_quaternion_norm_tolerance, init_max_iterations, init_tolerance,
@@ -232,6 +240,10 @@ Status setParameter(ControllerParams<S>& p, const char* name, double value) {
     p.disturbance_observer = (value != 0.0);
     return Status::kOk;
   }
+  if (std::strcmp(name, "warm_start_time_shift") == 0) {
+    p.warm_start_time_shift = (value != 0.0);
+    return Status::kOk;
+  }
   if (std::strcmp(name, "perception_residual") == 0) {
     p.perception_residual = static_cast<int>(value);
     return Status::kOk;
@@ -268,6 +280,10 @@ bool getParameter(const ControllerParams<S>& p, const char* name, double* value)
   }
   if (std::strcmp(name, "disturbance_observer") == 0) {
     *value = p.disturbance_observer ? 1.0 : 0.0;
+    return true;
+  }
+  if (std::strcmp(name, "warm_start_time_shift") == 0) {
+    *value = p.warm_start_time_shift ? 1.0 : 0.0;
     return true;
   }
   if (std::strcmp(name, "perception_residual") == 0) {

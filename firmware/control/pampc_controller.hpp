@@ -189,6 +189,10 @@ class PampcController {
   // Forward simulation of hover from x (after a failure or a long fallback), then linearise.
   void reinitialise(const State& x, S t_now_s);
 
+  // Moves the solver's trajectories to start at t_next_s (warm_start_time_shift), or by
+  // round(control_period_s / dt_s) whole nodes.
+  void shiftWarmStart(S t_next_s);
+
   // An estimator reset shows as a position jump this large against the model's prediction (m).
   static constexpr S kEstimatorResetJumpM = S(0.3);
 
@@ -253,6 +257,7 @@ class PampcController {
   bool overrun_pending_ = false;
   bool inject_failure_ = false;
   StatusLayer prepare_layer_ = StatusLayer::kController;
+  S node0_t_s_ = S(0);  // the controller time the solver's node 0 stands for
 };
 
 // ---- Member definitions ----
@@ -300,6 +305,7 @@ Status PampcController<S, N_MAX, K_MAX>::initialise(const StateEstimate<S>& est)
   estimate_reset_counter_ = est.reset_counter;
   const S t0 = est.stamp_s;
   updateNodes(t0);
+  node0_t_s_ = t0;
   (void)ocp_.holdFieldOfViewFrom(x);
   Status s = solver_.initialise(ocp_, x, hoverInput());
   if (s != Status::kOk) return s;
@@ -433,9 +439,9 @@ Status PampcController<S, N_MAX, K_MAX>::prepare(S t_now_s) {
     ++counters_.prepare_failures;
     return Status::kNonFiniteInput;
   }
-  const int shifts = static_cast<int>(std::round(params_.control_period_s / params_.dt_s));
-  for (int k = 0; k < shifts && k < solver_.horizonNodes(); ++k) solver_.shift(ocp_);
-  updateNodes(t_now_s + params_.control_period_s);
+  const S t_next_s = t_now_s + params_.control_period_s;
+  shiftWarmStart(t_next_s);
+  updateNodes(t_next_s);
   (void)ocp_.holdFieldOfViewFrom(solver_.state(0));
   const Status s = solver_.prepare(ocp_);
   prepare_layer_ = solver_.lastStatusLayer();
@@ -546,6 +552,7 @@ void PampcController<S, N_MAX, K_MAX>::reinitialise(const State& x, S t_now_s) {
   ++counters_.reinitialisations;
   resetDisturbance();
   updateNodes(t_now_s);
+  node0_t_s_ = t_now_s;
   (void)ocp_.holdFieldOfViewFrom(x);
   if (solver_.initialise(ocp_, x, hoverInput()) != Status::kOk) return;
   if (!isUsable(solver_.prepare(ocp_))) return;
@@ -565,6 +572,25 @@ void PampcController<S, N_MAX, K_MAX>::observeDisturbance(const State& x, S stam
     case Innovation::kUpdated: applyDisturbance(); break;
     case Innovation::kNone: break;
   }
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::shiftWarmStart(S t_next_s) {
+  const int n = solver_.horizonNodes();
+  if (!params_.warm_start_time_shift) {
+    const int shifts = static_cast<int>(std::round(params_.control_period_s / params_.dt_s));
+    for (int k = 0; k < shifts && k < n; ++k) solver_.shift(ocp_);
+    node0_t_s_ = t_next_s;
+    return;
+  }
+  // time backwards or repeated: nothing to move; beyond the horizon: the whole of it
+  const S nodes = (t_next_s - node0_t_s_) / params_.dt_s;
+  node0_t_s_ = t_next_s;
+  if (!(nodes > S(0))) return;
+  const S whole = std::floor(nodes);
+  const int k_max = whole < S(n) ? static_cast<int>(whole) : n;
+  for (int k = 0; k < k_max; ++k) solver_.shift(ocp_);
+  if (k_max < n) solver_.shiftByFraction(nodes - whole);
 }
 
 // Compiled once in control_instantiations.cpp; other translation units link them. K = 2 is the

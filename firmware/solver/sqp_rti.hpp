@@ -86,6 +86,14 @@ class SqpRti {
   // Drops node 0 and appends a node by simulating the last input; shifts the QP working set.
   void shift(const Ocp& ocp);
 
+  // Moves the trajectories by fraction (in (0, 1)) of a node interval, for a tick period that is
+  // not a whole number of nodes: x_i <- x_i + f (x_{i+1} - x_i) and, for the zero-order-hold
+  // inputs, u_i <- (1 - f) u_i + f u_{i+1} (the constant closest to the shifted input over the
+  // interval); the last node is extrapolated along the last interval, the last input held. The
+  // QP working set stays (the same nodes still hold the same bounds, mostly). Outside (0, 1),
+  // or not initialised: nothing.
+  void shiftByFraction(S fraction);
+
   // Full SQP: prepare/feedback with the same x_hat until the step's max-norm is below tol.
   Status solveToConvergence(const Ocp& ocp, const State& x_hat, int max_iterations, S tol);
 
@@ -383,6 +391,18 @@ void SqpRti<Ocp, Qp>::shift(const Ocp& ocp) {
   if (x_next.allFinite()) t.x[n] = x_next;  // else keep the old end node (still finite)
   prepared_ = false;
   qp_.shiftWorkingSet();
+}
+
+template <class Ocp, class Qp>
+void SqpRti<Ocp, Qp>::shiftByFraction(S fraction) {
+  if (!initialised_ || !(fraction > S(0)) || !(fraction < S(1))) return;
+  Traj& t = traj_[active_];
+  const int n = n_;
+  const State last_step = t.x[n] - t.x[n - 1];
+  for (int i = 0; i < n; ++i) t.x[i] += fraction * (t.x[i + 1] - t.x[i]);
+  t.x[n] += fraction * last_step;
+  for (int i = 0; i + 1 < n; ++i) t.u[i] += fraction * (t.u[i + 1] - t.u[i]);
+  prepared_ = false;
 }
 
 template <class Ocp, class Qp>

@@ -475,6 +475,38 @@ TYPED_TEST(PampcControllerTest, EveryCommandNamesTheLayerThatDecidedItsStatus) {
   EXPECT_EQ(fresh->lastPrepareLayer(), StatusLayer::kController);
 }
 
+// warm_start_time_shift: the warm start follows the time that elapsed, at 100 Hz (a tenth of a
+// node per tick) and at 20 Hz (half a node), and with jittered ticks: PAMPC flies every tick to
+// the setpoint, within the bounds.
+TYPED_TEST(PampcControllerTest, TimeShiftedWarmStartFliesAtAnyTickRate) {
+  using S = TypeParam;
+  for (const S period : {S(0.01), S(0.05)}) {
+    ControllerParams<S> p;
+    p.warm_start_time_shift = true;
+    p.control_period_s = period;
+    StateEstimate<S> est = this->plant.estimate(this->t);
+    auto c = std::make_unique<Controller<S>>();
+    const char* why = nullptr;
+    ASSERT_EQ(c->configure(p, &why), Status::kOk) << why;
+    c->setHoverReference(Vec3<S>(S(0.5), S(0), S(1)), S(0), false);
+    ASSERT_EQ(c->initialise(est), Status::kOk);
+    test::ModelPlant<S> plant{Vec3<S>(S(0), S(0), S(1))};
+    S t = this->t;
+    const int ticks = static_cast<int>(S(3) / period);
+    for (int k = 0; k < ticks; ++k) {
+      const S jitter = (k % 3 == 0) ? S(0.2) * period : S(0);  // late ticks now and then
+      const RateCommand<S> cmd = c->feedback(plant.estimate(t), this->poi, t);
+      ASSERT_EQ(cmd.source, CommandSource::kPampc) << "period " << period << " tick " << k;
+      expectSafe(cmd, p);
+      ASSERT_TRUE(isUsable(c->prepare(t)));
+      plant.step(cmd, period + jitter);
+      t += period + jitter;
+    }
+    EXPECT_NEAR(plant.x[sx::kPos], S(0.5), S(0.05)) << "period " << period;
+    EXPECT_NEAR(plant.x[sx::kPos + 2], S(1), S(0.05)) << "period " << period;
+  }
+}
+
 // --- time and state edge cases (issue 15) ------------------------------------------------
 
 // The same tick time twice, time going backwards, and jittered ticks: every command finite and

@@ -208,5 +208,37 @@ TEST(SqpRtiPampc, StatusLayerSaysWhichLayerDecidedTheStatus) {
   EXPECT_EQ(sqp->lastStatusLayer(), StatusLayer::kQp);
 }
 
+// A fraction of a node interval: states interpolated, zero-order-hold inputs averaged with the
+// next, the last node extrapolated, the last input held; outside (0, 1) nothing moves.
+TEST(SqpRtiPampc, ShiftByFractionInterpolatesTheTrajectories) {
+  auto sqp = std::make_unique<Solver<double>>();
+  auto ocp = std::make_unique<Ocp<double>>();
+  Scenario<double> sc;
+  ASSERT_EQ(ocp->setHorizon(20, 0.1), Status::kOk);
+  Vec<double, kNx> x = sc.initialState();
+  x[sx::kPos] -= 1.0;  // a trajectory that moves
+  sc.setReferences(*ocp, 0.0);
+  ASSERT_EQ(sqp->initialise(*ocp, x, sc.referenceInput()), Status::kOk);
+  ASSERT_TRUE(isUsable(sqp->solveToConvergence(*ocp, x, 10, 1e-6)));
+  std::array<Vec<double, kNx>, 21> xs;
+  std::array<Vec<double, kNu>, 20> us;
+  for (int i = 0; i <= 20; ++i) xs[i] = sqp->state(i);
+  for (int i = 0; i < 20; ++i) us[i] = sqp->input(i);
+  sqp->shiftByFraction(0.0);
+  sqp->shiftByFraction(1.0);
+  sqp->shiftByFraction(std::numeric_limits<double>::quiet_NaN());
+  for (int i = 0; i <= 20; ++i) ASSERT_EQ(sqp->state(i), xs[i]);
+  sqp->shiftByFraction(0.25);
+  for (int i = 0; i < 20; ++i)
+    EXPECT_LT((sqp->state(i) - (0.75 * xs[i] + 0.25 * xs[i + 1])).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((sqp->state(20) - (xs[20] + 0.25 * (xs[20] - xs[19]))).cwiseAbs().maxCoeff(), 1e-12);
+  for (int i = 0; i < 19; ++i)
+    EXPECT_LT((sqp->input(i) - (0.75 * us[i] + 0.25 * us[i + 1])).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(sqp->input(19), us[19]);
+  // the RTI goes on from the shifted warm start
+  ASSERT_EQ(sqp->prepare(*ocp), Status::kOk);
+  EXPECT_TRUE(isUsable(sqp->feedback(*ocp, sqp->state(0))));
+}
+
 }  // namespace
 }  // namespace pampc
