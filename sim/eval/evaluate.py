@@ -40,7 +40,8 @@ SCENARIO_VARIANTS = {"darkness-yaw0": ("darkness", ["start.yaw_deg=0"])}
 METRICS = ["completed", "crashed", "estimator_lost", "poi_visible_fraction", "mean_reprojection_px",
            "mean_image_speed_px_s", "position_rmse_m", "max_tilt_deg", "max_altitude_gain_m",
            "mean_tracked_features", "solver_failures", "fallback_ticks", "commands_non_finite",
-           "commands_out_of_bounds", "all_landmarks_tracked_fraction", "final_vio_drift_m"]
+           "commands_out_of_bounds", "all_landmarks_tracked_fraction", "final_vio_drift_m",
+           "qp_iterations_mean"]
 
 # Student t quantile for a two-sided 95 % interval, by degrees of freedom (1..30; normal beyond)
 T95 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
@@ -137,6 +138,9 @@ def aggregate(rows):
             m, h = mean_ci([float(r[k]) for r in rs])
             a[k] = m
             a[k + "_ci95"] = h
+        # absent from runs of older SILs
+        qp = [float(r["qp_iterations_mean"]) for r in rs if r.get("qp_iterations_mean") not in (None, "")]
+        a["qp_iterations_mean"], a["qp_iterations_mean_ci95"] = mean_ci(qp) if qp else (float("nan"), float("nan"))
         for k in ["solver_failures", "commands_non_finite", "commands_out_of_bounds"]:
             a[k] = sum(int(r[k]) for r in rs)
         # every landmark (both spots, both piles) with a tracked feature: mean fraction of the
