@@ -185,6 +185,47 @@ TEST(UdpBoardIo, EstimateTimesOutThenCommandsStopAndResumeWithTheEstimate) {
   EXPECT_EQ(io.counters().setpoints_out, 3u);
 }
 
+// The heartbeat's state (issue 13): STANDBY before any estimate (it said CRITICAL), ACTIVE while
+// commanding, CRITICAL once the estimate it commanded with is lost.
+TEST(UdpBoardIo, HeartbeatSaysStandbyBeforeAnEstimateActiveWhileCommandingCriticalAfterLoss) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  UdpLinkParams<double> p = loopbackParams();
+  p.command_timeout_s = 0.5;
+  ASSERT_EQ(io.open(p), Status::kOk);
+  Peer peer;
+  RateCommand<double> cmd;
+  cmd.source = CommandSource::kPampc;
+  cmd.thrust_m_s2 = 9.81;
+  const auto heartbeatState = [&]() {
+    settle();
+    int state = -1;
+    for (const Frame& f : peer.drain()) {
+      Heartbeat hb;
+      if (decode(f, hb)) state = hb.system_status;
+    }
+    return state;
+  };
+  peer.send(Heartbeat(), io.boundPort());  // PX4's heartbeat: the board learns where to send
+  settle();
+  ASSERT_EQ(io.sendCommand(cmd), Status::kOk);
+  EXPECT_EQ(heartbeatState(), 3);  // MAV_STATE_STANDBY
+  peer.send(hoverOdometry(), io.boundPort());
+  settle();
+  (void)io.latestEstimate();
+  clock.advance(1.0);
+  peer.send(hoverOdometry(), io.boundPort());
+  settle();
+  ASSERT_EQ(io.sendCommand(cmd), Status::kOk);
+  EXPECT_EQ(heartbeatState(), 4);  // MAV_STATE_ACTIVE
+  clock.advance(1.0);              // no estimate for 1 s: beyond command_timeout_s
+  ASSERT_EQ(io.sendCommand(cmd), Status::kOk);
+  EXPECT_EQ(heartbeatState(), 5);  // MAV_STATE_CRITICAL
+  EXPECT_EQ(companionState(false, false), 3);
+  EXPECT_EQ(companionState(true, false), 5);
+  EXPECT_EQ(companionState(true, true), 4);
+}
+
 TEST(UdpBoardIo, IdleCommandsOfAnUninitialisedControllerAreNotStreamed) {
   ManualClock clock;
   UdpBoardIo<double> io(clock);

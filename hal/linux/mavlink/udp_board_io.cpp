@@ -203,7 +203,7 @@ Status UdpBoardIo<S>::sendCommand(const RateCommand<S>& cmd) {
     Heartbeat hb;
     hb.type = 18;                           // MAV_TYPE_ONBOARD_CONTROLLER
     hb.autopilot = 8;                       // MAV_AUTOPILOT_INVALID
-    hb.system_status = live ? 4 : 5;        // MAV_STATE_ACTIVE / MAV_STATE_CRITICAL
+    hb.system_status = companionState(valid_estimate_rx_s_ >= 0.0, live);
     if (sendFrame(out, encoder_.encode(hb, out, sizeof out))) ++counters_.heartbeats_out;
     last_heartbeat_s_ = now_s;
   }

@@ -91,6 +91,13 @@ struct UdpLinkCounters {
   std::uint32_t datagrams_wrong_address = 0; // dropped: not from accept_address
 };
 
+// The HEARTBEAT's system_status (MAV_STATE): STANDBY (3) until a valid estimate has arrived
+// (booted and ready; nothing to command with yet), ACTIVE (4) while commanding, CRITICAL (5)
+// once the estimate it commanded with is lost (issue 13: it said CRITICAL before any estimate).
+constexpr std::uint8_t companionState(bool had_valid_estimate, bool commanding) {
+  return commanding ? 4 : (had_valid_estimate ? 5 : 3);
+}
+
 template <typename S>
 class UdpBoardIo final : public hal::EstimateSource<S>,
                          public hal::PoiSource<S>,
