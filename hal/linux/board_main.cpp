@@ -1,7 +1,7 @@
 // pampc-board: the firmware app on the linux HAL, 100 Hz real-time loop.
 //
-//   pampc-board [--params FILE] [--set NAME=VALUE ...] [--hover X,Y,Z,YAW_DEG]
-//               [--hover-x M] [--hover-y M] [--hover-z M] [--hover-yaw-deg DEG]
+//   pampc-board [--params FILE] [--set NAME=VALUE ...] [--hover-ned N,E,D,HEADING_DEG]
+//               [--hover-north M] [--hover-east M] [--hover-down M] [--hover-heading-deg DEG]
 //               [--hover-thrust F] [--check-params]
 //               [--duration-s S] [--rate-hz HZ] [--priority P] [--cpu N] [--no-mlock]
 //               [--log FILE|-|none]
@@ -13,7 +13,10 @@
 // complete set stops the app before it opens anything (exit 2, every error printed with file
 // and line); nothing is half-applied. --check-params reads and checks them, prints the result
 // and exits (0: good). --hover-thrust is PX4's MPC_THR_HOVER (hal/linux/mavlink/README.md).
-// Without a hover reference the vehicle holds where it is at the first estimate.
+// Without a hover reference the vehicle holds where it is at the first estimate. The hover
+// setpoint is in PX4's frame (local NED, heading clockwise from north), as the parameter file's
+// (board_params.hpp); the ENU flags of before (--hover X,Y,Z,YAW, --hover-x/-y/-z/-yaw-deg) are
+// refused with the conversion, not read as NED.
 //
 // --io mavlink (the default when built with hal/linux/mavlink): MAVLink v2 over UDP in PX4's
 // offboard convention (hal/linux/mavlink/README.md): ODOMETRY and PAMPC_POI in, SET_ATTITUDE_TARGET
@@ -108,7 +111,7 @@ struct Options {
   const char* params_path = nullptr;
   std::vector<std::string> sets;  // --set NAME=VALUE, applied after the file, in order
   // --hover* / --hover-thrust, applied last (the kHover* bits say which were given)
-  double hover[4] = {0.0, 0.0, 0.0, 0.0};  // x, y, z (m), yaw (deg)
+  double hover[4] = {0.0, 0.0, 0.0, 0.0};  // north, east, down (m), heading (deg): PX4's NED
   unsigned hover_given = 0;
   double hover_thrust = -1.0;  // < 0: not given
   bool check_only = false;
@@ -117,8 +120,9 @@ struct Options {
 void usage() {
   std::fprintf(stderr,
                "usage: pampc-board [--params FILE] [--set NAME=VALUE ...] [--check-params]\n"
-               "                   [--hover X,Y,Z,YAW_DEG | --hover-x M --hover-y M --hover-z M\n"
-               "                    [--hover-yaw-deg DEG]] [--hover-thrust F (PX4 MPC_THR_HOVER)]\n"
+               "                   [--hover-ned N,E,D,HEADING_DEG | --hover-north M --hover-east M\n"
+               "                    --hover-down M [--hover-heading-deg DEG]] (PX4 local NED, heading\n"
+               "                    clockwise from north) [--hover-thrust F (PX4 MPC_THR_HOVER)]\n"
                "                   [--duration-s S] [--rate-hz HZ] [--priority P (0: no SCHED_FIFO)]\n"
                "                   [--cpu N] [--no-mlock] [--log FILE|-|none]\n"
                "                   [--io standin|mavlink (default %s)]\n"
@@ -168,19 +172,27 @@ bool parse(int argc, char** argv, Options& o) {
       o.params_path = argv[++i];
     } else if (std::strcmp(a, "--check-params") == 0) {
       o.check_only = true;
-    } else if (std::strcmp(a, "--hover") == 0 && has_value) {
+    } else if (std::strcmp(a, "--hover") == 0 || std::strcmp(a, "--hover-x") == 0 ||
+               std::strcmp(a, "--hover-y") == 0 || std::strcmp(a, "--hover-z") == 0 ||
+               std::strcmp(a, "--hover-yaw-deg") == 0) {
+      std::fprintf(stderr,
+                   "pampc-board: %s (world ENU) is no longer read: give the hover setpoint in PX4's "
+                   "frame, --hover-ned NORTH,EAST,DOWN,HEADING_DEG (or --hover-north/-east/-down/"
+                   "-heading-deg); ENU x, y, z is NED y, x, -z and heading = 90 - ENU yaw\n", a);
+      return false;
+    } else if (std::strcmp(a, "--hover-ned") == 0 && has_value) {
       const char* v = argv[++i];
       double h[4];
       int used = 0;
       if (std::sscanf(v, " %lf , %lf , %lf , %lf %n", &h[0], &h[1], &h[2], &h[3], &used) != 4 ||
           v[used] != '\0' || !std::isfinite(h[0] + h[1] + h[2] + h[3])) {
-        std::fprintf(stderr, "pampc-board: --hover wants X,Y,Z,YAW_DEG (m, m, m, deg), got '%s'\n", v);
+        std::fprintf(stderr, "pampc-board: --hover-ned wants NORTH,EAST,DOWN,HEADING_DEG (m, m, m, deg), got '%s'\n", v);
         return false;
       }
       for (int k = 0; k < 4; ++k) o.hover[k] = h[k];
       o.hover_given |= board::kHoverPosition | board::kHoverYaw;
-    } else if ((std::strcmp(a, "--hover-x") == 0 || std::strcmp(a, "--hover-y") == 0 ||
-                std::strcmp(a, "--hover-z") == 0 || std::strcmp(a, "--hover-yaw-deg") == 0 ||
+    } else if ((std::strcmp(a, "--hover-north") == 0 || std::strcmp(a, "--hover-east") == 0 ||
+                std::strcmp(a, "--hover-down") == 0 || std::strcmp(a, "--hover-heading-deg") == 0 ||
                 std::strcmp(a, "--hover-thrust") == 0) &&
                has_value) {
       const char* v = argv[++i];
@@ -190,14 +202,13 @@ bool parse(int argc, char** argv, Options& o) {
         std::fprintf(stderr, "pampc-board: %s wants a number, got '%s'\n", a, v);
         return false;
       }
-      const char axis = a[8];  // the letter after "--hover-"
       if (std::strcmp(a, "--hover-thrust") == 0) {
         o.hover_thrust = x;
-      } else if (std::strcmp(a, "--hover-yaw-deg") == 0) {
+      } else if (std::strcmp(a, "--hover-heading-deg") == 0) {
         o.hover[3] = x;
         o.hover_given |= board::kHoverYaw;
       } else {
-        const int k = axis - 'x';
+        const int k = std::strcmp(a, "--hover-north") == 0 ? 0 : (std::strcmp(a, "--hover-east") == 0 ? 1 : 2);
         o.hover[k] = x;
         o.hover_given |= 1u << k;
       }
@@ -233,8 +244,8 @@ bool loadSettings(const Options& o, board::BoardSettings<Scalar>& out, int* file
     }
   }
   for (int k = 0; k < 3; ++k)
-    if (o.hover_given & (1u << k)) s.hover_position_m[k] = o.hover[k];
-  if (o.hover_given & board::kHoverYaw) s.hover_yaw_deg = o.hover[3];
+    if (o.hover_given & (1u << k)) s.hover_position_ned_m[k] = o.hover[k];
+  if (o.hover_given & board::kHoverYaw) s.hover_heading_deg = o.hover[3];
   s.hover_set |= o.hover_given;
   if (o.hover_thrust >= 0.0) s.hover_thrust_normalised = o.hover_thrust;
   std::string reason;
@@ -258,12 +269,18 @@ int main(int argc, char** argv) {
   int file_keys = 0;
   if (!loadSettings(opt, settings, &file_keys)) return 2;
   g_params = settings.controller;
-  char hover_text[96] = "hold at the first estimate";
+  char hover_text[160] = "hold at the first estimate";
+  double hover_enu_m[3] = {0.0, 0.0, 0.0};
+  double hover_yaw_enu_rad = 0.0;
+  board::hoverSetpointEnu(settings.hover_position_ned_m, settings.hover_heading_deg, hover_enu_m,
+                          &hover_yaw_enu_rad);
   if (settings.hasHoverReference())
-    std::snprintf(hover_text, sizeof hover_text, "(%.2f, %.2f, %.2f) m, yaw %.1f deg",
-                  settings.hover_position_m[0], settings.hover_position_m[1],
-                  settings.hover_position_m[2], settings.hover_yaw_deg);
-  char params_text[300];
+    std::snprintf(hover_text, sizeof hover_text,
+                  "NED (%.2f, %.2f, %.2f) m, heading %.1f deg (world ENU (%.2f, %.2f, %.2f) m, yaw %.1f deg)",
+                  settings.hover_position_ned_m[0], settings.hover_position_ned_m[1],
+                  settings.hover_position_ned_m[2], settings.hover_heading_deg, hover_enu_m[0],
+                  hover_enu_m[1], hover_enu_m[2], hover_yaw_enu_rad * 180.0 / 3.14159265358979323846);
+  char params_text[380];
   std::snprintf(params_text, sizeof params_text,
                 "%s%s (%d keys), %zu --set; hover reference %s; PX4 hover thrust %.3f",
                 opt.params_path ? "file " : "", opt.params_path ? opt.params_path : "defaults",
@@ -316,11 +333,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (settings.hasHoverReference()) {
-    const Vec3<Scalar> p(static_cast<Scalar>(settings.hover_position_m[0]),
-                         static_cast<Scalar>(settings.hover_position_m[1]),
-                         static_cast<Scalar>(settings.hover_position_m[2]));
-    const double yaw_rad = settings.hover_yaw_deg * 3.14159265358979323846 / 180.0;
-    if (g_app->setHoverReference(p, static_cast<Scalar>(yaw_rad), false) != Status::kOk) {
+    const Vec3<Scalar> p(static_cast<Scalar>(hover_enu_m[0]), static_cast<Scalar>(hover_enu_m[1]),
+                         static_cast<Scalar>(hover_enu_m[2]));
+    if (g_app->setHoverReference(p, static_cast<Scalar>(hover_yaw_enu_rad), false) != Status::kOk) {
       std::fprintf(stderr, "pampc-board: hover reference refused\n");
       return 2;
     }

@@ -29,7 +29,7 @@ namespace {
 constexpr ValueRange kHoverThrustRange = PAMPC_RANGE_LEFT_OPEN("hover_thrust_normalised", 0, 1);  // PX4 link
 const ValueRange kBoardRanges[] = {
     kHoverThrustRange,
-    PAMPC_RANGE_CLOSED("hover_yaw_deg", -360, 360),  // reference
+    PAMPC_RANGE_CLOSED("hover_heading_deg", -360, 360),  // reference (NED heading)
 };
 
 const ValueRange* findRange(const std::string& component) {
@@ -99,7 +99,7 @@ const VectorKey kVectors[] = {
     {"p_B_C", {"x", "y", "z", nullptr}, 3},
     {"q_B_C", {"w", "x", "y", "z"}, 4},
     {"inertia_kg_m2", {"x", "y", "z", nullptr}, 3},
-    {"hover_position_m", {"x", "y", "z", nullptr}, 3},
+    {"hover_position_ned_m", {"n", "e", "d", nullptr}, 3},
 };
 
 // p_B_C.0 -> p_B_C.x (the store's index form and the letter form are the same slot).
@@ -125,16 +125,16 @@ bool setScalar(BoardSettings<S>& s, const std::string& name, double v) {
     s.hover_thrust_normalised = v;
     return true;
   }
-  const char* hover_axes[] = {"hover_position_m.x", "hover_position_m.y", "hover_position_m.z"};
+  const char* hover_axes[] = {"hover_position_ned_m.n", "hover_position_ned_m.e", "hover_position_ned_m.d"};
   for (int i = 0; i < 3; ++i) {
     if (name == hover_axes[i]) {
-      s.hover_position_m[i] = v;
+      s.hover_position_ned_m[i] = v;
       s.hover_set |= (1u << i);
       return true;
     }
   }
-  if (name == "hover_yaw_deg") {
-    s.hover_yaw_deg = v;
+  if (name == "hover_heading_deg") {
+    s.hover_heading_deg = v;
     s.hover_set |= kHoverYaw;
     return true;
   }
@@ -152,11 +152,25 @@ bool isKnownScalar(const BoardSettings<S>& s, const std::string& name) {
 
 }  // namespace
 
+void hoverSetpointEnu(const double position_ned_m[3], double heading_deg, double position_enu_m[3],
+                      double* yaw_enu_rad) {
+  position_enu_m[0] = position_ned_m[1];   // east
+  position_enu_m[1] = position_ned_m[0];   // north
+  position_enu_m[2] = -position_ned_m[2];  // up
+  *yaw_enu_rad = (90.0 - heading_deg) * 3.14159265358979323846 / 180.0;
+}
+
 template <typename S>
 bool applySetting(BoardSettings<S>& s, const std::string& key, const std::string& value,
                   std::string& reason, std::vector<std::string>* components) {
   if (!validKeySyntax(key)) {
     reason = "'" + key + "' is not a key (letters, digits, '_' and '.')";
+    return false;
+  }
+  if (key.rfind("hover_position_m", 0) == 0 || key == "hover_yaw_deg") {
+    reason = "'" + key + "' (world ENU) is no longer read: give the hover setpoint in PX4's frame, "
+             "hover_position_ned_m = NORTH, EAST, DOWN (m) and hover_heading_deg (clockwise from "
+             "north); ENU x, y, z is NED y, x, -z and heading = 90 - ENU yaw";
     return false;
   }
   // Which scalar slots does this key write?
@@ -259,8 +273,8 @@ bool validateSettings(const BoardSettings<S>& s, std::string& reason) {
   }
   if (!thrustChainAgrees(s, reason)) return false;
   if (s.hover_set != 0 && (s.hover_set & kHoverPosition) != kHoverPosition) {
-    reason = "hover reference incomplete: x, y and z of hover_position_m are all needed "
-             "(hover_yaw_deg alone, or only some axes, is not a setpoint)";
+    reason = "hover reference incomplete: n, e and d of hover_position_ned_m are all needed "
+             "(hover_heading_deg alone, or only some axes, is not a setpoint)";
     return false;
   }
   return true;

@@ -15,8 +15,12 @@
 //               rotor_torque_constant_m, motor_min_thrust_n, motor_max_thrust_n
 //   PX4 link    hover_thrust_normalised: PX4's MPC_THR_HOVER of this vehicle, (0, 1]
 //               (thrust map of hal/linux/mavlink/README.md)
-//   reference   hover_position_m (x, y, z; m, world ENU) and hover_yaw_deg: the hover setpoint;
-//               without them the vehicle holds where it is at the first estimate
+//   reference   hover_position_ned_m (n, e, d; m) and hover_heading_deg: the hover setpoint in
+//               PX4's frame, local NED and the heading clockwise from north, as every other
+//               number an operator of PX4 types (the firmware's world is ENU: hoverSetpointEnu
+//               converts at this edge). Without them the vehicle holds where it is at the first
+//               estimate. The ENU keys of before (hover_position_m, hover_yaw_deg) are refused
+//               with a reason: read as NED they would put the setpoint elsewhere, silently.
 //
 // Errors: every bad line is reported as "FILE:LINE: reason" (syntax, unknown key, duplicate
 // key, not a number, wrong number of values, value out of range: the firmware's own range of the
@@ -43,12 +47,18 @@ struct BoardSettings {
   app::ControllerParameterStore<S> controller;  // the controller's parameter store (staged set)
   VehicleParams<S> vehicle;
   double hover_thrust_normalised = 0.5;  // PX4 MPC_THR_HOVER
-  double hover_position_m[3] = {0.0, 0.0, 0.0};
-  double hover_yaw_deg = 0.0;
+  double hover_position_ned_m[3] = {0.0, 0.0, 0.0};  // north, east, down (PX4 local NED)
+  double hover_heading_deg = 0.0;                     // clockwise from north (PX4 yaw)
   unsigned hover_set = 0;  // which hover components were given (kHover* bits)
 
   bool hasHoverReference() const { return hover_set != 0; }
 };
+
+// The hover setpoint in the firmware's world frame (ENU, yaw counter-clockwise from east): the
+// NED of the settings through PX4's T_W (swap north and east, negate down;
+// hal/linux/mavlink/px4_adapter.hpp) and yaw_enu = 90 deg - heading.
+void hoverSetpointEnu(const double position_ned_m[3], double heading_deg, double position_enu_m[3],
+                      double* yaw_enu_rad);
 
 // Applies one setting (the file's KEY = VALUE, also pampc-board --set KEY=VALUE) to `s`.
 // False with a reason ("unknown key 'Q_pos'", "'mass_kg' = -1 is out of range: must be > 0",

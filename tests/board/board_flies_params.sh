@@ -2,7 +2,8 @@
 # pampc-board flies what its parameter file says: the file sets the hover setpoint and PX4's hover
 # thrust, the board binary closes the loop over MAVLink/UDP with mavlink_fake_vehicle (estimator +
 # flight controller on 127.0.0.1, the model integrated with the thrust map of ITS hover thrust).
-#  1. file: hover_position_m = 0.6, -0.4, 1.5, hover_thrust_normalised = 0.35; vehicle 0.35:
+#  1. file: hover_position_ned_m = -0.4, 0.6, -1.5 (PX4's NED: world ENU (0.6, -0.4, 1.5)),
+#     hover_thrust_normalised = 0.35; vehicle 0.35:
 #     the vehicle ends within 0.15 m of the file's setpoint (not where it started, (0, 0, 1)).
 #  2. the same file with the disturbance observer off and --hover-thrust 0.5 against the 0.35
 #     vehicle: the flag overrides the file and the wrong map must show (the vehicle gets
@@ -21,8 +22,8 @@ fail() { echo "FAIL: $*"; for f in "$dir"/*.err "$dir"/*.txt; do [ -f "$f" ] && 
 
 cat > "$dir/hover.conf" <<CONF
 # test file: a hover setpoint away from the start, PX4 hover thrust of the (fake) vehicle
-hover_position_m = 0.6, -0.4, 1.5
-hover_yaw_deg = 0
+hover_position_ned_m = -0.4, 0.6, -1.5
+hover_heading_deg = 90
 hover_thrust_normalised = 0.35
 CONF
 { cat "$dir/hover.conf"; echo "disturbance_observer = 0"; } > "$dir/hover-noobs.conf"
@@ -38,7 +39,7 @@ run() {  # name, parameter file, extra pampc-board args...
   wait "$vpid" || fail "$name: vehicle exit $?"
   vpid=""
   [ -s "$dir/$name.txt" ] || fail "$name: no vehicle report"
-  grep -q "hover reference (0.60, -0.40, 1.50) m" "$dir/$name-board.err" || fail "$name: file hover not used"
+  grep -q "world ENU (0.60, -0.40, 1.50) m, yaw 0.0 deg" "$dir/$name-board.err" || fail "$name: file hover not used"
   sed -n 's/^position_m=//p' "$dir/$name.txt"
 }
 

@@ -27,14 +27,21 @@ if "$board" --params "$dir/none.conf" --check-params 2>"$dir/err"; then fail "a 
 grep -q "$dir/none.conf: cannot open" "$dir/err" || fail "missing file not named"
 
 # hover reference and PX4 hover thrust flags (they override the file)
-"$board" --params "$conf" --hover 1,2,1.5,90 --hover-thrust 0.45 --check-params 2>"$dir/err" || fail "--hover refused"
-grep -q "hover reference (1.00, 2.00, 1.50) m, yaw 90.0 deg; PX4 hover thrust 0.450" "$dir/err" || fail "hover not reported"
-"$board" --hover-x 1 --hover-y 0 --hover-z 2 --check-params 2>"$dir/err" || fail "--hover-x/y/z refused"
-grep -q "hover reference (1.00, 0.00, 2.00) m, yaw 0.0 deg" "$dir/err" || fail "per-axis hover not reported"
-if "$board" --hover-z 2 --check-params 2>"$dir/err"; then fail "an incomplete hover was accepted"; fi
+# (PX4's frame: local NED, heading clockwise from north; shown in the firmware's ENU too)
+"$board" --params "$conf" --hover-ned 1,2,-1.5,90 --hover-thrust 0.45 --check-params 2>"$dir/err" || fail "--hover-ned refused"
+grep -q "hover reference NED (1.00, 2.00, -1.50) m, heading 90.0 deg (world ENU (2.00, 1.00, 1.50) m, yaw 0.0 deg); PX4 hover thrust 0.450" "$dir/err" || fail "hover not reported"
+"$board" --hover-north 1 --hover-east 0 --hover-down -2 --check-params 2>"$dir/err" || fail "--hover-north/east/down refused"
+grep -q "hover reference NED (1.00, 0.00, -2.00) m, heading 0.0 deg (world ENU (0.00, 1.00, 2.00) m, yaw 90.0 deg)" "$dir/err" || fail "per-axis hover not reported"
+if "$board" --hover-down -2 --check-params 2>"$dir/err"; then fail "an incomplete hover was accepted"; fi
 grep -q "hover reference incomplete" "$dir/err" || fail "no incomplete-hover reason"
 if "$board" --hover-thrust 1.5 --check-params 2>"$dir/err"; then fail "hover thrust 1.5 accepted"; fi
-if "$board" --hover 1,2,3 --check-params 2>"$dir/err"; then fail "--hover with 3 values accepted"; fi
+if "$board" --hover-ned 1,2,3 --check-params 2>"$dir/err"; then fail "--hover-ned with 3 values accepted"; fi
+# the ENU flags of before are refused with the conversion, not read as NED
+for old in "--hover 0,0,1,0" "--hover-z 1" "--hover-yaw-deg 0"; do
+  # shellcheck disable=SC2086
+  if "$board" $old --check-params 2>"$dir/err"; then fail "$old accepted"; fi
+  grep -q "no longer read" "$dir/err" || fail "$old: no reason"
+done
 # --set goes through the same checks (vehicle names too)
 "$board" --set mass_kg=0.5 --set max_thrust=16 --set Q_pos_z=400 --check-params 2>"$dir/err" || fail "--set refused"
 if "$board" --set mass_kg=-1 --check-params 2>"$dir/err"; then fail "--set mass_kg=-1 accepted"; fi

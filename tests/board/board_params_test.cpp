@@ -3,6 +3,7 @@
 // bad line is reported with file, line and reason; a bad file changes nothing.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -43,8 +44,8 @@ TEST(BoardParams, AGoodFileSetsControllerVehicleLinkAndHoverValues) {
       "motor_max_thrust_n = 2.6\n"  // 4 x 2.6 / 0.55 = 18.9 m/s^2 >= max_thrust
       "inertia_kg_m2 = 0.002, 0.0021, 0.004\n"
       "hover_thrust_normalised = 0.42\n"
-      "hover_position_m = 1, -2, 1.5\n"
-      "hover_yaw_deg = 90\n";
+      "hover_position_ned_m = 1, -2, -1.5\n"
+      "hover_heading_deg = 90\n";
   BoardSettings<double> s;
   std::vector<std::string> errors;
   int keys = 0;
@@ -67,8 +68,9 @@ TEST(BoardParams, AGoodFileSetsControllerVehicleLinkAndHoverValues) {
   EXPECT_EQ(s.vehicle.inertia_kg_m2[1], 0.0021);
   EXPECT_EQ(s.hover_thrust_normalised, 0.42);
   ASSERT_TRUE(s.hasHoverReference());
-  EXPECT_EQ(s.hover_position_m[1], -2.0);
-  EXPECT_EQ(s.hover_yaw_deg, 90.0);
+  EXPECT_EQ(s.hover_position_ned_m[1], -2.0);
+  EXPECT_EQ(s.hover_position_ned_m[2], -1.5);
+  EXPECT_EQ(s.hover_heading_deg, 90.0);
   EXPECT_GT(s.controller.generation(), 0u);
 }
 
@@ -166,7 +168,7 @@ TEST(BoardParams, AnInconsistentCompleteSetIsRefusedWithTheControllersReason) {
   EXPECT_NE(e.find("min_thrust"), std::string::npos) << e;
   // 3 s at 0.05 s is 60 nodes, more than the board's 40
   EXPECT_NE(onlyError("horizon_s = 3\ndt_s = 0.05\n").find("N_MAX"), std::string::npos);
-  EXPECT_NE(onlyError("hover_position_m.z = 1\n").find("hover reference incomplete"), std::string::npos);
+  EXPECT_NE(onlyError("hover_position_ned_m.d = -1\n").find("hover reference incomplete"), std::string::npos);
   EXPECT_NE(onlyError("motor_min_thrust_n = 3\n").find("vehicle parameters"), std::string::npos);
 }
 
@@ -255,15 +257,40 @@ TEST(BoardParams, EveryFirmwareRangeEntryIsEnforcedOnItsLineJustOutsideAndJustIn
 // The board file refuses what validate() refuses and no more on each line: the vehicle's
 // parameters and the board's own keys (PX4 link, hover reference) are the only ranges it adds.
 TEST(BoardParams, TheBoardOnlyKeysKeepTheirRanges) {
-  EXPECT_EQ(onlyError("hover_yaw_deg = 360.5\n"),
-            "board.conf:1: 'hover_yaw_deg' = 360.5 is out of range: must lie in [-360, 360]");
+  EXPECT_EQ(onlyError("hover_heading_deg = 360.5\n"),
+            "board.conf:1: 'hover_heading_deg' = 360.5 is out of range: must lie in [-360, 360]");
   EXPECT_EQ(onlyError("hover_thrust_normalised = 0\n"),
             "board.conf:1: 'hover_thrust_normalised' = 0 is out of range: must lie in (0, 1]");
   BoardSettings<double> s;
   std::string reason;
   EXPECT_TRUE(pampc::board::applySetting(s, "hover_thrust_normalised", "1", reason)) << reason;
-  EXPECT_TRUE(pampc::board::applySetting(s, "hover_yaw_deg", "-360", reason)) << reason;
+  EXPECT_TRUE(pampc::board::applySetting(s, "hover_heading_deg", "-360", reason)) << reason;
   EXPECT_TRUE(pampc::board::applySetting(s, "p_B_C", "-5, 0, 5", reason)) << reason;  // no range
+}
+
+// The operator's frame is PX4's (issue 13): the hover setpoint is local NED with the heading
+// clockwise from north, converted at this edge as px4_adapter converts ODOMETRY; the ENU keys of
+// before are refused with the conversion, never read as NED.
+TEST(BoardParams, TheHoverSetpointIsPx4sNedAndTheEnuKeysOfBeforeAreRefused) {
+  // 1 m up, 2 m north, 3 m east, facing north
+  const double ned[3] = {2.0, 3.0, -1.0};
+  double enu[3] = {0.0, 0.0, 0.0};
+  double yaw_enu_rad = 0.0;
+  pampc::board::hoverSetpointEnu(ned, 0.0, enu, &yaw_enu_rad);
+  EXPECT_EQ(enu[0], 3.0);  // east
+  EXPECT_EQ(enu[1], 2.0);  // north
+  EXPECT_EQ(enu[2], 1.0);  // up
+  EXPECT_NEAR(yaw_enu_rad, M_PI / 2, 1e-12);  // facing north is ENU yaw 90 deg
+  pampc::board::hoverSetpointEnu(ned, 90.0, enu, &yaw_enu_rad);
+  EXPECT_NEAR(yaw_enu_rad, 0.0, 1e-12);  // facing east
+  pampc::board::hoverSetpointEnu(ned, -90.0, enu, &yaw_enu_rad);
+  EXPECT_NEAR(std::remainder(yaw_enu_rad, 2 * M_PI), M_PI, 1e-12);  // facing west
+  for (const char* line : {"hover_position_m = 0, 0, 1\n", "hover_position_m.z = 1\n",
+                           "hover_yaw_deg = 0\n"}) {
+    const std::string e = onlyError(line);
+    EXPECT_NE(e.find("no longer read"), std::string::npos) << e;
+    EXPECT_NE(e.find("hover_position_ned_m"), std::string::npos) << e;
+  }
 }
 
 }  // namespace
