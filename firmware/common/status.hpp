@@ -31,7 +31,7 @@ constexpr const char* toString(Status s) {
 // Which layer of the stack decided a status: Status says why, StatusLayer says where. "The QP
 // hit its iteration cap" is (kQp, kMaxIterations), "the SQP hit its cap" (kSqp, kMaxIterations).
 enum class StatusLayer : std::uint8_t {
-  kNone = 0,    // nothing to report (kOk from every layer)
+  kNone = 0,    // the solver was not asked (an estimate, reference or overrun fallback)
   kQp,          // the QP solver: its caps, a factorisation, its own result check
   kSqp,         // the SQP iteration: initialisation, linearisation, the step, its own cap
   kOcp,         // the problem data: a non-finite reference, parameter or point

@@ -583,10 +583,11 @@ void PampcController<S, N_MAX, K_MAX>::shiftWarmStart(S t_next_s) {
     node0_t_s_ = t_next_s;
     return;
   }
-  // time backwards or repeated: nothing to move; beyond the horizon: the whole of it
+  // time backwards or repeated: nothing to move, and node 0 keeps standing for its later time
+  // (the shifts resume once the clock has caught up); beyond the horizon: the whole of it
   const S nodes = (t_next_s - node0_t_s_) / params_.dt_s;
-  node0_t_s_ = t_next_s;
   if (!(nodes > S(0))) return;
+  node0_t_s_ = t_next_s;
   const S whole = std::floor(nodes);
   const int k_max = whole < S(n) ? static_cast<int>(whole) : n;
   for (int k = 0; k < k_max; ++k) solver_.shift(ocp_);

@@ -91,7 +91,9 @@ class SqpRti {
   // inputs, u_i <- (1 - f) u_i + f u_{i+1} (the constant closest to the shifted input over the
   // interval); the last node is extrapolated along the last interval, the last input held. The
   // QP working set stays (the same nodes still hold the same bounds, mostly). Outside (0, 1),
-  // or not initialised: nothing.
+  // or not initialised: nothing. The interpolated quaternions are not renormalised (|q| falls
+  // by O(theta^2) of the attitude change over a node): as after a step, the nodes follow the
+  // NLP's map and only node 0 is re-anchored to the normalised estimate (header comment).
   void shiftByFraction(S fraction);
 
   // Full SQP: prepare/feedback with the same x_hat until the step's max-norm is below tol.
@@ -299,7 +301,10 @@ Status SqpRti<Ocp, Qp>::linearise(const Ocp& ocp) {
   if (!initialised_) return preparedFrom(StatusLayer::kSqp, Status::kNotInitialised);
   if (!ocp.isFinite()) return preparedFrom(StatusLayer::kOcp, Status::kNonFiniteInput);
   const Status hs = adoptHorizon(ocp);
-  if (hs != Status::kOk) return preparedFrom(StatusLayer::kSqp, hs);
+  // a horizon the OCP holds but this solver cannot (as initialise() says) is the OCP's; a
+  // non-finite simulation of the appended nodes is this iteration's
+  if (hs != Status::kOk)
+    return preparedFrom(hs == Status::kInvalidArgument ? StatusLayer::kOcp : StatusLayer::kSqp, hs);
   const Traj& t = traj_[active_];
   const int n = n_;
   qp_data_.horizon_nodes = n;

@@ -27,9 +27,10 @@ namespace {
 // ranges here. Relations between values (min < max, horizon / dt an integer, |q_B_C| = 1) are
 // the complete set's check (validateSettings).
 constexpr ValueRange kHoverThrustRange = PAMPC_RANGE_LEFT_OPEN("hover_thrust_normalised", 0, 1);  // PX4 link
+constexpr ValueRange kHoverHeadingRange = PAMPC_RANGE_CLOSED("hover_heading_deg", -360, 360);
 const ValueRange kBoardRanges[] = {
     kHoverThrustRange,
-    PAMPC_RANGE_CLOSED("hover_heading_deg", -360, 360),  // reference (NED heading)
+    kHoverHeadingRange,  // reference (NED heading)
 };
 
 const ValueRange* findRange(const std::string& component) {
@@ -269,6 +270,11 @@ bool validateSettings(const BoardSettings<S>& s, std::string& reason) {
   }
   if (!contains(kHoverThrustRange, s.hover_thrust_normalised)) {
     reason = kHoverThrustRange.message;
+    return false;
+  }
+  // the command line's --hover-ned / --hover-heading-deg reach here without the file's line check
+  if (!contains(kHoverHeadingRange, s.hover_heading_deg)) {
+    reason = kHoverHeadingRange.message;
     return false;
   }
   if (!thrustChainAgrees(s, reason)) return false;

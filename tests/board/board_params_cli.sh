@@ -36,6 +36,8 @@ if "$board" --hover-down -2 --check-params 2>"$dir/err"; then fail "an incomplet
 grep -q "hover reference incomplete" "$dir/err" || fail "no incomplete-hover reason"
 if "$board" --hover-thrust 1.5 --check-params 2>"$dir/err"; then fail "hover thrust 1.5 accepted"; fi
 if "$board" --hover-ned 1,2,3 --check-params 2>"$dir/err"; then fail "--hover-ned with 3 values accepted"; fi
+if "$board" --hover-ned 1,2,-1,400 --check-params 2>"$dir/err"; then fail "a heading of 400 deg accepted"; fi
+grep -q "hover_heading_deg must lie in \[-360, 360\]" "$dir/err" || fail "no heading range reason"
 # the ENU flags of before are refused with the conversion, not read as NED
 for old in "--hover 0,0,1,0" "--hover-z 1" "--hover-yaw-deg 0"; do
   # shellcheck disable=SC2086

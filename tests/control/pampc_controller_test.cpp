@@ -504,6 +504,20 @@ TYPED_TEST(PampcControllerTest, TimeShiftedWarmStartFliesAtAnyTickRate) {
     }
     EXPECT_NEAR(plant.x[sx::kPos], S(0.5), S(0.05)) << "period " << period;
     EXPECT_NEAR(plant.x[sx::kPos + 2], S(1), S(0.05)) << "period " << period;
+    // a tick 30 ms back in time moves nothing (node 0 keeps its later time), and the ticks after
+    // it fly on
+    const S t_back = t - S(0.03);
+    const RateCommand<S> back = c->feedback(plant.estimate(t_back), this->poi, t_back);
+    expectSafe(back, p);
+    (void)c->prepare(t_back);
+    for (int k = 0; k < 20; ++k) {
+      const RateCommand<S> cmd = c->feedback(plant.estimate(t), this->poi, t);
+      EXPECT_EQ(cmd.source, CommandSource::kPampc) << "period " << period << " after the backwards tick " << k;
+      ASSERT_TRUE(isUsable(c->prepare(t)));
+      plant.step(cmd, period);
+      t += period;
+    }
+    EXPECT_NEAR(plant.x[sx::kPos], S(0.5), S(0.05)) << "period " << period;
   }
 }
 

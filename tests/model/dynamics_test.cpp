@@ -115,6 +115,15 @@ TEST(QuadrotorDynamics, JacobiansMatchCentralDifferencesInFloat) {
   checkJacobiansAgainstCentralDifferences<float>(1e-3, 1e-2);
 }
 
+// evaluate() and evaluateWithAttitudeJacobians() are one body in two instantiations: their xdot
+// is equal to the bit, unless the compiler may fuse a * b + c into one rounding, differently in
+// each (armhf's VFPv4, a -march with FMA): then within a few ulps.
+#if defined(__FP_FAST_FMA) || defined(__FP_FAST_FMAF) || defined(__ARM_FEATURE_FMA)
+constexpr bool kMayFuseMultiplyAdd = true;
+#else
+constexpr bool kMayFuseMultiplyAdd = false;
+#endif
+
 // The structured entry point the RK4 kernel uses: its blocks against central differences of
 // evaluate(), its xdot equal to evaluate()'s, and the dense Jacobians zero outside those blocks.
 template <typename S>
@@ -131,7 +140,13 @@ void checkAttitudeJacobiansAgainstCentralDifferences(double tol, double step) {
     Vec<S, 3> dv_dc;
     f.evaluateWithAttitudeJacobians(x, u, xdot, dqv_dq, dq_dw, dv_dc);
     f.evaluate(x, u, xdot_plain);
-    ASSERT_TRUE((xdot.array() == xdot_plain.array()).all()) << "sample " << k;
+    if (!kMayFuseMultiplyAdd) {
+      ASSERT_TRUE((xdot.array() == xdot_plain.array()).all()) << "sample " << k;
+    } else {
+      const S eps = std::numeric_limits<S>::epsilon();
+      ASSERT_LE((xdot - xdot_plain).cwiseAbs().maxCoeff(), S(8) * eps * (S(1) + xdot.cwiseAbs().maxCoeff()))
+          << "sample " << k;
+    }
     const Mat<S, kNx, kNx + kNu> fd = centralDifferences(f, x, u, step);
     const Mat<S, 7, 4> fd_q = fd.template block<7, 4>(sx::kQuat, sx::kQuat);
     const Mat<S, kNx, kNu> fd_u = fd.template rightCols<kNu>();
