@@ -23,7 +23,6 @@ class SolutionReplay {
     nodes_ = nodes;
     dt_s_ = dt_s;
     t_s_ = t_s;
-    have_ = nodes > 0;
   }
 
   // u gets the input planned for t_now_s: the node interval holding it, the last node beyond
@@ -31,7 +30,7 @@ class SolutionReplay {
   // it is max_age_s old.
   bool replay(S t_now_s, S max_age_s, Input& u) const {
     const S age = t_now_s - t_s_;
-    if (!have_ || !(age >= S(0)) || !(age < max_age_s)) return false;
+    if (nodes_ < 1 || !(age >= S(0)) || !(age < max_age_s)) return false;
     int k = static_cast<int>(std::floor(age / dt_s_));
     if (k >= nodes_) k = nodes_ - 1;
     u = u_[k];
@@ -45,7 +44,6 @@ class SolutionReplay {
   int nodes_ = 0;
   S dt_s_ = S(0.1);
   S t_s_ = S(0);
-  bool have_ = false;
 };
 
 }  // namespace pampc
