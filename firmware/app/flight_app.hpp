@@ -13,6 +13,8 @@
 //   Controller: Status configure(const Params&, const char** reason);  (only if configure() is used)
 //               Status initialise(const StateEstimate<S>&);
 //               void setHoverReference(const Vec3<S>&, S yaw_rad, bool free_heading);
+//               Status setTrajectoryReference(const TrajectorySample<S>*, int count);  (the
+//               operator modes' moves)
 //               RateCommand<S> feedback(const StateEstimate<S>&, const PoiMeasurement<S>&, S t_s);
 //               Status prepare(S t_s);
 //               optional: void reportDeadlineOverrun();  (called before feedback of the tick
@@ -25,6 +27,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "firmware/app/operator_modes.hpp"
 #include "firmware/app/tick_log.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/messages/controller_io.hpp"
@@ -35,6 +38,7 @@
 #include "hal/interfaces/gyro_source.hpp"
 #include "hal/interfaces/log_sink.hpp"
 #include "hal/interfaces/motor_output.hpp"
+#include "hal/interfaces/operator_link.hpp"
 #include "hal/interfaces/poi_source.hpp"
 
 namespace pampc {
@@ -51,7 +55,8 @@ struct FlightAppConfig {
 
 // What the HAL gives the app. clock, estimates, pois and commands are required; motors may be
 // null when an external flight controller closes the rate loop; gyro may be null (the rate loop
-// then uses the estimate's body rate); log may be null (no logging).
+// then uses the estimate's body rate); log may be null (no logging); operator_link may be null
+// (requests, PX4's mode and the answers then go nowhere: see configureOperatorModes()).
 template <typename S>
 struct FlightAppHal {
   const hal::Clock* clock = nullptr;
@@ -61,6 +66,7 @@ struct FlightAppHal {
   hal::MotorOutput<S>* motors = nullptr;
   hal::GyroSource<S>* gyro = nullptr;
   hal::LogSink<S>* log = nullptr;
+  hal::OperatorLink<S>* operator_link = nullptr;
 };
 
 struct FlightAppCounters {
@@ -76,6 +82,9 @@ struct FlightAppCounters {
   std::uint32_t init_attempts = 0;
   std::uint32_t init_failures = 0;
   std::uint32_t prepare_failures = 0;
+  std::uint32_t operator_transitions = 0;  // operator mode changes
+  std::uint32_t operator_requests = 0;     // requests answered (accepted or refused)
+  std::uint32_t operator_refusals = 0;     // ... of them refused
 };
 
 namespace detail {
@@ -132,8 +141,21 @@ class FlightAppT {
     return finite ? Status::kOk : Status::kNonFiniteInput;
   }
 
-  // One control tick (100 Hz) at tick time t_now_s (HAL time base): read inputs -> feedback ->
-  // command out -> preparation for the next tick -> log record.
+  // Switches the operator modes on (firmware/app/operator_modes.hpp): from then on they decide
+  // the reference (engage, goals, take-off, landing, the answers to losses) and whether the
+  // command is streamed (idle commands otherwise). Off (the default, and the SIL's), the app
+  // flies the hover reference it was given, as before. Call before the first tick; kInvalidArgument
+  // with the refused key's reason, the modes unchanged.
+  Status configureOperatorModes(const OperatorConfig<S>& config, const char** reason) {
+    const Status s = modes_.configure(config, reason);
+    if (s == Status::kOk) modes_on_ = true;
+    return s;
+  }
+  bool operatorModesOn() const { return modes_on_; }
+  const OperatorModes<S>& operatorModes() const { return modes_; }
+
+  // One control tick (100 Hz) at tick time t_now_s (HAL time base): read inputs -> (operator
+  // modes) -> feedback -> command out -> preparation for the next tick -> log record.
   void controlTick(S t_now_s) {
     const std::int64_t t0_ns = hal_.clock->now_ns();
     hal::LogRecord<S> rec{};
@@ -143,6 +165,8 @@ class FlightAppT {
     const StateEstimate<S> est = hal_.estimates->latestEstimate();
     const PoiMeasurement<S> poi = hal_.pois->latestPoi();
     last_estimate_ = est;
+    if (modes_on_) stepOperatorModes(t_now_s, est, poi);
+    rec.operator_mode = modes_on_ ? static_cast<std::uint8_t>(modes_.mode()) : hal::kLogNoOperatorMode;
 
     if (!initialised_ && est.valid && est.x.allFinite()) {
       initialiseController(est);
@@ -161,6 +185,7 @@ class FlightAppT {
       ++counters_.commands_replaced;
       rec.flags |= hal::kLogFlagCommandReplaced;
     }
+    if (modes_on_ && !modes_.streams()) cmd = idleCommand(t_now_s);  // the link does not send it
     if (hal_.commands->sendCommand(cmd) != Status::kOk) ++counters_.command_send_errors;
     last_command_ = cmd;
     const std::int64_t t1_ns = hal_.clock->now_ns();
@@ -247,6 +272,65 @@ class FlightAppT {
     }
   }
 
+  // The operator modes' tick: their transitions, then the link's requests, then the reference
+  // they want flown (applied only when it changed).
+  void stepOperatorModes(S t_now_s, const StateEstimate<S>& est, const PoiMeasurement<S>& poi) {
+    const OperatorConfig<S>& c = modes_.config();
+    OperatorTickInputs<S> in;
+    in.t_s = t_now_s;
+    in.estimate_usable = est.valid && est.x.allFinite() && std::isfinite(est.stamp_s) &&
+                         std::fabs(t_now_s - est.stamp_s) <= c.estimate_max_age_s;
+    if (in.estimate_usable) {
+      in.position_m = est.x.template segment<3>(sx::kPos);
+      in.yaw_rad = yawOf(Vec4<S>(est.x.template segment<4>(sx::kQuat)));
+      in.vertical_speed_m_s = est.x[sx::kVel + 2];
+    }
+    in.poi_usable = poi.valid && poi.position_w.allFinite() && std::isfinite(poi.stamp_s) &&
+                    std::fabs(t_now_s - poi.stamp_s) <= c.poi_max_age_s;
+    hal::OperatorLink<S>* link = hal_.operator_link;
+    if (link != nullptr) {
+      const VehicleModeReport report = link->vehicleMode();
+      in.vehicle = report;
+      in.ground_link_alive = report.ground_link_alive;
+    }
+    if (modes_.update(in)) announceMode(link);
+    OperatorRequest<S> r;
+    for (int k = 0; link != nullptr && k < kRequestsPerTick && link->nextRequest(r); ++k) {
+      const OperatorMode before = modes_.mode();
+      const char* why = "accepted";
+      const Status s = modes_.request(r, in, &why);
+      ++counters_.operator_requests;
+      if (s != Status::kOk) ++counters_.operator_refusals;
+      link->answerRequest(r, s, why);
+      if (modes_.mode() != before) announceMode(link);
+    }
+    if (modes_.referenceGeneration() != applied_generation_) {
+      applied_generation_ = modes_.referenceGeneration();
+      if (modes_.referenceKind() == ReferenceKind::kHover)
+        controller_.setHoverReference(modes_.holdPosition(), modes_.holdYaw(), false);
+      else
+        (void)controller_.setTrajectoryReference(modes_.moveSamples(), modes_.moveSampleCount());
+      reference_set_ = true;
+    }
+  }
+
+  void announceMode(hal::OperatorLink<S>* link) {
+    ++counters_.operator_transitions;
+    if (link != nullptr) link->announceMode(modes_.previousMode(), modes_.mode(), modes_.lastTransitionReason());
+  }
+
+  // What a mode that does not stream sends: minimum thrust, zero rates, source kIdle (the link
+  // forwards no kIdle command, so the stream stops).
+  RateCommand<S> idleCommand(S t_now_s) const {
+    RateCommand<S> c;
+    c.stamp_s = t_now_s;
+    c.thrust_m_s2 = replacement_bounds_.min_thrust;
+    c.source = CommandSource::kIdle;
+    c.solver_status = last_command_.solver_status;
+    c.status_layer = StatusLayer::kApp;
+    return c;
+  }
+
   void reportOverrunToController() {
     if constexpr (detail::HasReportDeadlineOverrun<Controller>::value) controller_.reportDeadlineOverrun();
   }
@@ -283,6 +367,10 @@ class FlightAppT {
   bool initialised_ = false;
   bool reference_set_ = false;
   bool overrun_pending_ = false;
+  static constexpr int kRequestsPerTick = 8;  // bounds a tick's work; the rest waits a tick
+  OperatorModes<S> modes_{};
+  bool modes_on_ = false;
+  std::uint32_t applied_generation_ = 0;
 };
 
 }  // namespace app

@@ -53,7 +53,10 @@ struct LogRecord {
   float total_us;               // tick start -> end of preparation
 
   std::uint8_t flags;           // LogFlag bits
+  std::uint8_t operator_mode;   // OperatorMode; kLogNoOperatorMode when the modes are off
 };
+
+constexpr std::uint8_t kLogNoOperatorMode = 255;
 
 static_assert(std::is_trivially_copyable<LogRecord<float>>::value, "LogRecord must be POD");
 static_assert(std::is_trivially_copyable<LogRecord<double>>::value, "LogRecord must be POD");

@@ -12,6 +12,7 @@
 #include "hal/interfaces/gyro_source.hpp"
 #include "hal/interfaces/log_sink.hpp"
 #include "hal/interfaces/motor_output.hpp"
+#include "hal/interfaces/operator_link.hpp"
 #include "hal/interfaces/poi_source.hpp"
 
 namespace pampc {
@@ -110,6 +111,52 @@ class FakeLog final : public hal::LogSink<S> {
 
  private:
   EventTrace* trace_;
+};
+
+// A scripted operator link: requests queued by the test, PX4's mode set by the test, answers and
+// mode changes recorded (fixed storage).
+template <typename S>
+class FakeOperatorLink final : public hal::OperatorLink<S> {
+ public:
+  static constexpr int kCapacity = 64;
+  struct Answer {
+    OperatorRequestKind kind;
+    Status result;
+    const char* reason;
+  };
+  struct Change {
+    OperatorMode from, to;
+    const char* reason;
+  };
+
+  void push(const OperatorRequest<S>& r) {
+    if (queued_ < kCapacity) queue_[queued_++] = r;
+  }
+  bool nextRequest(OperatorRequest<S>& out) override {
+    if (read_ >= queued_) {
+      read_ = queued_ = 0;
+      return false;
+    }
+    out = queue_[read_++];
+    return true;
+  }
+  VehicleModeReport vehicleMode() const override { return mode; }
+  void answerRequest(const OperatorRequest<S>& r, Status result, const char* reason) override {
+    if (answers < kCapacity) answer[answers++] = Answer{r.kind, result, reason};
+  }
+  void announceMode(OperatorMode from, OperatorMode to, const char* reason) override {
+    if (changes < kCapacity) change[changes++] = Change{from, to, reason};
+  }
+
+  VehicleModeReport mode{};
+  Answer answer[kCapacity] = {};
+  int answers = 0;
+  Change change[kCapacity] = {};
+  int changes = 0;
+
+ private:
+  OperatorRequest<S> queue_[kCapacity];
+  int queued_ = 0, read_ = 0;
 };
 
 }  // namespace test

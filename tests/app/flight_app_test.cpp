@@ -24,6 +24,9 @@ struct ScriptedController {
   EventTrace* trace = nullptr;
   int initialise_calls = 0;
   int hover_calls = 0;
+  int trajectory_calls = 0;
+  int trajectory_count = 0;
+  TrajectorySample<S> trajectory_last{};
   Vec3<S> hover_position_m = Vec3<S>::Constant(S(-99));
   S hover_yaw_rad = S(-99);
   int overrun_reports = 0;
@@ -47,6 +50,12 @@ struct ScriptedController {
     ++hover_calls;
     hover_position_m = p;
     hover_yaw_rad = yaw;
+  }
+  Status setTrajectoryReference(const TrajectorySample<S>* samples, int count) {
+    ++trajectory_calls;
+    trajectory_count = count;
+    if (count > 0) trajectory_last = samples[count - 1];
+    return Status::kOk;
   }
   void reportDeadlineOverrun() {
     if (trace) trace->add('O');

@@ -46,13 +46,18 @@ TEST(LogCsv, HeaderAndRowHaveTheSameColumnsAndTheRowCarriesTheValues) {
   r.prepare_layer = static_cast<std::uint8_t>(pampc::StatusLayer::kQp);
   r.poi_u_px = -12.5f;
   r.total_us = 3530.0f;
+  r.operator_mode = static_cast<std::uint8_t>(pampc::OperatorMode::kLand);
   pampc::hal::rt::writeCsvHeader(f);
+  pampc::hal::rt::writeCsvRow(f, r);
+  r.operator_mode = pampc::hal::kLogNoOperatorMode;
   pampc::hal::rt::writeCsvRow(f, r);
   std::stringstream text(readAll(f));
   std::fclose(f);
   std::string header, row;
   std::getline(text, header);
   std::getline(text, row);
+  std::string row_modes_off;
+  std::getline(text, row_modes_off);
   const auto h = split(header), c = split(row);
   ASSERT_EQ(static_cast<int>(h.size()), pampc::hal::rt::kLogCsvColumns);
   ASSERT_EQ(c.size(), h.size());
@@ -72,6 +77,8 @@ TEST(LogCsv, HeaderAndRowHaveTheSameColumnsAndTheRowCarriesTheValues) {
   EXPECT_EQ(col("prepare_layer"), "qp");
   EXPECT_NEAR(std::stod(col("poi_u_px")), -12.5, 1e-9);
   EXPECT_NEAR(std::stod(col("total_us")), 3530.0, 1e-3);
+  EXPECT_EQ(col("operator_mode"), "land");
+  EXPECT_EQ(split(row_modes_off).back(), "off");
 }
 
 TEST(LogDrain, WritesEveryPushedRecordAsOneRowInOrder) {
