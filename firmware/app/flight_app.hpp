@@ -285,6 +285,8 @@ class FlightAppT {
       in.yaw_rad = yawOf(Vec4<S>(est.x.template segment<4>(sx::kQuat)));
       in.vertical_speed_m_s = est.x[sx::kVel + 2];
     }
+    if (replacement_hover_thrust_ > S(0) && std::isfinite(last_command_.thrust_m_s2))
+      in.thrust_ratio = last_command_.thrust_m_s2 / replacement_hover_thrust_;
     in.poi_usable = poi.valid && poi.position_w.allFinite() && std::isfinite(poi.stamp_s) &&
                     std::fabs(t_now_s - poi.stamp_s) <= c.poi_max_age_s;
     hal::OperatorLink<S>* link = hal_.operator_link;
@@ -293,7 +295,12 @@ class FlightAppT {
       in.vehicle = report;
       in.ground_link_alive = report.ground_link_alive;
     }
-    if (modes_.update(in)) announceMode(link);
+    if (modes_.update(in)) {
+      announceMode(link);
+      // Engaged: start the controller afresh from this pose (its observer learnt from commands
+      // that nobody flew while PX4 was not in offboard).
+      if (modes_.justEngaged()) initialised_ = false;
+    }
     OperatorRequest<S> r;
     for (int k = 0; link != nullptr && k < kRequestsPerTick && link->nextRequest(r); ++k) {
       const OperatorMode before = modes_.mode();

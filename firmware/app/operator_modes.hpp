@@ -5,7 +5,8 @@
 //
 //   standby --usable estimate--> ready --PX4 armed + offboard--> hold
 //   hold --takeoff--> takeoff --arrived--> hold        hold / goal --goal--> goal --arrived--> hold
-//   hold / goal / takeoff --land--> land --touchdown--> landed
+//   hold / goal / takeoff --land--> land --touchdown--> landed (touchdown: still, the reference
+//   below the vehicle and the MPC's thrust well under hover, for touchdown_time_s)
 //   any engaged mode --PX4 leaves offboard or disarms--> ready
 //   any engaged mode --no usable estimate for estimate_loss_s--> lost
 //   landed / lost --PX4 leaves offboard or disarms--> ready (or standby)
@@ -53,7 +54,8 @@ struct OperatorConfig {
   S land_descent_max_m = S(20.0);     // the descent's reference ends this far below its start
   S touchdown_speed_m_s = S(0.1);     // touchdown: |vertical speed| below this ...
   S touchdown_margin_m = S(0.15);     // ... while the reference is this far below the vehicle ...
-  S touchdown_time_s = S(0.5);        // ... for this long
+  S touchdown_time_s = S(0.5);        // ... for this long, with the commanded thrust below
+  S touchdown_thrust_ratio = S(0.7);  // this share of the hover thrust (the MPC pushes down)
   S arrive_tolerance_m = S(0.1);      // a move has arrived within this distance after its end
   S goal_max_distance_m = S(10.0);    // a goal farther from the vehicle is refused
   S estimate_max_age_s = S(0.1);      // an estimate older than this is not usable
@@ -76,6 +78,7 @@ inline constexpr ValueRange kOperatorRanges[] = {
     PAMPC_RANGE_CLOSED("touchdown_speed_m_s", 0.01, 0.5),
     PAMPC_RANGE_CLOSED("touchdown_margin_m", 0.02, 1),
     PAMPC_RANGE_CLOSED("touchdown_time_s", 0.05, 5),
+    PAMPC_RANGE_CLOSED("touchdown_thrust_ratio", 0.1, 0.95),
     PAMPC_RANGE_CLOSED("arrive_tolerance_m", 0.01, 1),
     PAMPC_RANGE_CLOSED("goal_max_distance_m", 0.1, 100),
     PAMPC_RANGE_CLOSED("estimate_max_age_s", 0.005, 1),
@@ -94,6 +97,7 @@ S* operatorSlot(OperatorConfig<S>& c, const char* key) {
       {"move_yaw_accel_rad_s2", &c.move.yaw_accel_rad_s2}, {"land_speed_m_s", &c.land_speed_m_s},
       {"land_descent_max_m", &c.land_descent_max_m},   {"touchdown_speed_m_s", &c.touchdown_speed_m_s},
       {"touchdown_margin_m", &c.touchdown_margin_m},   {"touchdown_time_s", &c.touchdown_time_s},
+      {"touchdown_thrust_ratio", &c.touchdown_thrust_ratio},
       {"arrive_tolerance_m", &c.arrive_tolerance_m},   {"goal_max_distance_m", &c.goal_max_distance_m},
       {"estimate_max_age_s", &c.estimate_max_age_s},   {"estimate_loss_s", &c.estimate_loss_s},
       {"poi_max_age_s", &c.poi_max_age_s},             {"poi_loss_hold_s", &c.poi_loss_hold_s},         {"ground_loss_timeout_s", &c.ground_loss_timeout_s},
@@ -131,6 +135,7 @@ struct OperatorTickInputs {
   Vec3<S> position_m = Vec3<S>::Zero();
   S yaw_rad = S(0);
   S vertical_speed_m_s = S(0);
+  S thrust_ratio = S(1);  // the last command's thrust / the hover thrust
   bool poi_usable = false;
   VehicleModeReport vehicle{};
   bool ground_link_alive = true;
@@ -270,6 +275,9 @@ class OperatorModes {
 
   OperatorMode mode() const { return mode_; }
   bool streams() const { return operatorModeStreams(mode_); }
+  // True when the last update() engaged (ready -> hold): the app re-initialises the controller
+  // then, so that nothing it learnt from commands nobody flew (the observer) carries over.
+  bool justEngaged() const { return previous_ == OperatorMode::kReady && mode_ == OperatorMode::kHold; }
   const char* lastTransitionReason() const { return reason_; }
   OperatorMode previousMode() const { return previous_; }
 
@@ -327,7 +335,8 @@ class OperatorModes {
       case OperatorMode::kLand: {
         const bool pressing = referencePositionAt(in.t_s)[2] < in.position_m[2] - config_.touchdown_margin_m;
         const bool still = std::fabs(in.vertical_speed_m_s) < config_.touchdown_speed_m_s;
-        if (pressing && still) {
+        const bool pushing_down = in.thrust_ratio < config_.touchdown_thrust_ratio;
+        if (pressing && still && pushing_down) {
           if (touchdown_since_s_ < S(0)) touchdown_since_s_ = in.t_s;
           if (in.t_s - touchdown_since_s_ >= config_.touchdown_time_s)
             enter(OperatorMode::kLanded, "touchdown: idle, setpoints stopped");
