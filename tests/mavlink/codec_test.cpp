@@ -243,6 +243,248 @@ TEST(MavlinkParser, AcceptsALongerPayloadOfANewerMessageVersion) {
   EXPECT_EQ(got.flags, kPoiFlagValid);
 }
 
+// ---- The operator link (issue 13): SET_POSITION_TARGET_LOCAL_NED, COMMAND_LONG, COMMAND_ACK,
+// STATUSTEXT. Official values: mavlink/mavlink's generated C headers (MAVLINK_MSG_ID_*_CRC,
+// *_MIN_LEN, *_LEN and the field offsets of MAVLINK_MESSAGE_INFO_*).
+
+TEST(MavlinkCrcExtra, OperatorLinkMessagesHaveTheOfficialValuesAndLengths) {
+  struct Expected { std::uint32_t id; std::uint8_t crc, min_len, max_len; };
+  const Expected expected[] = {{84, 143, 53, 53}, {76, 152, 33, 33}, {77, 143, 3, 10}, {253, 83, 51, 54}};
+  for (const Expected& e : expected) {
+    SCOPED_TRACE(e.id);
+    const MessageInfo* info = findMessage(e.id);
+    ASSERT_NE(info, nullptr);
+    EXPECT_EQ(info->crc_extra, e.crc);
+    EXPECT_EQ(info->min_length, e.min_len);
+    EXPECT_EQ(info->max_length, e.max_len);
+  }
+  EXPECT_EQ(kSetPositionTargetLocalNedDef.crcExtra(), 143);
+  EXPECT_EQ(kCommandLongDef.crcExtra(), 152);
+  EXPECT_EQ(kCommandAckDef.crcExtra(), 143);
+  EXPECT_EQ(kStatusTextDef.crcExtra(), 83);
+}
+
+TEST(MavlinkCrcExtra, CharArraysEnterAsCharWithTheirLength) {
+  MessageDef<4> changed = kStatusTextDef;
+  changed.fields[1].type = "uint8_t";  // the same bytes, another type name: another CRC_EXTRA
+  EXPECT_NE(changed.crcExtra(), 83);
+  changed = kStatusTextDef;
+  changed.fields[1].count = 49;
+  EXPECT_NE(changed.crcExtra(), 83);
+  changed = kStatusTextDef;
+  changed.fields[3].name = "chunk";  // extension: no effect
+  EXPECT_EQ(changed.crcExtra(), 83);
+}
+
+TEST(MavlinkFrame, OperatorLinkFieldsSitAtTheOfficialOffsets) {
+  std::uint8_t p[kMaxPayload]{};
+  SetPositionTargetLocalNed pt;
+  pt.time_boot_ms = 0x01020304u;
+  pt.yaw_rate = 1.0f;  // 0x3F800000
+  pt.type_mask = 0xABCD;
+  pt.target_system = 0x11; pt.target_component = 0x22; pt.coordinate_frame = 0x33;
+  ASSERT_EQ(pack(pt, p), 53u);
+  EXPECT_EQ(p[0], 0x04); EXPECT_EQ(p[3], 0x01);
+  EXPECT_EQ(p[47], 0x3F);  // yaw_rate at 44..47
+  EXPECT_EQ(p[48], 0xCD); EXPECT_EQ(p[49], 0xAB);
+  EXPECT_EQ(p[50], 0x11); EXPECT_EQ(p[51], 0x22); EXPECT_EQ(p[52], 0x33);
+
+  std::memset(p, 0, sizeof p);
+  CommandLong cl;
+  cl.param7 = -2.0f;  // 0xC0000000
+  cl.command = 0x0116; cl.target_system = 7; cl.target_component = 8; cl.confirmation = 9;
+  ASSERT_EQ(pack(cl, p), 33u);
+  EXPECT_EQ(p[27], 0xC0);  // param7 at 24..27
+  EXPECT_EQ(p[28], 0x16); EXPECT_EQ(p[29], 0x01);
+  EXPECT_EQ(p[30], 7); EXPECT_EQ(p[31], 8); EXPECT_EQ(p[32], 9);
+
+  std::memset(p, 0, sizeof p);
+  CommandAck ack;
+  ack.command = 0x1234; ack.result = 4; ack.progress = 99; ack.result_param2 = -2;
+  ack.target_system = 5; ack.target_component = 6;
+  ASSERT_EQ(pack(ack, p), 10u);
+  EXPECT_EQ(p[0], 0x34); EXPECT_EQ(p[1], 0x12); EXPECT_EQ(p[2], 4); EXPECT_EQ(p[3], 99);
+  EXPECT_EQ(p[4], 0xFE); EXPECT_EQ(p[7], 0xFF);  // int32 -2, little-endian, at 4..7
+  EXPECT_EQ(p[8], 5); EXPECT_EQ(p[9], 6);
+
+  std::memset(p, 0, sizeof p);
+  StatusText st;
+  st.severity = 2;
+  ASSERT_EQ(setStatusText(st, "AB"), 2u);
+  st.id = 0x0102; st.chunk_seq = 3;
+  ASSERT_EQ(pack(st, p), 54u);
+  EXPECT_EQ(p[0], 2); EXPECT_EQ(p[1], 'A'); EXPECT_EQ(p[2], 'B'); EXPECT_EQ(p[3], 0);
+  EXPECT_EQ(p[51], 0x02); EXPECT_EQ(p[52], 0x01); EXPECT_EQ(p[53], 3);
+}
+
+TEST(MavlinkFrame, PositionTargetAndCommandLongRoundTripThroughTheParser) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<float> u(-100.0f, 100.0f);
+  Encoder enc(255, 190);
+  Parser parser;
+  for (int k = 0; k < 100; ++k) {
+    SetPositionTargetLocalNed pt;
+    pt.time_boot_ms = rng();
+    pt.x = u(rng); pt.y = u(rng); pt.z = u(rng);
+    pt.vx = u(rng); pt.vy = u(rng); pt.vz = u(rng);
+    pt.afx = u(rng); pt.afy = u(rng); pt.afz = u(rng);
+    pt.yaw = u(rng); pt.yaw_rate = u(rng);
+    pt.type_mask = static_cast<std::uint16_t>(rng());
+    pt.target_system = static_cast<std::uint8_t>(rng());
+    pt.target_component = static_cast<std::uint8_t>(rng());
+    pt.coordinate_frame = static_cast<std::uint8_t>(rng());
+    CommandLong cl;
+    cl.param1 = u(rng); cl.param2 = u(rng); cl.param3 = u(rng); cl.param4 = u(rng);
+    cl.param5 = u(rng); cl.param6 = u(rng); cl.param7 = u(rng);
+    cl.command = static_cast<std::uint16_t>(rng());
+    cl.target_system = static_cast<std::uint8_t>(rng());
+    cl.target_component = static_cast<std::uint8_t>(rng());
+    cl.confirmation = static_cast<std::uint8_t>(rng());
+
+    auto bytes = encodeOne(enc, pt);
+    const auto more = encodeOne(enc, cl);
+    bytes.insert(bytes.end(), more.begin(), more.end());
+    const auto frames = parseAll(parser, bytes);
+    ASSERT_EQ(frames.size(), 2u);
+    EXPECT_EQ(frames[0].sysid, 255);
+    EXPECT_EQ(frames[0].compid, 190);
+    SetPositionTargetLocalNed pt2;
+    CommandLong cl2;
+    EXPECT_FALSE(decode(frames[0], cl2));
+    ASSERT_TRUE(decode(frames[0], pt2));
+    ASSERT_TRUE(decode(frames[1], cl2));
+    EXPECT_EQ(pt2.time_boot_ms, pt.time_boot_ms);
+    EXPECT_EQ(pt2.x, pt.x); EXPECT_EQ(pt2.y, pt.y); EXPECT_EQ(pt2.z, pt.z);
+    EXPECT_EQ(pt2.vx, pt.vx); EXPECT_EQ(pt2.vy, pt.vy); EXPECT_EQ(pt2.vz, pt.vz);
+    EXPECT_EQ(pt2.afx, pt.afx); EXPECT_EQ(pt2.afy, pt.afy); EXPECT_EQ(pt2.afz, pt.afz);
+    EXPECT_EQ(pt2.yaw, pt.yaw); EXPECT_EQ(pt2.yaw_rate, pt.yaw_rate);
+    EXPECT_EQ(pt2.type_mask, pt.type_mask);
+    EXPECT_EQ(pt2.target_system, pt.target_system);
+    EXPECT_EQ(pt2.target_component, pt.target_component);
+    EXPECT_EQ(pt2.coordinate_frame, pt.coordinate_frame);
+    EXPECT_EQ(cl2.param1, cl.param1); EXPECT_EQ(cl2.param2, cl.param2);
+    EXPECT_EQ(cl2.param3, cl.param3); EXPECT_EQ(cl2.param4, cl.param4);
+    EXPECT_EQ(cl2.param5, cl.param5); EXPECT_EQ(cl2.param6, cl.param6);
+    EXPECT_EQ(cl2.param7, cl.param7);
+    EXPECT_EQ(cl2.command, cl.command);
+    EXPECT_EQ(cl2.target_system, cl.target_system);
+    EXPECT_EQ(cl2.target_component, cl.target_component);
+    EXPECT_EQ(cl2.confirmation, cl.confirmation);
+  }
+  EXPECT_EQ(parser.stats().crc_errors, 0u);
+}
+
+TEST(MavlinkFrame, CommandAckExtensionsRoundTripAndTruncateAway) {
+  Encoder enc(1, 191);
+  Parser parser;
+  CommandAck full;
+  full.command = kMavCmdNavTakeoff;
+  full.result = kMavResultInProgress;
+  full.progress = 40;
+  full.result_param2 = -123456;
+  full.target_system = 255;
+  full.target_component = 190;
+  const auto a = encodeOne(enc, full);
+  EXPECT_EQ(a[1], 10u);  // nothing to truncate: target_component is the last byte
+  auto frames = parseAll(parser, a);
+  ASSERT_EQ(frames.size(), 1u);
+  CommandAck got;
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.command, kMavCmdNavTakeoff);
+  EXPECT_EQ(got.result, kMavResultInProgress);
+  EXPECT_EQ(got.progress, 40);
+  EXPECT_EQ(got.result_param2, -123456);
+  EXPECT_EQ(got.target_system, 255);
+  EXPECT_EQ(got.target_component, 190);
+
+  // Base fields only, result ACCEPTED (0): everything after the command's low byte is zero.
+  CommandAck base;
+  base.command = kMavCmdNavTakeoff;
+  base.result = kMavResultAccepted;
+  const auto b = encodeOne(enc, base);
+  EXPECT_EQ(b[1], 1u);  // shorter than the base length (3): legal in v2, zero-extended
+  frames = parseAll(parser, b);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].wire_length, 1u);
+  ASSERT_TRUE(decode(frames[0], got));  // got still holds the full ack: every field is overwritten
+  EXPECT_EQ(got.command, kMavCmdNavTakeoff);
+  EXPECT_EQ(got.result, kMavResultAccepted);
+  EXPECT_EQ(got.progress, 0);
+  EXPECT_EQ(got.result_param2, 0);
+  EXPECT_EQ(got.target_system, 0);
+  EXPECT_EQ(got.target_component, 0);
+
+  // A sender without the extensions (3-byte payload, as MAVLink v1 defined the message).
+  std::uint8_t payload[3] = {21, 0, kMavResultDenied};
+  std::uint8_t out[kMaxFrameLength];
+  const std::size_t n = encodeFrame(0, 1, 1, 77, 143, payload, sizeof payload, out, sizeof out);
+  frames = parseAll(parser, std::vector<std::uint8_t>(out, out + n));
+  ASSERT_EQ(frames.size(), 1u);
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.command, kMavCmdNavLand);
+  EXPECT_EQ(got.result, kMavResultDenied);
+  EXPECT_EQ(got.progress, 0);
+}
+
+TEST(MavlinkFrame, StatusTextKeepsAFullTextAndTruncatesAShortOne) {
+  Encoder enc(1, 191);
+  Parser parser;
+  const char* fifty = "01234567890123456789012345678901234567890123456789";
+  const char* longer = "01234567890123456789012345678901234567890123456789-cut";
+  StatusText full;
+  full.severity = kMavSeverityWarning;
+  EXPECT_EQ(setStatusText(full, longer), kStatusTextLength);  // cut at 50
+  EXPECT_EQ(std::memcmp(full.text, fifty, 50), 0);
+  EXPECT_EQ(statusTextLength(full), 50u);
+  full.id = 0x1234;
+  full.chunk_seq = 2;
+  auto frames = parseAll(parser, encodeOne(enc, full));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].wire_length, 54u);
+  StatusText got;
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.severity, kMavSeverityWarning);
+  EXPECT_EQ(std::memcmp(got.text, fifty, 50), 0);  // no terminating NUL on the wire
+  EXPECT_EQ(got.id, 0x1234);
+  EXPECT_EQ(got.chunk_seq, 2);
+
+  StatusText shortText;
+  shortText.severity = kMavSeverityInfo;
+  EXPECT_EQ(setStatusText(shortText, "hover goal accepted"), 19u);
+  const auto bytes = encodeOne(enc, shortText);
+  EXPECT_EQ(bytes[1], 1u + 19u);  // severity + the text; the NUL padding and extensions truncated
+  frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  ASSERT_TRUE(decode(frames[0], got));  // over the full text: restored NULs, zero extensions
+  EXPECT_EQ(got.severity, kMavSeverityInfo);
+  EXPECT_EQ(statusTextLength(got), 19u);
+  EXPECT_STREQ(got.text, "hover goal accepted");
+  for (std::size_t i = 19; i < kStatusTextLength; ++i) EXPECT_EQ(got.text[i], '\0');
+  EXPECT_EQ(got.id, 0);
+  EXPECT_EQ(got.chunk_seq, 0);
+
+  EXPECT_EQ(setStatusText(shortText, nullptr), 0u);
+  EXPECT_EQ(statusTextLength(shortText), 0u);
+}
+
+TEST(MavlinkParser, FindsOperatorLinkFramesAmongTheOthersInOneStream) {
+  Encoder enc(1, 1);
+  std::vector<std::uint8_t> stream;
+  auto add = [&](const std::vector<std::uint8_t>& f) { stream.insert(stream.end(), f.begin(), f.end()); };
+  add(encodeOne(enc, Heartbeat{}));
+  add(encodeOne(enc, SetPositionTargetLocalNed{}));
+  stream.push_back(0xFD);  // a false start byte
+  add(encodeOne(enc, CommandLong{}));
+  add(encodeOne(enc, CommandAck{}));
+  add(encodeOne(enc, StatusText{}));
+  add(encodeOne(enc, PampcPoi{}));
+  Parser parser;
+  const auto frames = parseAll(parser, stream);
+  ASSERT_EQ(frames.size(), 6u);
+  const std::uint32_t ids[] = {0, 84, 76, 77, 253, 44100};
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(frames[i].msgid, ids[i]);
+}
+
 TEST(MavlinkParser, EncodingAndParsingAllocateNothing) {
   Encoder enc(1, 1);
   Parser parser;

@@ -1,12 +1,17 @@
 // Helper of the node-mavlink cross-check (tests/mavlink/crosscheck.js).
-//   mavlink_crosscheck_tool encode OUT.bin      writes our frames of the reference messages
+//   mavlink_crosscheck_tool encode OUT.bin [SYSID COMPID]
+//                                               writes our frames of the reference messages
+//                                               (default sender 42 / 191; sequence from 0)
 //   mavlink_crosscheck_tool decode IN.bin       parses frames (node-mavlink's) and prints every
 //                                               field as JSON lines, for the script to compare
+//   mavlink_crosscheck_tool info                prints, as JSON, every message id findMessage()
+//                                               knows with its CRC_EXTRA and payload lengths
 // The reference messages (values) are fixed here and repeated in crosscheck.js; the script
 // checks what node decodes against its own copy, field by field.
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -54,6 +59,57 @@ SetAttitudeTarget refSetAttitudeTarget() {
   return m;
 }
 
+// The operator link (issue 13); values as in crosscheck.js.
+SetPositionTargetLocalNed refPositionTarget() {
+  SetPositionTargetLocalNed m;
+  m.time_boot_ms = 4242u;
+  m.x = 1.5f; m.y = -2.25f; m.z = -3.0f;
+  m.vx = 0.125f; m.vy = -0.25f; m.vz = 0.5f;
+  m.afx = -1.0f; m.afy = 2.0f; m.afz = -4.0f;
+  m.yaw = float(M_PI / 2);
+  m.yaw_rate = -0.75f;
+  m.type_mask = 2552;
+  m.target_system = 1; m.target_component = 1; m.coordinate_frame = 1;
+  return m;
+}
+
+CommandLong refCommandLong() {
+  CommandLong m;
+  m.param1 = -1.0f; m.param2 = 0.5f; m.param3 = 0.0f; m.param4 = float(M_PI);
+  m.param5 = 47.25f; m.param6 = -122.5f; m.param7 = 2.5f;
+  m.command = 22;
+  m.target_system = 1; m.target_component = 191; m.confirmation = 3;
+  return m;
+}
+
+CommandAck refCommandAckFull() {
+  CommandAck m;
+  m.command = 22; m.result = 5; m.progress = 40; m.result_param2 = -123456;
+  m.target_system = 255; m.target_component = 190;
+  return m;
+}
+
+CommandAck refCommandAckBase() {
+  CommandAck m;
+  m.command = 22; m.result = 0;
+  return m;
+}
+
+StatusText refStatusTextFull() {
+  StatusText m;
+  m.severity = 4;
+  setStatusText(m, "PAMPC: estimate lost, holding position (50 chars).");
+  m.id = 0x1234; m.chunk_seq = 2;
+  return m;
+}
+
+StatusText refStatusTextShort() {
+  StatusText m;
+  m.severity = 6;
+  setStatusText(m, "offboard goal accepted");
+  return m;
+}
+
 PampcPoi refPoi() {
   PampcPoi m;
   m.time_usec = 42424242ull;
@@ -71,10 +127,27 @@ void printFloats(const float* v, int n) {
   std::printf("]");
 }
 
+// A JSON string of the text up to its first NUL (at most n bytes), escaping what JSON requires.
+void printJsonText(const char* text, std::size_t n) {
+  std::printf("\"");
+  for (std::size_t i = 0; i < n && text[i] != '\0'; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '"' || c == '\\') {
+      std::printf("\\%c", c);
+    } else if (c < 0x20 || c >= 0x7F) {
+      std::printf("\\u%04x", c);
+    } else {
+      std::printf("%c", c);
+    }
+  }
+  std::printf("\"");
+}
+
 void print(const Frame& f) {
   std::printf("{\"msgid\":%" PRIu32 ",\"sysid\":%u,\"compid\":%u,\"seq\":%u,\"fields\":{", f.msgid,
               f.sysid, f.compid, f.seq);
   Heartbeat hb; Odometry od; SetAttitudeTarget sp; PampcPoi poi;
+  SetPositionTargetLocalNed pt; CommandLong cl; CommandAck ack; StatusText st;
   if (decode(f, hb)) {
     std::printf("\"custom_mode\":%" PRIu32 ",\"type\":%u,\"autopilot\":%u,\"base_mode\":%u,"
                 "\"system_status\":%u,\"mavlink_version\":%u",
@@ -107,6 +180,31 @@ void print(const Frame& f) {
                 "\"vy\":%.9g,\"vz\":%.9g,\"tracked_features\":%u,\"frame_id\":%u,\"flags\":%u",
                 poi.time_usec, double(poi.x), double(poi.y), double(poi.z), double(poi.vx),
                 double(poi.vy), double(poi.vz), poi.tracked_features, poi.frame_id, poi.flags);
+  } else if (decode(f, pt)) {
+    std::printf("\"time_boot_ms\":%" PRIu32 ",\"x\":%.9g,\"y\":%.9g,\"z\":%.9g,\"vx\":%.9g,"
+                "\"vy\":%.9g,\"vz\":%.9g,\"afx\":%.9g,\"afy\":%.9g,\"afz\":%.9g,\"yaw\":%.9g,"
+                "\"yaw_rate\":%.9g,\"type_mask\":%u,\"target_system\":%u,\"target_component\":%u,"
+                "\"coordinate_frame\":%u",
+                pt.time_boot_ms, double(pt.x), double(pt.y), double(pt.z), double(pt.vx), double(pt.vy),
+                double(pt.vz), double(pt.afx), double(pt.afy), double(pt.afz), double(pt.yaw),
+                double(pt.yaw_rate), pt.type_mask, pt.target_system, pt.target_component,
+                pt.coordinate_frame);
+  } else if (decode(f, cl)) {
+    std::printf("\"param1\":%.9g,\"param2\":%.9g,\"param3\":%.9g,\"param4\":%.9g,\"param5\":%.9g,"
+                "\"param6\":%.9g,\"param7\":%.9g,\"command\":%u,\"target_system\":%u,"
+                "\"target_component\":%u,\"confirmation\":%u",
+                double(cl.param1), double(cl.param2), double(cl.param3), double(cl.param4),
+                double(cl.param5), double(cl.param6), double(cl.param7), cl.command, cl.target_system,
+                cl.target_component, cl.confirmation);
+  } else if (decode(f, ack)) {
+    std::printf("\"command\":%u,\"result\":%u,\"progress\":%u,\"result_param2\":%" PRId32 ","
+                "\"target_system\":%u,\"target_component\":%u",
+                ack.command, ack.result, ack.progress, ack.result_param2, ack.target_system,
+                ack.target_component);
+  } else if (decode(f, st)) {
+    std::printf("\"severity\":%u,\"text\":", st.severity);
+    printJsonText(st.text, kStatusTextLength);
+    std::printf(",\"id\":%u,\"chunk_seq\":%u", st.id, st.chunk_seq);
   }
   std::printf("}}\n");
 }
@@ -114,12 +212,29 @@ void print(const Frame& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s encode|decode FILE\n", argv[0]);
+  if (argc == 2 && std::strcmp(argv[1], "info") == 0) {
+    // Every id of the 24-bit space: what the parser accepts, without a second list to drift.
+    std::printf("[");
+    int printed = 0;
+    for (std::uint32_t id = 0; id <= 0xFFFFFFu; ++id) {
+      const MessageInfo* info = findMessage(id);
+      if (info == nullptr) continue;
+      std::printf("%s{\"id\":%" PRIu32 ",\"crc_extra\":%u,\"min_length\":%u,\"max_length\":%u}",
+                  printed++ ? "," : "", info->id, info->crc_extra, info->min_length, info->max_length);
+    }
+    std::printf("]\n");
+    return 0;
+  }
+  const bool encode_ids = argc == 5 && std::strcmp(argv[1], "encode") == 0;
+  if (argc != 3 && !encode_ids) {
+    std::fprintf(stderr, "usage: %s encode FILE [SYSID COMPID] | decode FILE | info\n", argv[0]);
     return 2;
   }
   if (std::strcmp(argv[1], "encode") == 0) {
-    Encoder enc(42, 191);
+    const int sysid = encode_ids ? std::atoi(argv[3]) : 42;
+    const int compid = encode_ids ? std::atoi(argv[4]) : 191;
+    if (sysid < 0 || sysid > 255 || compid < 0 || compid > 255) return 2;
+    Encoder enc(static_cast<std::uint8_t>(sysid), static_cast<std::uint8_t>(compid));
     std::vector<std::uint8_t> out;
     std::uint8_t buf[kMaxFrameLength];
     auto add = [&](std::size_t n) { out.insert(out.end(), buf, buf + n); };
@@ -127,6 +242,12 @@ int main(int argc, char** argv) {
     add(enc.encode(refOdometry(), buf, sizeof buf));
     add(enc.encode(refSetAttitudeTarget(), buf, sizeof buf));
     add(enc.encode(refPoi(), buf, sizeof buf));
+    add(enc.encode(refPositionTarget(), buf, sizeof buf));
+    add(enc.encode(refCommandLong(), buf, sizeof buf));
+    add(enc.encode(refCommandAckFull(), buf, sizeof buf));
+    add(enc.encode(refCommandAckBase(), buf, sizeof buf));
+    add(enc.encode(refStatusTextFull(), buf, sizeof buf));
+    add(enc.encode(refStatusTextShort(), buf, sizeof buf));
     std::FILE* f = std::fopen(argv[2], "wb");
     if (!f || std::fwrite(out.data(), 1, out.size(), f) != out.size()) return 1;
     std::fclose(f);

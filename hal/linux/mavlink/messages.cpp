@@ -23,7 +23,15 @@ constexpr MessageInfo kKnown[] = {
            kSetAttitudeTargetDef.maxLength()),
     infoOf(kOdometryDef.id, kOdometryDef.crcExtra(), kOdometryDef.minLength(), kOdometryDef.maxLength()),
     infoOf(kPampcPoiDef.id, kPampcPoiDef.crcExtra(), kPampcPoiDef.minLength(), kPampcPoiDef.maxLength()),
+    infoOf(kSetPositionTargetLocalNedDef.id, kSetPositionTargetLocalNedDef.crcExtra(),
+           kSetPositionTargetLocalNedDef.minLength(), kSetPositionTargetLocalNedDef.maxLength()),
+    infoOf(kCommandLongDef.id, kCommandLongDef.crcExtra(), kCommandLongDef.minLength(), kCommandLongDef.maxLength()),
+    infoOf(kCommandAckDef.id, kCommandAckDef.crcExtra(), kCommandAckDef.minLength(), kCommandAckDef.maxLength()),
+    infoOf(kStatusTextDef.id, kStatusTextDef.crcExtra(), kStatusTextDef.minLength(), kStatusTextDef.maxLength()),
 };
+// Every table fits the parser's buffer and the uint8_t lengths above.
+static_assert(kSetPositionTargetLocalNedDef.maxLength() <= kMaxPayload && kOdometryDef.maxLength() <= kMaxPayload &&
+                  kStatusTextDef.maxLength() <= kMaxPayload, "payload longer than MAVLink v2 allows");
 
 void putF32Array(std::uint8_t* p, std::size_t off, const float* v, int n) {
   for (int i = 0; i < n; ++i) wire::putF32(p, off + 4 * static_cast<std::size_t>(i), v[i]);
@@ -163,6 +171,138 @@ void unpack(const std::uint8_t* p, PampcPoi& m) {
   m.tracked_features = wire::getU16(p, kOff<D, 7>);
   m.frame_id = wire::getU8(p, kOff<D, 8>);
   m.flags = wire::getU8(p, kOff<D, 9>);
+}
+
+// ---- SET_POSITION_TARGET_LOCAL_NED
+std::size_t pack(const SetPositionTargetLocalNed& m, std::uint8_t* p) {
+  constexpr const auto& D = kSetPositionTargetLocalNedDef;
+  wire::putU32(p, kOff<D, 0>, m.time_boot_ms);
+  wire::putF32(p, kOff<D, 1>, m.x);
+  wire::putF32(p, kOff<D, 2>, m.y);
+  wire::putF32(p, kOff<D, 3>, m.z);
+  wire::putF32(p, kOff<D, 4>, m.vx);
+  wire::putF32(p, kOff<D, 5>, m.vy);
+  wire::putF32(p, kOff<D, 6>, m.vz);
+  wire::putF32(p, kOff<D, 7>, m.afx);
+  wire::putF32(p, kOff<D, 8>, m.afy);
+  wire::putF32(p, kOff<D, 9>, m.afz);
+  wire::putF32(p, kOff<D, 10>, m.yaw);
+  wire::putF32(p, kOff<D, 11>, m.yaw_rate);
+  wire::putU16(p, kOff<D, 12>, m.type_mask);
+  wire::putU8(p, kOff<D, 13>, m.target_system);
+  wire::putU8(p, kOff<D, 14>, m.target_component);
+  wire::putU8(p, kOff<D, 15>, m.coordinate_frame);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, SetPositionTargetLocalNed& m) {
+  constexpr const auto& D = kSetPositionTargetLocalNedDef;
+  m.time_boot_ms = wire::getU32(p, kOff<D, 0>);
+  m.x = wire::getF32(p, kOff<D, 1>);
+  m.y = wire::getF32(p, kOff<D, 2>);
+  m.z = wire::getF32(p, kOff<D, 3>);
+  m.vx = wire::getF32(p, kOff<D, 4>);
+  m.vy = wire::getF32(p, kOff<D, 5>);
+  m.vz = wire::getF32(p, kOff<D, 6>);
+  m.afx = wire::getF32(p, kOff<D, 7>);
+  m.afy = wire::getF32(p, kOff<D, 8>);
+  m.afz = wire::getF32(p, kOff<D, 9>);
+  m.yaw = wire::getF32(p, kOff<D, 10>);
+  m.yaw_rate = wire::getF32(p, kOff<D, 11>);
+  m.type_mask = wire::getU16(p, kOff<D, 12>);
+  m.target_system = wire::getU8(p, kOff<D, 13>);
+  m.target_component = wire::getU8(p, kOff<D, 14>);
+  m.coordinate_frame = wire::getU8(p, kOff<D, 15>);
+}
+
+// ---- COMMAND_LONG
+std::size_t pack(const CommandLong& m, std::uint8_t* p) {
+  constexpr const auto& D = kCommandLongDef;
+  wire::putF32(p, kOff<D, 0>, m.param1);
+  wire::putF32(p, kOff<D, 1>, m.param2);
+  wire::putF32(p, kOff<D, 2>, m.param3);
+  wire::putF32(p, kOff<D, 3>, m.param4);
+  wire::putF32(p, kOff<D, 4>, m.param5);
+  wire::putF32(p, kOff<D, 5>, m.param6);
+  wire::putF32(p, kOff<D, 6>, m.param7);
+  wire::putU16(p, kOff<D, 7>, m.command);
+  wire::putU8(p, kOff<D, 8>, m.target_system);
+  wire::putU8(p, kOff<D, 9>, m.target_component);
+  wire::putU8(p, kOff<D, 10>, m.confirmation);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, CommandLong& m) {
+  constexpr const auto& D = kCommandLongDef;
+  m.param1 = wire::getF32(p, kOff<D, 0>);
+  m.param2 = wire::getF32(p, kOff<D, 1>);
+  m.param3 = wire::getF32(p, kOff<D, 2>);
+  m.param4 = wire::getF32(p, kOff<D, 3>);
+  m.param5 = wire::getF32(p, kOff<D, 4>);
+  m.param6 = wire::getF32(p, kOff<D, 5>);
+  m.param7 = wire::getF32(p, kOff<D, 6>);
+  m.command = wire::getU16(p, kOff<D, 7>);
+  m.target_system = wire::getU8(p, kOff<D, 8>);
+  m.target_component = wire::getU8(p, kOff<D, 9>);
+  m.confirmation = wire::getU8(p, kOff<D, 10>);
+}
+
+// ---- COMMAND_ACK
+std::size_t pack(const CommandAck& m, std::uint8_t* p) {
+  constexpr const auto& D = kCommandAckDef;
+  wire::putU16(p, kOff<D, 0>, m.command);
+  wire::putU8(p, kOff<D, 1>, m.result);
+  wire::putU8(p, kOff<D, 2>, m.progress);
+  wire::putU32(p, kOff<D, 3>, static_cast<std::uint32_t>(m.result_param2));
+  wire::putU8(p, kOff<D, 4>, m.target_system);
+  wire::putU8(p, kOff<D, 5>, m.target_component);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, CommandAck& m) {
+  constexpr const auto& D = kCommandAckDef;
+  m.command = wire::getU16(p, kOff<D, 0>);
+  m.result = wire::getU8(p, kOff<D, 1>);
+  m.progress = wire::getU8(p, kOff<D, 2>);
+  m.result_param2 = static_cast<std::int32_t>(wire::getU32(p, kOff<D, 3>));
+  m.target_system = wire::getU8(p, kOff<D, 4>);
+  m.target_component = wire::getU8(p, kOff<D, 5>);
+}
+
+// ---- STATUSTEXT
+std::size_t pack(const StatusText& m, std::uint8_t* p) {
+  constexpr const auto& D = kStatusTextDef;
+  wire::putU8(p, kOff<D, 0>, m.severity);
+  for (std::size_t i = 0; i < kStatusTextLength; ++i) {
+    wire::putU8(p, kOff<D, 1> + i, static_cast<std::uint8_t>(m.text[i]));
+  }
+  wire::putU16(p, kOff<D, 2>, m.id);
+  wire::putU8(p, kOff<D, 3>, m.chunk_seq);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, StatusText& m) {
+  constexpr const auto& D = kStatusTextDef;
+  m.severity = wire::getU8(p, kOff<D, 0>);
+  for (std::size_t i = 0; i < kStatusTextLength; ++i) {
+    m.text[i] = static_cast<char>(wire::getU8(p, kOff<D, 1> + i));
+  }
+  m.id = wire::getU16(p, kOff<D, 2>);
+  m.chunk_seq = wire::getU8(p, kOff<D, 3>);
+}
+
+std::size_t setStatusText(StatusText& m, const char* text) {
+  std::size_t n = 0;
+  if (text != nullptr) {
+    while (n < kStatusTextLength && text[n] != '\0') {
+      m.text[n] = text[n];
+      ++n;
+    }
+  }
+  for (std::size_t i = n; i < kStatusTextLength; ++i) m.text[i] = '\0';
+  return n;
+}
+
+std::size_t statusTextLength(const StatusText& m) {
+  std::size_t n = 0;
+  while (n < kStatusTextLength && m.text[n] != '\0') ++n;
+  return n;
 }
 
 }  // namespace mavlink

@@ -10,7 +10,8 @@
 // (type is the C type without array suffix; HEARTBEAT's uint8_t_mavlink_version counts as
 // "uint8_t"; extension fields do not enter CRC_EXTRA). The static_asserts below pin the
 // computed values against the official constants of mavlink/mavlink's generated headers
-// (HEARTBEAT 50, SET_ATTITUDE_TARGET 49, ODOMETRY 91), so a reordered or misspelt field fails
+// (HEARTBEAT 50, SET_ATTITUDE_TARGET 49, ODOMETRY 91, SET_POSITION_TARGET_LOCAL_NED 143,
+// COMMAND_LONG 152, COMMAND_ACK 143, STATUSTEXT 83), so a reordered or misspelt field fails
 // the build. The project's own PAMPC_POI message has no official constant; its CRC_EXTRA is
 // checked at test time against node's mavlink-mappings-gen run on hal/linux/mavlink/pampc.xml.
 //
@@ -69,12 +70,22 @@ struct MessageDef {
 };
 
 // ---- HEARTBEAT (0), minimal.xml -------------------------------------------------------------
+// MAV_TYPE, MAV_AUTOPILOT and MAV_MODE_FLAG values (minimal.xml) that the board reads or sends.
+constexpr std::uint8_t kMavTypeQuadrotor = 2;
+constexpr std::uint8_t kMavTypeOnboardController = 18;
+constexpr std::uint8_t kMavAutopilotPx4 = 12;
+constexpr std::uint8_t kMavAutopilotInvalid = 8;
+constexpr std::uint8_t kMavModeFlagCustomModeEnabled = 1;  // custom_mode is meaningful
+constexpr std::uint8_t kMavModeFlagSafetyArmed = 128;      // motors armed
+constexpr std::uint8_t kMavStateStandby = 3;
+constexpr std::uint8_t kMavStateActive = 4;
+
 struct Heartbeat {
   std::uint32_t custom_mode = 0;
-  std::uint8_t type = 18;            // MAV_TYPE_ONBOARD_CONTROLLER
-  std::uint8_t autopilot = 8;        // MAV_AUTOPILOT_INVALID (not an autopilot)
+  std::uint8_t type = kMavTypeOnboardController;
+  std::uint8_t autopilot = kMavAutopilotInvalid;  // not an autopilot
   std::uint8_t base_mode = 0;
-  std::uint8_t system_status = 4;    // MAV_STATE_ACTIVE
+  std::uint8_t system_status = kMavStateActive;
   std::uint8_t mavlink_version = 3;  // set by the protocol
 };
 constexpr MessageDef<6> kHeartbeatDef{"HEARTBEAT", 0, {
@@ -164,6 +175,144 @@ constexpr MessageDef<18> kOdometryDef{"ODOMETRY", 331, {
     {"int8_t", "quality", 1, 0, true},
 }};
 
+// ---- SET_POSITION_TARGET_LOCAL_NED (84), common.xml -----------------------------------------
+// type_mask bits (POSITION_TARGET_TYPEMASK): a set bit means "ignore this dimension", except
+// 512, which says afx/afy/afz are a force instead of an acceleration.
+constexpr std::uint16_t kPositionTypeMaskXIgnore = 1;
+constexpr std::uint16_t kPositionTypeMaskYIgnore = 2;
+constexpr std::uint16_t kPositionTypeMaskZIgnore = 4;
+constexpr std::uint16_t kPositionTypeMaskVxIgnore = 8;
+constexpr std::uint16_t kPositionTypeMaskVyIgnore = 16;
+constexpr std::uint16_t kPositionTypeMaskVzIgnore = 32;
+constexpr std::uint16_t kPositionTypeMaskAxIgnore = 64;
+constexpr std::uint16_t kPositionTypeMaskAyIgnore = 128;
+constexpr std::uint16_t kPositionTypeMaskAzIgnore = 256;
+constexpr std::uint16_t kPositionTypeMaskForceSet = 512;
+constexpr std::uint16_t kPositionTypeMaskYawIgnore = 1024;
+constexpr std::uint16_t kPositionTypeMaskYawRateIgnore = 2048;
+
+struct SetPositionTargetLocalNed {
+  std::uint32_t time_boot_ms = 0;           // ms, sender's clock
+  float x = 0.0f, y = 0.0f, z = 0.0f;       // m, coordinate_frame (north, east, down)
+  float vx = 0.0f, vy = 0.0f, vz = 0.0f;    // m/s
+  float afx = 0.0f, afy = 0.0f, afz = 0.0f; // m/s^2 (or N with kPositionTypeMaskForceSet)
+  float yaw = 0.0f;                         // rad, clockwise from north (PX4 heading)
+  float yaw_rate = 0.0f;                    // rad/s
+  std::uint16_t type_mask = 0;              // kPositionTypeMask* (ignore bits)
+  std::uint8_t target_system = 1;
+  std::uint8_t target_component = 1;
+  std::uint8_t coordinate_frame = kMavFrameLocalNed;  // MAV_FRAME
+};
+constexpr MessageDef<16> kSetPositionTargetLocalNedDef{"SET_POSITION_TARGET_LOCAL_NED", 84, {
+    {"uint32_t", "time_boot_ms", 4, 0, false},
+    {"float", "x", 4, 0, false},
+    {"float", "y", 4, 0, false},
+    {"float", "z", 4, 0, false},
+    {"float", "vx", 4, 0, false},
+    {"float", "vy", 4, 0, false},
+    {"float", "vz", 4, 0, false},
+    {"float", "afx", 4, 0, false},
+    {"float", "afy", 4, 0, false},
+    {"float", "afz", 4, 0, false},
+    {"float", "yaw", 4, 0, false},
+    {"float", "yaw_rate", 4, 0, false},
+    {"uint16_t", "type_mask", 2, 0, false},
+    {"uint8_t", "target_system", 1, 0, false},
+    {"uint8_t", "target_component", 1, 0, false},
+    {"uint8_t", "coordinate_frame", 1, 0, false},
+}};
+
+// ---- COMMAND_LONG (76), common.xml ----------------------------------------------------------
+// The MAV_CMD values the board acts on (common.xml). For NAV_TAKEOFF, param7 is the altitude
+// (m); for NAV_LAND and NAV_LOITER_UNLIM ("hold here") the position params are ignored by us.
+constexpr std::uint16_t kMavCmdNavLoiterUnlim = 17;
+constexpr std::uint16_t kMavCmdNavLand = 21;
+constexpr std::uint16_t kMavCmdNavTakeoff = 22;
+
+struct CommandLong {
+  float param1 = 0.0f, param2 = 0.0f, param3 = 0.0f, param4 = 0.0f;  // command-specific
+  float param5 = 0.0f, param6 = 0.0f, param7 = 0.0f;
+  std::uint16_t command = 0;         // MAV_CMD
+  std::uint8_t target_system = 1;
+  std::uint8_t target_component = 1;
+  std::uint8_t confirmation = 0;     // 0: first transmission; 1..255: retransmissions
+};
+constexpr MessageDef<11> kCommandLongDef{"COMMAND_LONG", 76, {
+    {"float", "param1", 4, 0, false},
+    {"float", "param2", 4, 0, false},
+    {"float", "param3", 4, 0, false},
+    {"float", "param4", 4, 0, false},
+    {"float", "param5", 4, 0, false},
+    {"float", "param6", 4, 0, false},
+    {"float", "param7", 4, 0, false},
+    {"uint16_t", "command", 2, 0, false},
+    {"uint8_t", "target_system", 1, 0, false},
+    {"uint8_t", "target_component", 1, 0, false},
+    {"uint8_t", "confirmation", 1, 0, false},
+}};
+
+// ---- COMMAND_ACK (77), common.xml -----------------------------------------------------------
+// MAV_RESULT values (common.xml).
+constexpr std::uint8_t kMavResultAccepted = 0;
+constexpr std::uint8_t kMavResultTemporarilyRejected = 1;
+constexpr std::uint8_t kMavResultDenied = 2;
+constexpr std::uint8_t kMavResultUnsupported = 3;
+constexpr std::uint8_t kMavResultFailed = 4;
+constexpr std::uint8_t kMavResultInProgress = 5;
+
+struct CommandAck {
+  std::uint16_t command = 0;          // MAV_CMD acknowledged
+  std::uint8_t result = kMavResultAccepted;  // MAV_RESULT
+  std::uint8_t progress = 0;          // extension, %: with IN_PROGRESS (255 = unknown)
+  std::int32_t result_param2 = 0;     // extension, command-specific detail
+  std::uint8_t target_system = 0;     // extension: the sender of the command
+  std::uint8_t target_component = 0;  // extension
+};
+// Wire order: command and result are the only base fields; the extensions follow in XML order
+// (unsorted: result_param2, an int32, sits at offset 4 behind the uint8 progress).
+constexpr MessageDef<6> kCommandAckDef{"COMMAND_ACK", 77, {
+    {"uint16_t", "command", 2, 0, false},
+    {"uint8_t", "result", 1, 0, false},
+    {"uint8_t", "progress", 1, 0, true},
+    {"int32_t", "result_param2", 4, 0, true},
+    {"uint8_t", "target_system", 1, 0, true},
+    {"uint8_t", "target_component", 1, 0, true},
+}};
+
+// ---- STATUSTEXT (253), common.xml -----------------------------------------------------------
+// MAV_SEVERITY values (common.xml, RFC 5424).
+constexpr std::uint8_t kMavSeverityEmergency = 0;
+constexpr std::uint8_t kMavSeverityAlert = 1;
+constexpr std::uint8_t kMavSeverityCritical = 2;
+constexpr std::uint8_t kMavSeverityError = 3;
+constexpr std::uint8_t kMavSeverityWarning = 4;
+constexpr std::uint8_t kMavSeverityNotice = 5;
+constexpr std::uint8_t kMavSeverityInfo = 6;
+constexpr std::uint8_t kMavSeverityDebug = 7;
+
+constexpr std::size_t kStatusTextLength = 50;
+
+struct StatusText {
+  std::uint8_t severity = kMavSeverityInfo;  // MAV_SEVERITY
+  // Not NUL-terminated when all 50 bytes are used (MAVLink); shorter texts are NUL-padded.
+  char text[kStatusTextLength] = {};
+  std::uint16_t id = 0;         // extension: chunk group id; 0 = a single-chunk message
+  std::uint8_t chunk_seq = 0;   // extension: chunk index within id
+};
+// "char" enters CRC_EXTRA as its type name, and the array length (50) as one byte.
+constexpr MessageDef<4> kStatusTextDef{"STATUSTEXT", 253, {
+    {"uint8_t", "severity", 1, 0, false},
+    {"char", "text", 1, kStatusTextLength, false},
+    {"uint16_t", "id", 2, 0, true},
+    {"uint8_t", "chunk_seq", 1, 0, true},
+}};
+
+// Copies a NUL-terminated string into m.text and NUL-pads the rest; a longer string is cut at
+// 50 bytes. Returns the number of bytes copied. nullptr counts as "".
+std::size_t setStatusText(StatusText& m, const char* text);
+// The length of m.text (up to the first NUL, at most 50).
+std::size_t statusTextLength(const StatusText& m);
+
 // ---- PAMPC_POI (44100), the project's own: hal/linux/mavlink/pampc.xml, README.md ----------
 // The point of interest of the perception front end (the centroid of the tracked features, or
 // a fixed / moving point) in the same local frame as ODOMETRY. Id 44100 lies in a range that no
@@ -204,6 +353,19 @@ static_assert(kHeartbeatDef.maxLength() == 9, "HEARTBEAT length");
 static_assert(kSetAttitudeTargetDef.minLength() == 39 && kSetAttitudeTargetDef.maxLength() == 51, "");
 static_assert(kOdometryDef.minLength() == 230 && kOdometryDef.maxLength() == 233, "ODOMETRY length");
 static_assert(kPampcPoiDef.maxLength() == 36, "PAMPC_POI length");
+// common.xml messages of the operator link (issue 13): CRC_EXTRA as in mavlink/mavlink's
+// generated C headers (MAVLINK_MSG_ID_<NAME>_CRC) and as mavlink-mappings has them (test
+// MavlinkCrosscheck.AgainstNodeMavlink); lengths MAVLINK_MSG_ID_<NAME>_MIN_LEN / _LEN.
+static_assert(kSetPositionTargetLocalNedDef.crcExtra() == 143, "SET_POSITION_TARGET_LOCAL_NED field table");
+static_assert(kCommandLongDef.crcExtra() == 152, "COMMAND_LONG field table");
+static_assert(kCommandAckDef.crcExtra() == 143, "COMMAND_ACK field table");
+static_assert(kStatusTextDef.crcExtra() == 83, "STATUSTEXT field table");
+static_assert(kSetPositionTargetLocalNedDef.minLength() == 53 &&
+              kSetPositionTargetLocalNedDef.maxLength() == 53, "SET_POSITION_TARGET_LOCAL_NED length");
+static_assert(kCommandLongDef.minLength() == 33 && kCommandLongDef.maxLength() == 33, "COMMAND_LONG length");
+static_assert(kCommandAckDef.minLength() == 3 && kCommandAckDef.maxLength() == 10, "COMMAND_ACK length");
+static_assert(kStatusTextDef.minLength() == 51 && kStatusTextDef.maxLength() == 54, "STATUSTEXT length");
+static_assert(kCommandAckDef.offset(3) == 4 && kStatusTextDef.offset(2) == 51, "extension offsets");
 
 constexpr std::size_t kMaxPayload = 255;
 
@@ -224,16 +386,28 @@ std::size_t pack(const Heartbeat& m, std::uint8_t* payload);
 std::size_t pack(const SetAttitudeTarget& m, std::uint8_t* payload);
 std::size_t pack(const Odometry& m, std::uint8_t* payload);
 std::size_t pack(const PampcPoi& m, std::uint8_t* payload);
+std::size_t pack(const SetPositionTargetLocalNed& m, std::uint8_t* payload);
+std::size_t pack(const CommandLong& m, std::uint8_t* payload);
+std::size_t pack(const CommandAck& m, std::uint8_t* payload);
+std::size_t pack(const StatusText& m, std::uint8_t* payload);
 void unpack(const std::uint8_t* payload, Heartbeat& m);
 void unpack(const std::uint8_t* payload, SetAttitudeTarget& m);
 void unpack(const std::uint8_t* payload, Odometry& m);
 void unpack(const std::uint8_t* payload, PampcPoi& m);
+void unpack(const std::uint8_t* payload, SetPositionTargetLocalNed& m);
+void unpack(const std::uint8_t* payload, CommandLong& m);
+void unpack(const std::uint8_t* payload, CommandAck& m);
+void unpack(const std::uint8_t* payload, StatusText& m);
 
 template <class Msg> struct MessageTraits;
 template <> struct MessageTraits<Heartbeat> { static constexpr const auto& def = kHeartbeatDef; };
 template <> struct MessageTraits<SetAttitudeTarget> { static constexpr const auto& def = kSetAttitudeTargetDef; };
 template <> struct MessageTraits<Odometry> { static constexpr const auto& def = kOdometryDef; };
 template <> struct MessageTraits<PampcPoi> { static constexpr const auto& def = kPampcPoiDef; };
+template <> struct MessageTraits<SetPositionTargetLocalNed> { static constexpr const auto& def = kSetPositionTargetLocalNedDef; };
+template <> struct MessageTraits<CommandLong> { static constexpr const auto& def = kCommandLongDef; };
+template <> struct MessageTraits<CommandAck> { static constexpr const auto& def = kCommandAckDef; };
+template <> struct MessageTraits<StatusText> { static constexpr const auto& def = kStatusTextDef; };
 
 }  // namespace mavlink
 }  // namespace pampc
