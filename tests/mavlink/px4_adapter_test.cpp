@@ -287,6 +287,273 @@ TYPED_TEST(Px4Adapter, ThrustMapIsLinearThroughHoverAndClamped) {
   EXPECT_FALSE(map.isValid());
 }
 
+// ---- PX4's mode from its HEARTBEAT ----------------------------------------------------------
+// PX4 packs custom_mode as uint16 reserved, uint8 main_mode, uint8 sub_mode (px4_custom_mode.h),
+// so on the wire (little-endian) main_mode is the third byte of custom_mode. OFFBOARD = 6.
+
+Heartbeat heartbeatWith(std::uint8_t base_mode, std::uint32_t custom_mode) {
+  Heartbeat hb;
+  hb.type = 2;
+  hb.autopilot = 12;
+  hb.base_mode = base_mode;
+  hb.custom_mode = custom_mode;
+  return hb;
+}
+
+TEST(Px4Mode, ArmedAndOffboard) {
+  const Px4VehicleMode m = px4VehicleMode(heartbeatWith(1 | 128, 6u << 16));
+  EXPECT_TRUE(m.armed);
+  EXPECT_TRUE(m.offboard);
+}
+
+TEST(Px4Mode, ArmedButNotOffboard) {
+  const Px4VehicleMode posctl = px4VehicleMode(heartbeatWith(1 | 128, 3u << 16));
+  EXPECT_TRUE(posctl.armed);
+  EXPECT_FALSE(posctl.offboard);
+  // AUTO (4) with sub mode LOITER (3): PX4's "hold"
+  const Px4VehicleMode hold = px4VehicleMode(heartbeatWith(1 | 128, (4u << 16) | (3u << 24)));
+  EXPECT_TRUE(hold.armed);
+  EXPECT_FALSE(hold.offboard);
+}
+
+TEST(Px4Mode, OffboardButNotArmed) {
+  const Px4VehicleMode m = px4VehicleMode(heartbeatWith(1, 6u << 16));
+  EXPECT_FALSE(m.armed);
+  EXPECT_TRUE(m.offboard);
+}
+
+TEST(Px4Mode, CustomModeFlagClearMeansNoPx4Mode) {
+  const Px4VehicleMode m = px4VehicleMode(heartbeatWith(128, 6u << 16));
+  EXPECT_TRUE(m.armed);
+  EXPECT_FALSE(m.offboard);
+}
+
+TEST(Px4Mode, OnlyTheMainModeByteCounts) {
+  EXPECT_FALSE(px4VehicleMode(heartbeatWith(1 | 128, 6u)).offboard);        // reserved low byte
+  EXPECT_FALSE(px4VehicleMode(heartbeatWith(1 | 128, 6u << 8)).offboard);   // reserved high byte
+  EXPECT_FALSE(px4VehicleMode(heartbeatWith(1 | 128, 6u << 24)).offboard);  // sub mode
+  EXPECT_TRUE(px4VehicleMode(heartbeatWith(1 | 128, (6u << 16) | 0xFFFFu)).offboard);
+  // Other base_mode flags (PX4 also sets STABILIZE / GUIDED / AUTO bits) change nothing.
+  EXPECT_TRUE(px4VehicleMode(heartbeatWith(1 | 4 | 8 | 16 | 128, 6u << 16)).offboard);
+  EXPECT_FALSE(px4VehicleMode(heartbeatWith(1 | 4 | 8 | 16, 6u << 16)).armed);
+}
+
+TEST(Px4Mode, Px4HeartbeatIsReadBackAndPutsTheMainModeInTheThirdByte) {
+  for (int armed = 0; armed < 2; ++armed) {
+    for (int offboard = 0; offboard < 2; ++offboard) {
+      SCOPED_TRACE(testing::Message() << "armed " << armed << " offboard " << offboard);
+      const Heartbeat hb = px4Heartbeat(armed != 0, offboard != 0);
+      EXPECT_EQ(hb.type, 2);        // MAV_TYPE_QUADROTOR
+      EXPECT_EQ(hb.autopilot, 12);  // MAV_AUTOPILOT_PX4
+      EXPECT_EQ(hb.base_mode & 1, 1);
+      EXPECT_EQ(hb.base_mode & 128, armed ? 128 : 0);
+      EXPECT_EQ(hb.mavlink_version, 3);
+      const Px4VehicleMode m = px4VehicleMode(hb);
+      EXPECT_EQ(m.armed, armed != 0);
+      EXPECT_EQ(m.offboard, offboard != 0);
+      std::uint8_t p[kMaxPayload]{};
+      ASSERT_EQ(pack(hb, p), 9u);
+      EXPECT_EQ(p[0], 0);  // reserved
+      EXPECT_EQ(p[1], 0);
+      EXPECT_EQ(p[2], offboard ? 6 : 3);  // main_mode: OFFBOARD, else POSCTL
+      EXPECT_EQ(p[3], 0);  // sub_mode
+    }
+  }
+}
+
+// ---- The hover goal from SET_POSITION_TARGET_LOCAL_NED -----------------------------------------
+
+SetPositionTargetLocalNed positionGoal(float north, float east, float down, float heading_rad) {
+  SetPositionTargetLocalNed m;
+  m.x = north;
+  m.y = east;
+  m.z = down;
+  m.yaw = heading_rad;
+  m.type_mask = 8 | 16 | 32 | 64 | 128 | 256 | 2048;  // position + yaw: 2552
+  m.coordinate_frame = 1;                             // MAV_FRAME_LOCAL_NED
+  return m;
+}
+
+// The yaw (counter-clockwise from east) of the body x axis of an ENU/FLU attitude.
+template <typename S>
+S yawOf(const Vec4<S>& q_enu_flu) {
+  const Vec3<S> x = quat::rotate(q_enu_flu, Vec3<S>(1, 0, 0));
+  return std::atan2(x[1], x[0]);
+}
+
+template <typename S>
+S angleDiff(S a, S b) {
+  return std::remainder(a - b, S(2 * M_PI));
+}
+
+template <typename S>
+HoverGoal<S> sentinelGoal() {
+  HoverGoal<S> g;
+  g.position_enu_m = Vec3<S>(S(-7), S(-8), S(-9));
+  g.yaw_enu_rad = S(0.123);
+  g.hold_heading = true;
+  return g;
+}
+
+template <typename S>
+void expectSentinel(const HoverGoal<S>& g) {
+  EXPECT_EQ(g.position_enu_m, Vec3<S>(S(-7), S(-8), S(-9)));
+  EXPECT_EQ(g.yaw_enu_rad, S(0.123));
+  EXPECT_TRUE(g.hold_heading);
+}
+
+TYPED_TEST(Px4Adapter, PositionTargetBecomesAnEnuGoalAndHeadingNorthIsYawPlusNinety) {
+  using S = TypeParam;
+  HoverGoal<S> g;
+  ASSERT_EQ(positionTargetToHoverGoal(positionGoal(1.0f, 2.0f, -3.0f, 0.0f), g), Status::kOk);
+  EXPECT_NEAR(g.position_enu_m[0], S(2), this->tol());  // east
+  EXPECT_NEAR(g.position_enu_m[1], S(1), this->tol());  // north
+  EXPECT_NEAR(g.position_enu_m[2], S(3), this->tol());  // up
+  EXPECT_TRUE(g.hold_heading);
+  EXPECT_NEAR(g.yaw_enu_rad, S(M_PI / 2), this->tol());  // heading north = our yaw +90 deg
+}
+
+TYPED_TEST(Px4Adapter, HeadingEastIsYawZeroAndYawIsWrappedToMinusPiPi) {
+  using S = TypeParam;
+  struct Case { float heading_rad; double yaw_enu_rad; };
+  const Case cases[] = {
+      {float(M_PI / 2), 0.0},         // east
+      {float(M_PI), -M_PI / 2},       // south (pi/2 - pi)
+      {float(-M_PI), -M_PI / 2},      // south again, from the other side (3 pi/2 wrapped)
+      {float(5 * M_PI / 2), 0.0},     // east, one turn further
+      {float(M_PI / 4), M_PI / 4},    // north-east
+      {float(-3 * M_PI / 4), -3 * M_PI / 4},  // south-west: pi/2 + 3 pi/4 = 5 pi/4, wrapped
+      {float(-M_PI / 2), M_PI},       // west: +-pi (the float heading decides the side)
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.heading_rad);
+    HoverGoal<S> g;
+    ASSERT_EQ(positionTargetToHoverGoal(positionGoal(0, 0, -1, c.heading_rad), g), Status::kOk);
+    EXPECT_NEAR(angleDiff(g.yaw_enu_rad, S(c.yaw_enu_rad)), S(0), this->tol());
+    EXPECT_GT(g.yaw_enu_rad, S(-M_PI));  // wrapped to (-pi, pi]
+    EXPECT_LE(g.yaw_enu_rad, S(M_PI));
+  }
+  // Away from the boundary the wrapped value itself is pinned, not only its angle.
+  HoverGoal<S> g;
+  ASSERT_EQ(positionTargetToHoverGoal(positionGoal(0, 0, -1, float(-M_PI)), g), Status::kOk);
+  EXPECT_NEAR(g.yaw_enu_rad, S(-M_PI / 2), this->tol());
+  ASSERT_EQ(positionTargetToHoverGoal(positionGoal(0, 0, -1, float(-3 * M_PI / 4)), g), Status::kOk);
+  EXPECT_NEAR(g.yaw_enu_rad, S(-3 * M_PI / 4), this->tol());  // 5 pi/4 wrapped
+}
+
+TYPED_TEST(Px4Adapter, GoalYawAgreesWithTheAttitudeConversion) {
+  using S = TypeParam;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-M_PI, M_PI);
+  for (int k = 0; k < 100; ++k) {
+    const S heading = S(float(u(rng)));
+    HoverGoal<S> g;
+    ASSERT_EQ(positionTargetToHoverGoal(positionGoal(0, 0, 0, float(heading)), g), Status::kOk);
+    // The same heading as a PX4 attitude (yaw about down), through frames::attitudeNedFrdToEnuFlu.
+    const S yaw = yawOf(frames::attitudeNedFrdToEnuFlu(nedFromEuler<S>(S(0), S(0), heading)));
+    EXPECT_NEAR(angleDiff(g.yaw_enu_rad, yaw), S(0), this->tol());
+  }
+}
+
+TYPED_TEST(Px4Adapter, IgnoredYawKeepsTheHeadingAndMayBeNan) {
+  using S = TypeParam;
+  SetPositionTargetLocalNed m = positionGoal(1, 2, -3, NAN);
+  m.type_mask |= 1024;  // yaw ignored: 3576
+  HoverGoal<S> g = sentinelGoal<S>();
+  ASSERT_EQ(positionTargetToHoverGoal(m, g), Status::kOk);
+  EXPECT_FALSE(g.hold_heading);
+  EXPECT_NEAR(g.position_enu_m[2], S(3), this->tol());
+}
+
+TYPED_TEST(Px4Adapter, PositionTargetRefusesOtherFramesMasksAndNonFiniteValues) {
+  using S = TypeParam;
+  HoverGoal<S> g = sentinelGoal<S>();
+  // Frames other than LOCAL_NED: LOCAL_ENU 4, LOCAL_OFFSET_NED 7, BODY_NED 8, BODY_OFFSET_NED 9,
+  // BODY_FRD 12, LOCAL_FRD 20, GLOBAL 0.
+  for (std::uint8_t frame : {0, 4, 7, 8, 9, 12, 20}) {
+    SCOPED_TRACE(int(frame));
+    SetPositionTargetLocalNed m = positionGoal(1, 2, -3, 0);
+    m.coordinate_frame = frame;
+    EXPECT_EQ(positionTargetToHoverGoal(m, g), Status::kInvalidArgument);
+    expectSentinel(g);
+  }
+  // Masks: a position bit set (x, y, z ignored); a velocity, acceleration or yaw-rate bit clear
+  // (that dimension used); the force bit; a reserved bit; everything used (0).
+  const std::uint16_t good = 2552;
+  const std::uint16_t bad[] = {
+      std::uint16_t(good | 1), std::uint16_t(good | 2), std::uint16_t(good | 4),
+      std::uint16_t(good & ~8), std::uint16_t(good & ~16), std::uint16_t(good & ~32),
+      std::uint16_t(good & ~64), std::uint16_t(good & ~128), std::uint16_t(good & ~256),
+      std::uint16_t(good | 512), std::uint16_t(good & ~2048), std::uint16_t(good | 4096),
+      std::uint16_t(good | 1024 | 0x8000), std::uint16_t(0), std::uint16_t(0xFFFF)};
+  for (std::uint16_t mask : bad) {
+    SCOPED_TRACE(mask);
+    SetPositionTargetLocalNed m = positionGoal(1, 2, -3, 0);
+    m.type_mask = mask;
+    EXPECT_EQ(positionTargetToHoverGoal(m, g), Status::kInvalidArgument);
+    expectSentinel(g);
+  }
+  // Non-finite position (any axis), or yaw while it is used.
+  for (int axis = 0; axis < 3; ++axis) {
+    for (float v : {NAN, INFINITY, -INFINITY}) {
+      SetPositionTargetLocalNed m = positionGoal(1, 2, -3, 0);
+      (axis == 0 ? m.x : axis == 1 ? m.y : m.z) = v;
+      EXPECT_EQ(positionTargetToHoverGoal(m, g), Status::kNonFiniteInput);
+      m.type_mask |= 1024;  // ignoring the yaw does not excuse the position
+      EXPECT_EQ(positionTargetToHoverGoal(m, g), Status::kNonFiniteInput);
+      expectSentinel(g);
+    }
+  }
+  EXPECT_EQ(positionTargetToHoverGoal(positionGoal(1, 2, -3, NAN), g), Status::kNonFiniteInput);
+  EXPECT_EQ(positionTargetToHoverGoal(positionGoal(1, 2, -3, INFINITY), g), Status::kNonFiniteInput);
+  expectSentinel(g);
+}
+
+TYPED_TEST(Px4Adapter, HoverGoalToPositionTargetIsTheInverse) {
+  using S = TypeParam;
+  std::mt19937 rng(19);
+  std::uniform_real_distribution<double> u(-20.0, 20.0);
+  std::uniform_real_distribution<double> yaw(-M_PI + 1e-3, M_PI);
+  for (int k = 0; k < 100; ++k) {
+    HoverGoal<S> goal;
+    goal.position_enu_m = Vec3<S>(S(u(rng)), S(u(rng)), S(u(rng)));
+    goal.yaw_enu_rad = S(yaw(rng));
+    goal.hold_heading = (k % 2) == 0;
+    SetPositionTargetLocalNed m;
+    ASSERT_EQ(hoverGoalToPositionTarget(goal, 1000u + k, 1, 1, m), Status::kOk);
+    EXPECT_EQ(m.coordinate_frame, 1);
+    EXPECT_EQ(m.type_mask, goal.hold_heading ? 2552 : 3576);
+    EXPECT_EQ(m.time_boot_ms, 1000u + k);
+    EXPECT_NEAR(m.x, float(goal.position_enu_m[1]), 1e-5f * 20);  // north
+    EXPECT_NEAR(m.y, float(goal.position_enu_m[0]), 1e-5f * 20);  // east
+    EXPECT_NEAR(m.z, float(-goal.position_enu_m[2]), 1e-5f * 20); // down
+    HoverGoal<S> back;
+    ASSERT_EQ(positionTargetToHoverGoal(m, back), Status::kOk);
+    EXPECT_LT((back.position_enu_m - goal.position_enu_m).norm(), S(1e-5 * 20));
+    EXPECT_EQ(back.hold_heading, goal.hold_heading);
+    if (goal.hold_heading) {
+      EXPECT_NEAR(angleDiff(back.yaw_enu_rad, goal.yaw_enu_rad), S(0), S(1e-5));
+    }
+  }
+  // Our yaw 0 (facing east) is PX4 heading +90 deg.
+  HoverGoal<S> east;
+  east.hold_heading = true;
+  SetPositionTargetLocalNed m;
+  ASSERT_EQ(hoverGoalToPositionTarget(east, 0, 1, 1, m), Status::kOk);
+  EXPECT_NEAR(m.yaw, float(M_PI / 2), 1e-6f);
+
+  SetPositionTargetLocalNed untouched;
+  untouched.time_boot_ms = 77;
+  east.position_enu_m[1] = S(NAN);
+  EXPECT_EQ(hoverGoalToPositionTarget(east, 0, 1, 1, untouched), Status::kNonFiniteInput);
+  east.position_enu_m[1] = S(0);
+  east.yaw_enu_rad = S(INFINITY);
+  EXPECT_EQ(hoverGoalToPositionTarget(east, 0, 1, 1, untouched), Status::kNonFiniteInput);
+  EXPECT_EQ(untouched.time_boot_ms, 77u);
+  east.hold_heading = false;  // an ignored yaw may be anything
+  EXPECT_EQ(hoverGoalToPositionTarget(east, 0, 1, 1, untouched), Status::kOk);
+}
+
 }  // namespace
 }  // namespace mavlink
 }  // namespace pampc

@@ -37,6 +37,22 @@ Vec4<S> positiveW(const Vec4<S>& q) {
   return q[0] < S(0) ? Vec4<S>(-q) : q;
 }
 
+// An angle in (-pi, pi]. std::remainder gives [-pi, pi]; -pi is moved to +pi.
+template <typename S>
+S wrapPi(S a) {
+  const S pi = S(3.14159265358979323846);
+  S r = std::remainder(a, S(2) * pi);
+  if (r <= -pi) r += S(2) * pi;
+  return r;
+}
+
+// PX4 heading (clockwise from north) <-> our yaw (counter-clockwise from east): each is
+// pi/2 minus the other.
+template <typename S>
+S headingNedToYawEnu(S yaw_ned) {
+  return wrapPi(S(1.57079632679489661923) - yaw_ned);
+}
+
 }  // namespace
 
 template <typename S>
@@ -219,6 +235,62 @@ Status attitudeTargetToRateCommand(const SetAttitudeTarget& msg, const Px4Thrust
   return Status::kOk;
 }
 
+Px4VehicleMode px4VehicleMode(const Heartbeat& hb) {
+  Px4VehicleMode mode;
+  mode.armed = (hb.base_mode & kMavModeFlagSafetyArmed) != 0;
+  mode.offboard = (hb.base_mode & kMavModeFlagCustomModeEnabled) != 0 &&
+                  px4MainMode(hb.custom_mode) == kPx4MainModeOffboard;
+  return mode;
+}
+
+Heartbeat px4Heartbeat(bool armed, bool offboard) {
+  Heartbeat hb;
+  hb.type = kMavTypeQuadrotor;
+  hb.autopilot = kMavAutopilotPx4;
+  hb.base_mode = static_cast<std::uint8_t>(kMavModeFlagCustomModeEnabled | (armed ? kMavModeFlagSafetyArmed : 0));
+  hb.custom_mode = px4CustomMode(offboard ? kPx4MainModeOffboard : kPx4MainModePosctl, 0);
+  hb.system_status = armed ? kMavStateActive : kMavStateStandby;
+  hb.mavlink_version = 3;
+  return hb;
+}
+
+template <typename S>
+Status positionTargetToHoverGoal(const SetPositionTargetLocalNed& msg, HoverGoal<S>& out) {
+  if (msg.coordinate_frame != kMavFrameLocalNed) return Status::kInvalidArgument;
+  if (msg.type_mask != kPositionGoalTypeMask && msg.type_mask != kPositionGoalNoYawTypeMask) {
+    return Status::kInvalidArgument;
+  }
+  const bool hold_heading = (msg.type_mask & kPositionTypeMaskYawIgnore) == 0;
+  const Vec3<S> p_ned(S(msg.x), S(msg.y), S(msg.z));
+  if (!finite3(p_ned)) return Status::kNonFiniteInput;
+  if (hold_heading && !std::isfinite(msg.yaw)) return Status::kNonFiniteInput;
+  out.position_enu_m = frames::nedToEnu(p_ned);
+  out.yaw_enu_rad = hold_heading ? headingNedToYawEnu(S(msg.yaw)) : S(0);
+  out.hold_heading = hold_heading;
+  return Status::kOk;
+}
+
+template <typename S>
+Status hoverGoalToPositionTarget(const HoverGoal<S>& goal, std::uint32_t time_boot_ms,
+                                 std::uint8_t target_system, std::uint8_t target_component,
+                                 SetPositionTargetLocalNed& out) {
+  if (!finite3(goal.position_enu_m)) return Status::kNonFiniteInput;
+  if (goal.hold_heading && !std::isfinite(goal.yaw_enu_rad)) return Status::kNonFiniteInput;
+  const Vec3<S> p_ned = frames::nedToEnu(goal.position_enu_m);  // the map is its own inverse
+  SetPositionTargetLocalNed m;
+  m.time_boot_ms = time_boot_ms;
+  m.x = float(p_ned[0]);
+  m.y = float(p_ned[1]);
+  m.z = float(p_ned[2]);
+  m.yaw = goal.hold_heading ? float(headingNedToYawEnu(goal.yaw_enu_rad)) : 0.0f;  // also its own inverse
+  m.type_mask = goal.hold_heading ? kPositionGoalTypeMask : kPositionGoalNoYawTypeMask;
+  m.target_system = target_system;
+  m.target_component = target_component;
+  m.coordinate_frame = kMavFrameLocalNed;
+  out = m;
+  return Status::kOk;
+}
+
 #define PAMPC_MAVLINK_INSTANTIATE(S)                                                            \
   template struct Px4ThrustMap<S>;                                                               \
   template Vec3<S> frames::nedToEnu<S>(const Vec3<S>&);                                          \
@@ -233,7 +305,10 @@ Status attitudeTargetToRateCommand(const SetAttitudeTarget& msg, const Px4Thrust
                                                  std::uint32_t, std::uint8_t, std::uint8_t,      \
                                                  SetAttitudeTarget&);                            \
   template Status attitudeTargetToRateCommand<S>(const SetAttitudeTarget&,                       \
-                                                 const Px4ThrustMap<S>&, S, RateCommand<S>&);
+                                                 const Px4ThrustMap<S>&, S, RateCommand<S>&);   \
+  template Status positionTargetToHoverGoal<S>(const SetPositionTargetLocalNed&, HoverGoal<S>&); \
+  template Status hoverGoalToPositionTarget<S>(const HoverGoal<S>&, std::uint32_t, std::uint8_t, \
+                                               std::uint8_t, SetPositionTargetLocalNed&);
 
 PAMPC_MAVLINK_INSTANTIATE(float)
 PAMPC_MAVLINK_INSTANTIATE(double)

@@ -23,6 +23,11 @@
 // SET_ATTITUDE_TARGET: type_mask = ATTITUDE_IGNORE (128) only: the three body-rate ignore bits
 // (1, 2, 4) and the thrust-ignore bit (64) stay clear, because PX4 applies body rates only when
 // both roll- and pitch-rate bits are clear. Rates are sent in FRD.
+//
+// The operator side (issue 13: the board is flown as a PX4 offboard companion): PX4's HEARTBEAT
+// tells whether the vehicle is armed and in OFFBOARD; SET_POSITION_TARGET_LOCAL_NED from the
+// operator becomes the controller's hover goal (position in NED, heading clockwise from north,
+// converted here to ENU and yaw counter-clockwise from east).
 #pragma once
 
 #include <cstdint>
@@ -86,6 +91,73 @@ Status rateCommandToAttitudeTarget(const RateCommand<S>& cmd, const Px4ThrustMap
 template <typename S>
 Status attitudeTargetToRateCommand(const SetAttitudeTarget& msg, const Px4ThrustMap<S>& map,
                                    S stamp_s, RateCommand<S>& out);
+
+// ---- PX4's vehicle mode (HEARTBEAT of the flight controller) --------------------------------
+// PX4 fills HEARTBEAT.custom_mode from its union px4_custom_mode (PX4-Autopilot,
+// src/modules/commander/px4_custom_mode.h): a uint16 "reserved", then uint8 main_mode, then uint8
+// sub_mode, overlaid on one uint32 and sent as such by a little-endian autopilot. So main_mode is
+// bits 16..23 and sub_mode bits 24..31 of custom_mode. Its enum PX4_CUSTOM_MAIN_MODE counts from
+// MANUAL = 1: ALTCTL 2, POSCTL 3, AUTO 4, ACRO 5, OFFBOARD 6 (OFFBOARD has no sub mode). PX4
+// always sets MAV_MODE_FLAG_CUSTOM_MODE_ENABLED in base_mode; without it custom_mode means
+// nothing. (Looked up in PX4-Autopilot via the code search: the struct layout in the stored
+// version of px4_custom_mode.h, the value of OFFBOARD in later copies of the same enum.)
+constexpr std::uint8_t kPx4MainModePosctl = 3;
+constexpr std::uint8_t kPx4MainModeOffboard = 6;
+
+constexpr std::uint32_t px4CustomMode(std::uint8_t main_mode, std::uint8_t sub_mode) {
+  return (static_cast<std::uint32_t>(main_mode) << 16) | (static_cast<std::uint32_t>(sub_mode) << 24);
+}
+constexpr std::uint8_t px4MainMode(std::uint32_t custom_mode) {
+  return static_cast<std::uint8_t>((custom_mode >> 16) & 0xFFu);
+}
+
+struct Px4VehicleMode {
+  bool armed = false;     // base_mode & MAV_MODE_FLAG_SAFETY_ARMED
+  bool offboard = false;  // custom mode enabled and PX4 main mode OFFBOARD
+};
+// Reads base_mode and custom_mode as PX4 fills them. The caller passes the HEARTBEAT of the
+// flight controller (autopilot MAV_AUTOPILOT_PX4); another autopilot's custom_mode is not
+// PX4's and is not checked for here.
+Px4VehicleMode px4VehicleMode(const Heartbeat& hb);
+// A HEARTBEAT as PX4 sends it (for the fake vehicle and tests): type MAV_TYPE_QUADROTOR,
+// autopilot MAV_AUTOPILOT_PX4, CUSTOM_MODE_ENABLED, SAFETY_ARMED when armed, main mode OFFBOARD
+// or else POSCTL, system_status ACTIVE when armed, else STANDBY.
+Heartbeat px4Heartbeat(bool armed, bool offboard);
+
+// ---- The operator's hover goal (SET_POSITION_TARGET_LOCAL_NED) ------------------------------
+template <typename S>
+struct HoverGoal {
+  Vec3<S> position_enu_m = Vec3<S>::Zero();  // m, world ENU (east, north, up)
+  S yaw_enu_rad = S(0);      // rad, counter-clockwise from east, (-pi, pi]; used with hold_heading
+  bool hold_heading = false; // true: fly to yaw_enu_rad; false: yaw ignored -> keep the current
+};
+
+// The type masks we accept: position set; velocity, acceleration and yaw rate ignored; yaw
+// either used or ignored. We fly position goals only: a target asking for velocity,
+// acceleration, force or yaw rate (or any reserved bit) is refused, not half-applied.
+constexpr std::uint16_t kPositionGoalTypeMask =
+    kPositionTypeMaskVxIgnore | kPositionTypeMaskVyIgnore | kPositionTypeMaskVzIgnore |
+    kPositionTypeMaskAxIgnore | kPositionTypeMaskAyIgnore | kPositionTypeMaskAzIgnore |
+    kPositionTypeMaskYawRateIgnore;  // 2552: position + yaw
+constexpr std::uint16_t kPositionGoalNoYawTypeMask =
+    kPositionGoalTypeMask | kPositionTypeMaskYawIgnore;  // 3576: position, heading kept
+
+// SET_POSITION_TARGET_LOCAL_NED -> HoverGoal. position_enu = frames::nedToEnu(x, y, z);
+// yaw_enu = pi/2 - yaw (PX4's heading north is our yaw +90 deg, as in the attitude conversion),
+// wrapped to (-pi, pi]. Errors: kInvalidArgument (coordinate_frame not MAV_FRAME_LOCAL_NED, or a
+// type_mask other than kPositionGoalTypeMask / kPositionGoalNoYawTypeMask), kNonFiniteInput
+// (position, or the yaw when it is used). out is untouched on error.
+template <typename S>
+Status positionTargetToHoverGoal(const SetPositionTargetLocalNed& msg, HoverGoal<S>& out);
+
+// HoverGoal -> SET_POSITION_TARGET_LOCAL_NED (the operator's side: tests, fake operator):
+// LOCAL_NED, kPositionGoalTypeMask with hold_heading, else kPositionGoalNoYawTypeMask (yaw 0);
+// velocity, acceleration and yaw rate zero. Errors: kNonFiniteInput (position, or the yaw when
+// held). out is untouched on error.
+template <typename S>
+Status hoverGoalToPositionTarget(const HoverGoal<S>& goal, std::uint32_t time_boot_ms,
+                                 std::uint8_t target_system, std::uint8_t target_component,
+                                 SetPositionTargetLocalNed& out);
 
 }  // namespace mavlink
 }  // namespace pampc
