@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "hal/linux/mavlink/udp_board_io.hpp"
@@ -510,8 +511,187 @@ TEST(UdpBoardIo, RefusesBadParameters) {
   p = loopbackParams();
   p.command_timeout_s = 0.0;
   EXPECT_EQ(io.open(p), Status::kInvalidArgument);
+  p = loopbackParams();
+  p.gcs_system = p.target_system;  // the ground station cannot be the vehicle
+  EXPECT_EQ(io.open(p), Status::kInvalidArgument);
   EXPECT_FALSE(io.isOpen());
   EXPECT_EQ(io.sendCommand(RateCommand<double>{}), Status::kNotInitialised);
+}
+
+// ---- the operator's link (issue 13) --------------------------------------------------------
+
+UdpLinkParams<double> operatorParams() {
+  UdpLinkParams<double> p = loopbackParams();
+  p.gcs_system = 255;
+  return p;
+}
+
+CommandLong commandForUs(std::uint16_t command) {
+  CommandLong c;
+  c.command = command;
+  c.target_system = 1;
+  c.target_component = 191;
+  return c;
+}
+
+std::vector<std::string> statusTexts(const std::vector<Frame>& frames) {
+  std::vector<std::string> texts;
+  for (const Frame& f : frames) {
+    StatusText t;
+    if (decode(f, t)) texts.emplace_back(t.text, statusTextLength(t));
+  }
+  return texts;
+}
+
+TEST(UdpBoardIoOperator, Px4sHeartbeatGivesItsModeUntilItGoesStale) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  ASSERT_EQ(io.open(operatorParams()), Status::kOk);
+  EXPECT_FALSE(io.vehicleMode().known);
+  Peer px4;
+  px4.send(px4Heartbeat(true, false), io.boundPort());
+  settle();
+  io.poll();
+  VehicleModeReport m = io.vehicleMode();
+  EXPECT_TRUE(m.known && m.armed && !m.offboard);
+  px4.send(px4Heartbeat(true, true), io.boundPort());
+  settle();
+  io.poll();
+  m = io.vehicleMode();
+  EXPECT_TRUE(m.known && m.armed && m.offboard);
+  // a heartbeat of another component of the vehicle (a camera) is not PX4's mode
+  Peer camera(1, 100);
+  camera.send(px4Heartbeat(false, false), io.boundPort());
+  settle();
+  io.poll();
+  EXPECT_TRUE(io.vehicleMode().offboard);
+  clock.advance(3.01);  // vehicle_mode_timeout_s
+  m = io.vehicleMode();
+  EXPECT_FALSE(m.known);
+  EXPECT_FALSE(m.armed || m.offboard) << "a stale report is not armed / offboard";
+  EXPECT_EQ(io.counters().vehicle_heartbeats_in, 2u);
+}
+
+TEST(UdpBoardIoOperator, CommandsAndGoalsOfTheGroundStationBecomeRequestsAndAreAnswered) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  ASSERT_EQ(io.open(operatorParams()), Status::kOk);
+  Peer px4;  // so that STATUSTEXT has a flight controller to go to
+  px4.send(px4Heartbeat(true, true), io.boundPort());
+  Peer gcs(255, 190);
+  gcs.send(Heartbeat{}, io.boundPort());
+  gcs.send(commandForUs(kMavCmdNavTakeoff), io.boundPort());
+  HoverGoal<double> goal;
+  goal.position_enu_m = Vec3<double>(2, 1, 1.5);  // east 2, north 1, up 1.5
+  goal.yaw_enu_rad = 0.5;
+  goal.hold_heading = true;
+  SetPositionTargetLocalNed target;
+  ASSERT_EQ(hoverGoalToPositionTarget(goal, 0, 1, 191, target), Status::kOk);
+  gcs.send(target, io.boundPort());
+  gcs.send(commandForUs(kMavCmdNavLand), io.boundPort());
+  gcs.send(commandForUs(400), io.boundPort());  // MAV_CMD_COMPONENT_ARM_DISARM: not ours
+  CommandLong other = commandForUs(kMavCmdNavLand);
+  other.target_component = 1;  // for PX4, not for us
+  gcs.send(other, io.boundPort());
+  settle();
+
+  OperatorRequest<double> r;
+  ASSERT_TRUE(io.nextRequest(r));
+  EXPECT_EQ(r.kind, OperatorRequestKind::kTakeoff);
+  EXPECT_EQ(r.link_command, kMavCmdNavTakeoff);
+  io.answerRequest(r, Status::kOk, "accepted");
+  ASSERT_TRUE(io.nextRequest(r));
+  EXPECT_EQ(r.kind, OperatorRequestKind::kGoal);
+  EXPECT_NEAR((r.position_m - goal.position_enu_m).norm(), 0, 1e-6);
+  EXPECT_TRUE(r.use_yaw);
+  EXPECT_NEAR(r.yaw_rad, 0.5, 1e-6);
+  io.answerRequest(r, Status::kInvalidArgument, "goal refused: farther from the vehicle than goal_max_distance_m");
+  ASSERT_TRUE(io.nextRequest(r));
+  EXPECT_EQ(r.kind, OperatorRequestKind::kLand);
+  io.answerRequest(r, Status::kInvalidArgument, "refused: not engaged");
+  EXPECT_FALSE(io.nextRequest(r));
+  EXPECT_EQ(io.counters().gcs_frames_not_for_us, 1u);
+  EXPECT_EQ(io.counters().requests_rejected, 1u);  // the unsupported command
+
+  settle();
+  const std::vector<Frame> back = gcs.drain();
+  std::vector<CommandAck> acks;
+  for (const Frame& f : back) {
+    CommandAck a;
+    if (decode(f, a)) acks.push_back(a);
+  }
+  ASSERT_EQ(acks.size(), 3u);
+  EXPECT_EQ(acks[0].command, 400);  // answered at once
+  EXPECT_EQ(acks[0].result, kMavResultUnsupported);
+  EXPECT_EQ(acks[1].command, kMavCmdNavTakeoff);
+  EXPECT_EQ(acks[1].result, kMavResultAccepted);
+  EXPECT_EQ(acks[2].command, kMavCmdNavLand);
+  EXPECT_EQ(acks[2].result, kMavResultDenied);
+  const std::vector<std::string> texts = statusTexts(back);
+  ASSERT_EQ(texts.size(), 3u);  // the goal's refusal in two chunks, the landing's in one
+  EXPECT_EQ(texts[0] + texts[1], "pampc: goal refused: farther from the vehicle than goal_max_distance_m");
+  EXPECT_EQ(texts[2], "pampc: refused: not engaged");
+  EXPECT_EQ(statusTexts(px4.drain()).size(), 3u) << "PX4 gets them too, to forward";
+}
+
+TEST(UdpBoardIoOperator, ModeChangesGoOutAsStatusTextAndTheGroundLinkIsWatched) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  ASSERT_EQ(io.open(operatorParams()), Status::kOk);
+  EXPECT_FALSE(io.vehicleMode().ground_link_alive) << "no ground station heard yet";
+  Peer gcs(255, 190);
+  gcs.send(Heartbeat{}, io.boundPort());
+  settle();
+  io.poll();
+  EXPECT_TRUE(io.vehicleMode().ground_link_alive);
+  io.announceMode(OperatorMode::kHold, OperatorMode::kLost, "estimate lost");
+  settle();
+  std::vector<Frame> back = gcs.drain();
+  ASSERT_EQ(back.size(), 1u);
+  StatusText t;
+  ASSERT_TRUE(decode(back[0], t));
+  EXPECT_EQ(std::string(t.text, statusTextLength(t)), "pampc: hold -> lost: estimate lost");
+  EXPECT_EQ(t.severity, kMavSeverityCritical);
+  EXPECT_EQ(t.id, 0);
+  clock.advance(3.01);
+  EXPECT_FALSE(io.vehicleMode().ground_link_alive);
+  // without a ground station configured its frames are dropped as before, and the link is alive
+  UdpBoardIo<double> plain(clock);
+  ASSERT_EQ(plain.open(loopbackParams()), Status::kOk);
+  EXPECT_TRUE(plain.vehicleMode().ground_link_alive);
+  gcs.send(commandForUs(kMavCmdNavTakeoff), plain.boundPort());
+  settle();
+  OperatorRequest<double> r;
+  EXPECT_FALSE(plain.nextRequest(r));
+  EXPECT_EQ(plain.counters().frames_wrong_system, 1u);
+}
+
+TEST(UdpBoardIoOperator, AFullQueueRefusesTemporarilyAndABadGoalIsRefusedAtTheEdge) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  ASSERT_EQ(io.open(operatorParams()), Status::kOk);
+  Peer gcs(255, 190);
+  for (int i = 0; i < UdpBoardIo<double>::kRequestQueue + 2; ++i) gcs.send(commandForUs(kMavCmdNavLand), io.boundPort());
+  SetPositionTargetLocalNed velocity;  // a velocity setpoint: not flown
+  velocity.target_system = 1;
+  velocity.target_component = 191;
+  velocity.type_mask = 0x0DC7;  // position ignored, velocity used
+  gcs.send(velocity, io.boundPort());
+  settle();
+  io.poll();
+  EXPECT_EQ(io.counters().requests_in, static_cast<std::uint32_t>(UdpBoardIo<double>::kRequestQueue));
+  EXPECT_EQ(io.counters().requests_rejected, 3u);
+  settle();
+  const std::vector<Frame> back = gcs.drain();
+  int temporarily = 0;
+  for (const Frame& f : back) {
+    CommandAck a;
+    if (decode(f, a) && a.result == kMavResultTemporarilyRejected) ++temporarily;
+  }
+  EXPECT_EQ(temporarily, 2);
+  const std::vector<std::string> texts = statusTexts(back);
+  ASSERT_EQ(texts.size(), 2u);
+  EXPECT_EQ(texts[0] + texts[1], "pampc: goal refused: only LOCAL_NED position (+ yaw) setpoints are flown");
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -28,6 +29,8 @@ Status UdpBoardIo<S>::open(const UdpLinkParams<S>& params) {
   close();
   if (!params.thrust_map.isValid() || !(params.estimate_timeout_s > 0.0) ||
       !(params.command_timeout_s > 0.0) || !(params.heartbeat_period_s > 0.0) ||
+      !(params.vehicle_mode_timeout_s > 0.0) || !(params.ground_heartbeat_timeout_s > 0.0) ||
+      (params.gcs_system != 0 && params.gcs_system == params.target_system) ||
       params.max_datagrams_per_poll <= 0 || params.receive_buffer_bytes < 0) {
     return Status::kInvalidArgument;
   }
@@ -73,6 +76,10 @@ Status UdpBoardIo<S>::open(const UdpLinkParams<S>& params) {
   estimate_rx_s_ = valid_estimate_rx_s_ = poi_rx_s_ = -1.0;
   last_heartbeat_s_ = -1e300;
   counters_ = UdpLinkCounters{};
+  vehicle_mode_ = Px4VehicleMode{};
+  vehicle_mode_rx_s_ = gcs_rx_s_ = -1.0;
+  have_gcs_ = false;
+  request_head_ = request_count_ = 0;
   return Status::kOk;
 }
 
@@ -110,6 +117,10 @@ void UdpBoardIo<S>::poll() {
 
 template <typename S>
 void UdpBoardIo<S>::handleFrame(const Frame& frame, const sockaddr_in& from) {
+  if (params_.gcs_system != 0 && frame.sysid == params_.gcs_system) {
+    handleGroundFrame(frame, from);
+    return;
+  }
   if (!params_.accept_any_system && frame.sysid != params_.target_system) {
     ++counters_.frames_wrong_system;
     return;
@@ -149,7 +160,163 @@ void UdpBoardIo<S>::handleFrame(const Frame& frame, const sockaddr_in& from) {
       ++counters_.poi_rejected;
     }
   }
-  // HEARTBEAT / SET_ATTITUDE_TARGET from the peer: nothing to do.
+  Heartbeat hb;
+  if (from_flight_controller && frame.sysid == params_.target_system && decode(frame, hb)) {
+    vehicle_mode_ = px4VehicleMode(hb);
+    vehicle_mode_rx_s_ = now_s;
+    ++counters_.vehicle_heartbeats_in;
+  }
+  // SET_ATTITUDE_TARGET echoes and the rest: nothing to do.
+}
+
+template <typename S>
+void UdpBoardIo<S>::handleGroundFrame(const Frame& frame, const sockaddr_in& from) {
+  Heartbeat hb;
+  if (decode(frame, hb)) {
+    gcs_ = from;
+    have_gcs_ = true;
+    gcs_rx_s_ = clock_.now_s();
+    ++counters_.gcs_heartbeats_in;
+    return;
+  }
+  const auto for_us = [this](std::uint8_t system, std::uint8_t component) {
+    return system == params_.sysid && (component == params_.compid || component == 0);
+  };
+  CommandLong cmd;
+  SetPositionTargetLocalNed target;
+  if (decode(frame, cmd)) {
+    if (!for_us(cmd.target_system, cmd.target_component)) {
+      ++counters_.gcs_frames_not_for_us;
+      return;
+    }
+    gcs_ = from;
+    have_gcs_ = true;
+    OperatorRequest<S> r;
+    r.link_command = cmd.command;
+    switch (cmd.command) {
+      case kMavCmdNavTakeoff: r.kind = OperatorRequestKind::kTakeoff; break;
+      case kMavCmdNavLand: r.kind = OperatorRequestKind::kLand; break;
+      case kMavCmdNavLoiterUnlim: r.kind = OperatorRequestKind::kHold; break;
+      default:
+        ++counters_.requests_rejected;
+        sendAck(cmd.command, kMavResultUnsupported);
+        return;
+    }
+    if (!queueRequest(r)) sendAck(cmd.command, kMavResultTemporarilyRejected);
+  } else if (decode(frame, target)) {
+    if (!for_us(target.target_system, target.target_component)) {
+      ++counters_.gcs_frames_not_for_us;
+      return;
+    }
+    gcs_ = from;
+    have_gcs_ = true;
+    HoverGoal<S> goal;
+    const Status st = positionTargetToHoverGoal(target, goal);
+    if (st != Status::kOk) {
+      ++counters_.requests_rejected;
+      sendStatusText(kMavSeverityWarning,
+                     st == Status::kNonFiniteInput
+                         ? "pampc: goal refused: not finite"
+                         : "pampc: goal refused: only LOCAL_NED position (+ yaw) setpoints are flown");
+      return;
+    }
+    OperatorRequest<S> r;
+    r.kind = OperatorRequestKind::kGoal;
+    r.position_m = goal.position_enu_m;
+    r.use_yaw = goal.hold_heading;
+    r.yaw_rad = goal.yaw_enu_rad;
+    r.link_command = 0;  // a setpoint: no COMMAND_ACK in MAVLink; refusals go as STATUSTEXT
+    if (!queueRequest(r)) sendStatusText(kMavSeverityWarning, "pampc: goal refused: request queue full");
+  }
+}
+
+template <typename S>
+bool UdpBoardIo<S>::queueRequest(const OperatorRequest<S>& r) {
+  if (request_count_ >= kRequestQueue) {
+    ++counters_.requests_rejected;
+    return false;
+  }
+  requests_[(request_head_ + request_count_) % kRequestQueue] = r;
+  ++request_count_;
+  ++counters_.requests_in;
+  return true;
+}
+
+template <typename S>
+bool UdpBoardIo<S>::nextRequest(OperatorRequest<S>& out) {
+  poll();
+  if (request_count_ == 0) return false;
+  out = requests_[request_head_];
+  request_head_ = (request_head_ + 1) % kRequestQueue;
+  --request_count_;
+  return true;
+}
+
+template <typename S>
+VehicleModeReport UdpBoardIo<S>::vehicleMode() const {
+  VehicleModeReport r;
+  const double now_s = clock_.now_s();
+  r.known = vehicle_mode_rx_s_ >= 0.0 && now_s - vehicle_mode_rx_s_ <= params_.vehicle_mode_timeout_s;
+  r.armed = r.known && vehicle_mode_.armed;
+  r.offboard = r.known && vehicle_mode_.offboard;
+  r.ground_link_alive = params_.gcs_system == 0 ||
+                        (gcs_rx_s_ >= 0.0 && now_s - gcs_rx_s_ <= params_.ground_heartbeat_timeout_s);
+  return r;
+}
+
+template <typename S>
+void UdpBoardIo<S>::answerRequest(const OperatorRequest<S>& request, Status result, const char* reason) {
+  if (request.link_command != 0)
+    sendAck(request.link_command, result == Status::kOk ? kMavResultAccepted : kMavResultDenied);
+  if (result != Status::kOk) {
+    char text[160];
+    std::snprintf(text, sizeof text, "pampc: %s", reason != nullptr ? reason : "refused");
+    sendStatusText(kMavSeverityWarning, text);
+  }
+}
+
+template <typename S>
+void UdpBoardIo<S>::announceMode(OperatorMode from, OperatorMode to, const char* reason) {
+  char text[200];
+  std::snprintf(text, sizeof text, "pampc: %s -> %s: %s", operatorModeName(from), operatorModeName(to),
+                reason != nullptr ? reason : "");
+  const bool bad = to == OperatorMode::kLost;
+  sendStatusText(bad ? kMavSeverityCritical : kMavSeverityInfo, text);
+}
+
+template <typename S>
+void UdpBoardIo<S>::sendAck(std::uint16_t command, std::uint8_t result) {
+  if (!have_gcs_) return;
+  CommandAck ack;
+  ack.command = command;
+  ack.result = result;
+  ack.target_system = params_.gcs_system;
+  std::uint8_t out[kMaxFrameLength];
+  if (sendFrameTo(gcs_, out, encoder_.encode(ack, out, sizeof out))) ++counters_.acks_out;
+}
+
+template <typename S>
+void UdpBoardIo<S>::sendStatusText(std::uint8_t severity, const char* text) {
+  const std::size_t length = std::strlen(text);
+  const bool chunked = length > kStatusTextLength;
+  if (chunked && ++status_text_id_ == 0) status_text_id_ = 1;  // 0 means a single chunk
+  std::uint8_t out[kMaxFrameLength];
+  for (std::size_t start = 0, seq = 0; start < length || (length == 0 && seq == 0);
+       start += kStatusTextLength, ++seq) {
+    StatusText m;
+    m.severity = severity;
+    char chunk[kStatusTextLength + 1] = {};
+    std::strncpy(chunk, text + start, kStatusTextLength);
+    setStatusText(m, chunk);
+    m.id = chunked ? status_text_id_ : 0;
+    m.chunk_seq = static_cast<std::uint8_t>(seq);
+    const std::size_t n = encoder_.encode(m, out, sizeof out);
+    bool sent = false;
+    if (have_gcs_) sent = sendFrameTo(gcs_, out, n) || sent;
+    if (have_remote_) sent = sendFrameTo(remote_, out, n) || sent;
+    if (sent) ++counters_.status_texts_out;
+    if (length == 0) break;
+  }
 }
 
 template <typename S>
@@ -178,11 +345,20 @@ bool UdpBoardIo<S>::commanding() const {
 
 template <typename S>
 bool UdpBoardIo<S>::sendFrame(const std::uint8_t* data, std::size_t n) {
-  if (fd_ < 0 || !have_remote_ || n == 0) {
+  if (!have_remote_) {
     ++counters_.send_errors;
     return false;
   }
-  const ssize_t sent = ::sendto(fd_, data, n, 0, reinterpret_cast<const sockaddr*>(&remote_), sizeof remote_);
+  return sendFrameTo(remote_, data, n);
+}
+
+template <typename S>
+bool UdpBoardIo<S>::sendFrameTo(const sockaddr_in& to, const std::uint8_t* data, std::size_t n) {
+  if (fd_ < 0 || n == 0) {
+    ++counters_.send_errors;
+    return false;
+  }
+  const ssize_t sent = ::sendto(fd_, data, n, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
   if (sent != static_cast<ssize_t>(n)) {
     if (sent < 0) last_errno_ = errno;
     ++counters_.send_errors;

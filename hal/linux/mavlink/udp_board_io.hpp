@@ -33,6 +33,22 @@
 //   - with accept_address, datagrams from any other host are dropped and counted;
 //   - setpoints go to remote_address when given, else to the address of the flight controller
 //     itself (the last frame from target_system / target_component), never to another sender.
+//
+// The operator's link (hal::OperatorLink, issue 13; docs/px4-offboard.md):
+//   in : HEARTBEAT of the flight controller (target_system / target_component) -> PX4's mode
+//        (armed, offboard), unknown after vehicle_mode_timeout_s without one;
+//        from the ground station (gcs_system, when not 0; frames addressed to our sysid and to
+//        our compid or 0): HEARTBEAT (the ground link), COMMAND_LONG MAV_CMD_NAV_TAKEOFF /
+//        NAV_LAND / NAV_LOITER_UNLIM (hold), SET_POSITION_TARGET_LOCAL_NED (a hover goal:
+//        position + yaw, or position with yaw ignored, LOCAL_NED; converted to ENU here).
+//        Requests wait in a queue of kRequestQueue for the next control tick.
+//   out: COMMAND_ACK to the ground station for each COMMAND_LONG (ACCEPTED, DENIED with the
+//        reason in a STATUSTEXT, UNSUPPORTED for another command, TEMPORARILY_REJECTED when the
+//        queue is full); STATUSTEXT for every mode change and every refusal, to the ground
+//        station and to the flight controller (which forwards it to its own ground station
+//        when its MAVLink forwarding is on), in 50-byte chunks.
+//   With gcs_system = 0 (the default) no ground-station frame is accepted (dropped as frames
+//   of another system, as before) and the ground link counts as alive.
 #pragma once
 
 #include <cstdint>
@@ -43,6 +59,7 @@
 #include "hal/interfaces/clock.hpp"
 #include "hal/interfaces/command_sink.hpp"
 #include "hal/interfaces/estimate_source.hpp"
+#include "hal/interfaces/operator_link.hpp"
 #include "hal/interfaces/poi_source.hpp"
 #include "hal/linux/mavlink/frame.hpp"
 #include "hal/linux/mavlink/px4_adapter.hpp"
@@ -68,6 +85,9 @@ struct UdpLinkParams {
   std::uint8_t estimate_compid = 0;      // ODOMETRY only from this component (0: any)
   std::uint8_t poi_compid = 0;           // PAMPC_POI only from this component (0: any)
   const char* accept_address = nullptr;  // IPv4: only datagrams from this host (nullptr: any)
+  std::uint8_t gcs_system = 0;           // the ground station's system id (0: none listened to)
+  double vehicle_mode_timeout_s = 3.0;   // PX4's mode is unknown this long after its HEARTBEAT
+  double ground_heartbeat_timeout_s = 3.0;  // the ground link is lost this long after its HEARTBEAT
   // SO_RCVBUF asked for (the kernel caps it at net.core.rmem_max; receiveBufferBytes() says
   // what it gave): the default ~200 kB dropped ~700 of a burst of 1000 datagrams.
   int receive_buffer_bytes = 1 << 20;
@@ -89,6 +109,13 @@ struct UdpLinkCounters {
   std::uint32_t frames_wrong_system = 0;     // dropped: another system id than the vehicle's
   std::uint32_t frames_wrong_component = 0;  // dropped: ODOMETRY / PAMPC_POI from another component
   std::uint32_t datagrams_wrong_address = 0; // dropped: not from accept_address
+  std::uint32_t vehicle_heartbeats_in = 0;   // the flight controller's HEARTBEAT
+  std::uint32_t gcs_heartbeats_in = 0;
+  std::uint32_t requests_in = 0;             // requests queued for the app
+  std::uint32_t requests_rejected = 0;       // refused here: unsupported, bad goal, queue full
+  std::uint32_t gcs_frames_not_for_us = 0;   // ground-station frames addressed to someone else
+  std::uint32_t acks_out = 0;
+  std::uint32_t status_texts_out = 0;        // STATUSTEXT chunks sent
 };
 
 // The HEARTBEAT's system_status (MAV_STATE): STANDBY (3) until a valid estimate has arrived
@@ -101,7 +128,8 @@ constexpr std::uint8_t companionState(bool had_valid_estimate, bool commanding) 
 template <typename S>
 class UdpBoardIo final : public hal::EstimateSource<S>,
                          public hal::PoiSource<S>,
-                         public hal::CommandSink<S> {
+                         public hal::CommandSink<S>,
+                         public hal::OperatorLink<S> {
  public:
   explicit UdpBoardIo(const hal::Clock& clock) : clock_(clock) {}
   ~UdpBoardIo();
@@ -125,6 +153,13 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   Status sendCommand(const RateCommand<S>& cmd) override;
   bool closesRateLoop() const override { return true; }
 
+  // hal::OperatorLink
+  bool nextRequest(OperatorRequest<S>& out) override;
+  VehicleModeReport vehicleMode() const override;
+  void answerRequest(const OperatorRequest<S>& request, Status result, const char* reason) override;
+  void announceMode(OperatorMode from, OperatorMode to, const char* reason) override;
+  static constexpr int kRequestQueue = 8;
+
   // True while setpoints go out (a valid estimate within command_timeout_s).
   bool commanding() const;
   const UdpLinkCounters& counters() const { return counters_; }
@@ -132,7 +167,14 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
 
  private:
   void handleFrame(const Frame& frame, const sockaddr_in& from);
+  void handleGroundFrame(const Frame& frame, const sockaddr_in& from);
+  bool queueRequest(const OperatorRequest<S>& r);
   bool sendFrame(const std::uint8_t* data, std::size_t n);
+  bool sendFrameTo(const sockaddr_in& to, const std::uint8_t* data, std::size_t n);
+  void sendAck(std::uint16_t command, std::uint8_t result);
+  // STATUSTEXT of severity with `text` in 50-byte chunks, to the ground station (if known) and
+  // to the flight controller.
+  void sendStatusText(std::uint8_t severity, const char* text);
 
   const hal::Clock& clock_;
   UdpLinkParams<S> params_{};
@@ -155,6 +197,14 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   double poi_rx_s_ = -1.0;
   double last_heartbeat_s_ = -1e300;
   UdpLinkCounters counters_{};
+  Px4VehicleMode vehicle_mode_{};
+  double vehicle_mode_rx_s_ = -1.0;
+  double gcs_rx_s_ = -1.0;
+  sockaddr_in gcs_{};
+  bool have_gcs_ = false;
+  OperatorRequest<S> requests_[kRequestQueue]{};
+  int request_head_ = 0, request_count_ = 0;
+  std::uint16_t status_text_id_ = 0;
 };
 
 extern template class UdpBoardIo<float>;
