@@ -13,7 +13,11 @@
 // complete set stops the app before it opens anything (exit 2, every error printed with file
 // and line); nothing is half-applied. --check-params reads and checks them, prints the result
 // and exits (0: good). --hover-thrust is PX4's MPC_THR_HOVER (hal/linux/mavlink/README.md).
-// Without a hover reference the vehicle holds where it is at the first estimate. The hover
+// With operator_modes = 1 (the default) the operator modes fly (docs/px4-offboard.md): stream a
+// hold of the current pose once an estimate is valid, engage when PX4 reports armed and
+// offboard, take-off / goals / landing from the ground station over MAVLink; a hover setpoint
+// is refused then. With operator_modes = 0, without a hover reference the vehicle holds where
+// it is at the first estimate. The hover
 // setpoint is in PX4's frame (local NED, heading clockwise from north), as the parameter file's
 // (board_params.hpp); the ENU flags of before (--hover X,Y,Z,YAW, --hover-x/-y/-z/-yaw-deg) are
 // refused with the conversion, not read as NED.
@@ -269,7 +273,15 @@ int main(int argc, char** argv) {
   int file_keys = 0;
   if (!loadSettings(opt, settings, &file_keys)) return 2;
   g_params = settings.controller;
-  char hover_text[160] = "hold at the first estimate";
+  char hover_text[200] = "hold at the first estimate";
+  if (settings.operator_modes)
+    std::snprintf(hover_text, sizeof hover_text,
+                  "operator modes (engage %s, hold the pose; goals over MAVLink from ground station "
+                  "system %d; docs/px4-offboard.md)",
+                  settings.operator_config.engage == app::EngageSource::kPx4Offboard
+                      ? "when PX4 is armed in offboard"
+                      : "at the first estimate",
+                  settings.gcs_system);
   double hover_enu_m[3] = {0.0, 0.0, 0.0};
   double hover_yaw_enu_rad = 0.0;
   board::hoverSetpointEnu(settings.hover_position_ned_m, settings.hover_heading_deg, hover_enu_m,
@@ -280,7 +292,7 @@ int main(int argc, char** argv) {
                   settings.hover_position_ned_m[0], settings.hover_position_ned_m[1],
                   settings.hover_position_ned_m[2], settings.hover_heading_deg, hover_enu_m[0],
                   hover_enu_m[1], hover_enu_m[2], hover_yaw_enu_rad * 180.0 / 3.14159265358979323846);
-  char params_text[380];
+  char params_text[440];
   std::snprintf(params_text, sizeof params_text,
                 "%s%s (%d keys), %zu --set; hover reference %s; PX4 hover thrust %.3f",
                 opt.params_path ? "file " : "", opt.params_path ? opt.params_path : "defaults",
@@ -303,6 +315,7 @@ int main(int argc, char** argv) {
     link.remote_port = opt.peer_port;
     link.thrust_map.hover_thrust_normalised = static_cast<Scalar>(settings.hover_thrust_normalised);
     link.thrust_map.gravity_m_s2 = g_params.staged().gravity_m_s2;  // the controller's hover thrust
+    link.gcs_system = static_cast<std::uint8_t>(settings.gcs_system);
     if (g_udp.open(link) != Status::kOk) {
       std::fprintf(stderr, "pampc-board: cannot open the MAVLink UDP link on %s:%u (%s)\n",
                    opt.bind_host, static_cast<unsigned>(opt.bind_port),
@@ -312,6 +325,7 @@ int main(int argc, char** argv) {
     io.estimates = &g_udp;
     io.pois = &g_udp;
     io.commands = &g_udp;
+    io.operator_link = &g_udp;
     char peer[80] = "the flight controller's (system 1, component 1) address";
     if (opt.peer_host[0] != '\0')
       std::snprintf(peer, sizeof peer, "%s:%u", opt.peer_host, static_cast<unsigned>(opt.peer_port));
@@ -326,6 +340,11 @@ int main(int argc, char** argv) {
   const char* reason = nullptr;
   if (g_app->configure(g_params.staged(), &reason) != Status::kOk) {
     std::fprintf(stderr, "pampc-board: controller parameters refused: %s\n", reason ? reason : "?");
+    return 2;
+  }
+  if (settings.operator_modes &&
+      g_app->configureOperatorModes(settings.operator_config, &reason) != Status::kOk) {
+    std::fprintf(stderr, "pampc-board: operator modes refused: %s\n", reason ? reason : "?");
     return 2;
   }
   if (g_app->rateLoop().configure(settings.vehicle) != Status::kOk) {
@@ -404,6 +423,11 @@ int main(int argc, char** argv) {
                "hover-hold ticks\n",
                cc.pre_clamp_non_finite, cc.pre_clamp_out_of_bounds, cc.output_clamped,
                c.commands_replaced, cc.pampc_ticks, cc.shifted_solution_ticks, cc.hover_hold_ticks);
+  if (g_app->operatorModesOn())
+    std::fprintf(stderr,
+                 "pampc-board: operator modes: %u changes, %u requests (%u refused), ended in %s\n",
+                 c.operator_transitions, c.operator_requests, c.operator_refusals,
+                 operatorModeName(g_app->operatorModes().mode()));
 #if PAMPC_BOARD_HAS_MAVLINK
   if (opt.io == IoKind::kMavlink) {
     const mavlink::UdpLinkCounters& u = g_udp.counters();

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <map>
 
+#include "firmware/app/operator_modes.hpp"
 #include "firmware/common/value_range.hpp"
 #include "firmware/control/controller_params.hpp"
 #include "firmware/control/thrust_chain.hpp"
@@ -31,12 +32,18 @@ constexpr ValueRange kHoverHeadingRange = PAMPC_RANGE_CLOSED("hover_heading_deg"
 const ValueRange kBoardRanges[] = {
     kHoverThrustRange,
     kHoverHeadingRange,  // reference (NED heading)
+    // operator modes (firmware/app/operator_modes.hpp; their numbers: kOperatorRanges)
+    PAMPC_RANGE_FLAG("operator_modes"),
+    PAMPC_RANGE_INTEGER("operator_engage", 0, 1),      // 0 px4_offboard, 1 first_estimate
+    PAMPC_RANGE_INTEGER("ground_loss_answer", 0, 1),   // 0 hold, 1 land
+    PAMPC_RANGE_INTEGER("gcs_system", 0, 255),         // 0: no ground station listened to
 };
 
 const ValueRange* findRange(const std::string& component) {
   const char* key = component.c_str();
   if (const ValueRange* r = findControllerRange(key)) return r;
   if (const ValueRange* r = pampc::findRange(kVehicleRanges, key)) return r;
+  if (const ValueRange* r = pampc::findRange(app::kOperatorRanges, key)) return r;
   return pampc::findRange(kBoardRanges, key);
 }
 
@@ -137,6 +144,26 @@ bool setScalar(BoardSettings<S>& s, const std::string& name, double v) {
   if (name == "hover_heading_deg") {
     s.hover_heading_deg = v;
     s.hover_set |= kHoverYaw;
+    return true;
+  }
+  if (S* slot = app::operatorSlot(s.operator_config, name.c_str())) {
+    *slot = static_cast<S>(v);
+    return true;
+  }
+  if (name == "operator_modes") {
+    s.operator_modes = v != 0.0;
+    return true;
+  }
+  if (name == "operator_engage") {
+    s.operator_config.engage = static_cast<app::EngageSource>(static_cast<int>(v));
+    return true;
+  }
+  if (name == "ground_loss_answer") {
+    s.operator_config.ground_loss_answer = static_cast<app::GroundLossAnswer>(static_cast<int>(v));
+    return true;
+  }
+  if (name == "gcs_system") {
+    s.gcs_system = static_cast<int>(v);
     return true;
   }
   return s.controller.set(name.c_str(), v) == Status::kOk;
@@ -272,6 +299,10 @@ bool validateSettings(const BoardSettings<S>& s, std::string& reason) {
     reason = kHoverThrustRange.message;
     return false;
   }
+  if (validate(s.operator_config, &why) != Status::kOk) {
+    reason = std::string("operator modes: ") + (why ? why : "refused");
+    return false;
+  }
   // the command line's --hover-ned / --hover-heading-deg reach here without the file's line check
   if (!contains(kHoverHeadingRange, s.hover_heading_deg)) {
     reason = kHoverHeadingRange.message;
@@ -281,6 +312,12 @@ bool validateSettings(const BoardSettings<S>& s, std::string& reason) {
   if (s.hover_set != 0 && (s.hover_set & kHoverPosition) != kHoverPosition) {
     reason = "hover reference incomplete: n, e and d of hover_position_ned_m are all needed "
              "(hover_heading_deg alone, or only some axes, is not a setpoint)";
+    return false;
+  }
+  if (s.operator_modes && s.hasHoverReference()) {
+    reason = "a fixed hover setpoint (hover_position_ned_m / hover_heading_deg, --hover-ned ...) "
+             "is flown only with operator_modes = 0; with the operator modes the vehicle holds "
+             "where it engaged and takes its goals over MAVLink (docs/px4-offboard.md)";
     return false;
   }
   return true;

@@ -15,10 +15,19 @@
 //               rotor_torque_constant_m, motor_min_thrust_n, motor_max_thrust_n
 //   PX4 link    hover_thrust_normalised: PX4's MPC_THR_HOVER of this vehicle, (0, 1]
 //               (thrust map of hal/linux/mavlink/README.md)
+//   operator    operator_modes (1, the default: engage when PX4 is armed in offboard, hold the
+//               pose, take-off / goals / landing over MAVLink, the loss answers;
+//               docs/px4-offboard.md; 0: fly the hover setpoint below from the first estimate),
+//               operator_engage (0 PX4 offboard, 1 the first estimate: a bench without PX4),
+//               gcs_system (the ground station's MAVLink system id, 0: none listened to),
+//               ground_loss_answer (0 hold, 1 land) and the OperatorConfig names
+//               (takeoff_height_m, move_speed_m_s, land_speed_m_s, estimate_loss_s, ...:
+//               firmware/app/operator_modes.hpp, kOperatorRanges)
 //   reference   hover_position_ned_m (n, e, d; m) and hover_heading_deg: the hover setpoint in
 //               PX4's frame, local NED and the heading clockwise from north, as every other
 //               number an operator of PX4 types (the firmware's world is ENU: hoverSetpointEnu
-//               converts at this edge). Without them the vehicle holds where it is at the first
+//               converts at this edge), flown with operator_modes = 0 (refused with the modes
+//               on). Without them (and the modes off) the vehicle holds where it is at the first
 //               estimate. The ENU keys of before (hover_position_m, hover_yaw_deg) are refused
 //               with a reason: read as NED they would put the setpoint elsewhere, silently.
 //
@@ -33,6 +42,7 @@
 #include <vector>
 
 #include "firmware/app/controller_parameter_store.hpp"
+#include "firmware/app/operator_modes.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/control/vehicle_params.hpp"
 
@@ -50,6 +60,9 @@ struct BoardSettings {
   double hover_position_ned_m[3] = {0.0, 0.0, 0.0};  // north, east, down (PX4 local NED)
   double hover_heading_deg = 0.0;                     // clockwise from north (PX4 yaw)
   unsigned hover_set = 0;  // which hover components were given (kHover* bits)
+  bool operator_modes = true;            // docs/px4-offboard.md
+  app::OperatorConfig<S> operator_config{};
+  int gcs_system = 255;                  // QGroundControl's default system id; 0: none
 
   bool hasHoverReference() const { return hover_set != 0; }
 };

@@ -25,6 +25,7 @@ cat > "$dir/hover.conf" <<CONF
 hover_position_ned_m = -0.4, 0.6, -1.5
 hover_heading_deg = 90
 hover_thrust_normalised = 0.35
+operator_modes = 0          # fly the fixed setpoint from the first estimate (docs/px4-offboard.md)
 CONF
 { cat "$dir/hover.conf"; echo "disturbance_observer = 0"; } > "$dir/hover-noobs.conf"
 

@@ -45,13 +45,21 @@ TEST(BoardParams, AGoodFileSetsControllerVehicleLinkAndHoverValues) {
       "inertia_kg_m2 = 0.002, 0.0021, 0.004\n"
       "hover_thrust_normalised = 0.42\n"
       "hover_position_ned_m = 1, -2, -1.5\n"
-      "hover_heading_deg = 90\n";
+      "hover_heading_deg = 90\n"
+      "operator_modes = 0\n"
+      "takeoff_height_m = 2.5\n"
+      "gcs_system = 42\n"
+      "ground_loss_answer = 1\n";
   BoardSettings<double> s;
   std::vector<std::string> errors;
   int keys = 0;
   ASSERT_TRUE(parseSettings(text, "board.conf", s, errors, &keys)) << (errors.empty() ? "" : errors[0]);
   EXPECT_TRUE(errors.empty());
-  EXPECT_EQ(keys, 13);
+  EXPECT_EQ(keys, 17);
+  EXPECT_FALSE(s.operator_modes);
+  EXPECT_EQ(s.operator_config.takeoff_height_m, 2.5);
+  EXPECT_EQ(s.gcs_system, 42);
+  EXPECT_EQ(s.operator_config.ground_loss_answer, pampc::app::GroundLossAnswer::kLand);
   // through the parameter store's own getter: the names a user writes are the store's names
   double v = 0.0;
   ASSERT_EQ(s.controller.get("Q_pos_xy", &v), pampc::Status::kOk);
@@ -170,6 +178,9 @@ TEST(BoardParams, AnInconsistentCompleteSetIsRefusedWithTheControllersReason) {
   EXPECT_NE(onlyError("horizon_s = 3\ndt_s = 0.05\n").find("N_MAX"), std::string::npos);
   EXPECT_NE(onlyError("hover_position_ned_m.d = -1\n").find("hover reference incomplete"), std::string::npos);
   EXPECT_NE(onlyError("motor_min_thrust_n = 3\n").find("vehicle parameters"), std::string::npos);
+  // a fixed setpoint with the operator modes on (the default)
+  EXPECT_NE(onlyError("hover_position_ned_m = 1, 2, -1\n").find("is flown only with operator_modes = 0"),
+            std::string::npos);
 }
 
 // The thrust chain: the MPC's thrust range within the motors' (4 x motor limit / mass), and
