@@ -45,9 +45,11 @@ if(TARGET pampc_hal_linux AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/app/flight_a
   target_link_libraries(mavlink_fake_vehicle PRIVATE pampc_mavlink)
   add_executable(mavlink_loopback_test loopback_test.cpp)
   target_link_libraries(mavlink_loopback_test PRIVATE pampc_mavlink pampc_firmware pampc_hal_linux GTest::gtest_main)
-  # The flood test's client is node-mavlink (tests/mavlink/flood.js), from the npm fixture.
+  # The flood test's client and one of the operator flights' ground stations are node-mavlink
+  # (tests/mavlink/flood.js, gcs_script.js), from the npm fixture.
   target_compile_definitions(mavlink_loopback_test PRIVATE PAMPC_FAKE_VEHICLE="$<TARGET_FILE:mavlink_fake_vehicle>"
                              PAMPC_FLOOD_JS="${CMAKE_CURRENT_SOURCE_DIR}/flood.js"
+                             PAMPC_GCS_JS="${CMAKE_CURRENT_SOURCE_DIR}/gcs_script.js"
                              PAMPC_NPM_PREFIX="${PAMPC_NPM_PREFIX}")
   add_dependencies(mavlink_loopback_test mavlink_fake_vehicle)
   gtest_discover_tests(mavlink_loopback_test DISCOVERY_MODE PRE_TEST

@@ -11,8 +11,18 @@
 // SIGUSR1 stops the ODOMETRY / POI stream (the estimator dies); setpoints are still received and
 // timed. SIGTERM (or --duration-s) ends the run and writes the report (key=value lines).
 //
+// With --px4-modes 1 it also plays PX4's mode logic as the operator modes see it (issue 13):
+// HEARTBEAT at 2 Hz with PX4's armed flag and main mode; disarmed in Position mode at the start
+// (holding its state); at --engage-at-s the pilot arms and switches to Offboard, which PX4
+// accepts only while setpoints stream (else it retries every 0.5 s); offboard lost after
+// --loss-timeout-s without a setpoint: back to Position (hold); on the ground out of offboard
+// for 1 s: disarmed (PX4's land detector). --ground 1 puts a ground at z = 0 (ENU up): the
+// vehicle cannot sink below it, and stops and levels on contact.
+//
 //   mavlink_fake_vehicle --app-port P --report FILE [--start x,y,z] [--poi x,y,z]
 //                        [--hover-thrust T] [--loss-timeout-s S] [--duration-s S]
+//                        [--px4-modes 0|1] [--engage-at-s S] [--ground 0|1]
+// (--poi none: no PAMPC_POI at all)
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -67,7 +77,8 @@ int main(int argc, char** argv) {
   int app_port = -1;
   const char* report_path = nullptr;
   Vec3<double> start(0.0, 0.0, 1.0), poi_w(1.0, 0.0, 0.0);
-  double hover_thrust = 0.5, loss_timeout_s = 1.0, duration_s = 60.0;
+  double hover_thrust = 0.5, loss_timeout_s = 1.0, duration_s = 60.0, engage_at_s = 1.0;
+  bool px4_modes = false, ground = false, send_poi = true;
   for (int i = 1; i + 1 < argc; i += 2) {
     const char* k = argv[i];
     const char* v = argv[i + 1];
@@ -75,10 +86,13 @@ int main(int argc, char** argv) {
     if (!std::strcmp(k, "--app-port")) app_port = std::atoi(v);
     else if (!std::strcmp(k, "--report")) report_path = v;
     else if (!std::strcmp(k, "--start")) ok = parseVec3(v, start);
-    else if (!std::strcmp(k, "--poi")) ok = parseVec3(v, poi_w);
+    else if (!std::strcmp(k, "--poi")) ok = !std::strcmp(v, "none") ? (send_poi = false, true) : parseVec3(v, poi_w);
     else if (!std::strcmp(k, "--hover-thrust")) hover_thrust = std::atof(v);
     else if (!std::strcmp(k, "--loss-timeout-s")) loss_timeout_s = std::atof(v);
     else if (!std::strcmp(k, "--duration-s")) duration_s = std::atof(v);
+    else if (!std::strcmp(k, "--px4-modes")) px4_modes = std::atoi(v) != 0;
+    else if (!std::strcmp(k, "--engage-at-s")) engage_at_s = std::atof(v);
+    else if (!std::strcmp(k, "--ground")) ground = std::atoi(v) != 0;
     else ok = false;
     if (!ok) {
       std::fprintf(stderr, "fake_vehicle: bad argument %s %s\n", k, v);
@@ -123,6 +137,10 @@ int main(int argc, char** argv) {
   double t_first_sp = -1, t_last_sp = -1, t_estimator_dead = -1, t_offboard_lost = -1;
   long setpoints = 0, heartbeats = 0, odometry_sent = 0, bad_setpoints = 0;
   bool offboard = false;
+  bool armed = !px4_modes;  // without the mode logic: armed, offboard at the first setpoint
+  double t_engaged = -1, t_disarmed = -1, t_next_engage_try = engage_at_s, t_next_mode_hb = 0;
+  double on_ground_out_of_offboard_s = 0;
+  long mode_heartbeats = 0;
   double max_speed_after_first = 0.0;
   Vec3<double> p_at_estimator_dead = Vec3<double>::Constant(NAN);
   Vec3<double> v_at_estimator_dead = Vec3<double>::Constant(NAN);
@@ -148,7 +166,7 @@ int main(int argc, char** argv) {
             ++setpoints;
             if (t_first_sp < 0) t_first_sp = t;
             t_last_sp = t;
-            if (t_offboard_lost < 0) offboard = true;
+            if (!px4_modes && t_offboard_lost < 0) offboard = true;
           } else {
             ++bad_setpoints;
           }
@@ -160,6 +178,28 @@ int main(int argc, char** argv) {
     if (offboard && t - t_last_sp > loss_timeout_s) {  // PX4: COM_OF_LOSS_T
       offboard = false;
       t_offboard_lost = t;
+    }
+    const bool streaming = t_last_sp >= 0 && t - t_last_sp < 0.5;
+    if (px4_modes && t_engaged < 0 && t >= t_next_engage_try) {  // the pilot: arm, Offboard
+      if (streaming) {
+        armed = true;
+        offboard = true;
+        t_engaged = t;
+      } else {
+        t_next_engage_try = t + 0.5;  // PX4 refuses Offboard without a setpoint stream
+      }
+    }
+    const bool on_ground = ground && x[sx::kPos + 2] <= 0.0;
+    on_ground_out_of_offboard_s = (px4_modes && armed && !offboard && on_ground) ? on_ground_out_of_offboard_s + h : 0.0;
+    if (on_ground_out_of_offboard_s >= 1.0) {  // PX4's land detector
+      armed = false;
+      t_disarmed = t;
+    }
+    if (px4_modes && t >= t_next_mode_hb) {
+      std::uint8_t out[kMaxFrameLength];
+      const std::size_t len = enc.encode(px4Heartbeat(armed, offboard), out, sizeof out);
+      if (::sendto(fd, out, len, 0, reinterpret_cast<sockaddr*>(&app), sizeof app) == ssize_t(len)) ++mode_heartbeats;
+      t_next_mode_hb = t + 0.5;
     }
     if (g_estimator_dead && t_estimator_dead < 0) {
       t_estimator_dead = t;
@@ -173,6 +213,14 @@ int main(int argc, char** argv) {
       Dyn::Input u;
       u << cmd.thrust_m_s2, rate_flu;
       x = rk4(dyn, x, u, h);
+      if (ground && x[sx::kPos + 2] <= 0.0 && x[sx::kVel + 2] <= 0.0) {  // contact: stop, level
+        x[sx::kPos + 2] = 0.0;
+        x.segment<3>(sx::kVel).setZero();
+        const Vec4<double> q = x.segment<4>(sx::kQuat);
+        const double yaw = std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+        x.segment<4>(sx::kQuat) = quat::fromYaw(yaw);
+        rate_flu.setZero();
+      }
       max_speed_after_first = std::fmax(max_speed_after_first, x.segment<3>(sx::kVel).norm());
     }
 
@@ -189,7 +237,7 @@ int main(int argc, char** argv) {
       poi.position_w = poi_w;
       poi.tracked_features = 40;
       poi.valid = true;
-      len += enc.encode(measurementToPoi(poi, usec), out + len, sizeof out - len);
+      if (send_poi) len += enc.encode(measurementToPoi(poi, usec), out + len, sizeof out - len);
       if (::sendto(fd, out, len, 0, reinterpret_cast<sockaddr*>(&app), sizeof app) == ssize_t(len)) ++odometry_sent;
     }
 
@@ -212,6 +260,8 @@ int main(int argc, char** argv) {
   std::fprintf(r, "t_first_setpoint_s=%.6f\nt_last_setpoint_s=%.6f\n", t_first_sp, t_last_sp);
   std::fprintf(r, "t_estimator_dead_s=%.6f\nt_offboard_lost_s=%.6f\n", t_estimator_dead, t_offboard_lost);
   std::fprintf(r, "max_speed_m_s=%.6f\n", max_speed_after_first);
+  std::fprintf(r, "armed=%d\noffboard=%d\nt_engaged_s=%.6f\nt_disarmed_s=%.6f\nmode_heartbeats=%ld\n",
+               int(armed), int(offboard), t_engaged, t_disarmed, mode_heartbeats);
   std::fprintf(r, "position_at_estimator_dead_m=%.6f,%.6f,%.6f\n", p_at_estimator_dead[0],
                p_at_estimator_dead[1], p_at_estimator_dead[2]);
   std::fprintf(r, "velocity_at_estimator_dead_m_s=%.6f,%.6f,%.6f\n", v_at_estimator_dead[0],

@@ -343,5 +343,263 @@ TEST_F(MavlinkLoopback, AFloodFromAnIndependentClientChangesNeitherTheEstimateNo
               f.flood_pampc_ticks, f.flood_ticks, f.overruns);
 }
 
+// ---- the operator modes over MAVLink (issue 13) -------------------------------------------
+// The board's app with its operator modes against the fake vehicle playing PX4's modes (it
+// starts disarmed on the ground; the "pilot" arms and switches to Offboard at 1 s), and a ground
+// station that sends a take-off at 2 s, a goal at 7 s and a landing at 12 s (23 s in all): our own codec in
+// this process, or node-mavlink (tests/mavlink/gcs_script.js) in another.
+
+constexpr int kOperatorTicks = 2300;
+const Vec3<double> kGroundStart(0.6, -0.4, 0.0);  // ENU
+const Vec3<double> kGoalEnu(1.6, 0.6, 1.5);       // the script's goal: NED (0.6, 1.6, -1.5)
+
+// A ground station on our codec: HEARTBEAT at 1 Hz, the script's requests, and what comes back.
+class OurGroundStation {
+ public:
+  explicit OurGroundStation(std::uint16_t board_port) : enc_(255, 190) {
+    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    to_.sin_family = AF_INET;
+    to_.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    to_.sin_port = htons(board_port);
+  }
+  ~OurGroundStation() { ::close(fd_); }
+  void tick(int tick) {  // 100 Hz
+    if (tick % 100 == 0) send(mavlink::Heartbeat{});
+    if (tick == 200) send(command(mavlink::kMavCmdNavTakeoff));
+    if (tick == 700) {
+      mavlink::HoverGoal<double> g;
+      g.position_enu_m = kGoalEnu;
+      g.yaw_enu_rad = 0.0;
+      g.hold_heading = true;
+      mavlink::SetPositionTargetLocalNed t;
+      (void)mavlink::hoverGoalToPositionTarget(g, 0, 1, 191, t);
+      send(t);
+    }
+    if (tick == 1200) send(command(mavlink::kMavCmdNavLand));
+    receive();
+  }
+  std::map<std::string, std::string> report() const {
+    std::map<std::string, std::string> r;
+    r["ack_takeoff"] = std::to_string(ack_takeoff);
+    r["ack_land"] = std::to_string(ack_land);
+    r["status_texts"] = texts;
+    return r;
+  }
+
+ private:
+  static mavlink::CommandLong command(std::uint16_t c) {
+    mavlink::CommandLong m;
+    m.command = c;
+    m.target_system = 1;
+    m.target_component = 191;
+    return m;
+  }
+  template <class Msg>
+  void send(const Msg& m) {
+    std::uint8_t buf[mavlink::kMaxFrameLength];
+    const std::size_t n = enc_.encode(m, buf, sizeof buf);
+    ::sendto(fd_, buf, n, 0, reinterpret_cast<sockaddr*>(&to_), sizeof to_);
+  }
+  void receive() {
+    std::uint8_t buf[2048];
+    for (;;) {
+      const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
+      if (n <= 0) return;
+      parser_.parse(buf, std::size_t(n), [&](const mavlink::Frame& f) {
+        mavlink::CommandAck a;
+        mavlink::StatusText t;
+        if (mavlink::decode(f, a)) {
+          if (a.command == mavlink::kMavCmdNavTakeoff) ack_takeoff = a.result;
+          if (a.command == mavlink::kMavCmdNavLand) ack_land = a.result;
+        } else if (mavlink::decode(f, t)) {
+          texts += std::string(t.text, mavlink::statusTextLength(t));
+          if (t.id == 0 || mavlink::statusTextLength(t) < mavlink::kStatusTextLength) texts += "|";
+        }
+      });
+    }
+  }
+  int fd_ = -1;
+  sockaddr_in to_{};
+  mavlink::Encoder enc_;
+  mavlink::Parser parser_;
+  int ack_takeoff = -1, ack_land = -1;
+  std::string texts;
+};
+
+pid_t startNodeGroundStation(std::uint16_t port, const std::string& out_path) {
+  posix_spawn_file_actions_t io;
+  posix_spawn_file_actions_init(&io);
+  posix_spawn_file_actions_addopen(&io, STDOUT_FILENO, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const std::string p = std::to_string(port);
+  const char* argv[] = {"node", PAMPC_GCS_JS, PAMPC_NPM_PREFIX, p.c_str(), nullptr};
+  pid_t pid = -1;
+  if (posix_spawnp(&pid, "node", &io, nullptr, const_cast<char**>(argv), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&io);
+  return pid;
+}
+
+struct OperatorFlight {
+  std::string failure;
+  Vec3<double> p_engaged = Vec3<double>::Constant(NAN);   // at 1.9 s (engaged at ~1 s)
+  Vec3<double> p_took_off = Vec3<double>::Constant(NAN);  // at 6.9 s
+  Vec3<double> p_at_goal = Vec3<double>::Constant(NAN);   // at 11.9 s
+  Vec3<double> p_end = Vec3<double>::Constant(NAN);       // the fake vehicle's truth at the end
+  OperatorMode mode_at_engage = OperatorMode::kStandby, mode_at_takeoff = OperatorMode::kStandby,
+               mode_at_goal = OperatorMode::kStandby, mode_end = OperatorMode::kStandby;
+  std::map<std::string, std::string> gcs, vehicle;
+  std::uint32_t requests = 0, refusals = 0, transitions = 0, setpoints_out = 0;
+};
+
+OperatorFlight flyOperatorLoopback(bool node_gcs) {
+  OperatorFlight f;
+  rt::MonotonicClock clock;
+  auto io = std::make_unique<mavlink::UdpBoardIo<S>>(clock);
+  mavlink::UdpLinkParams<S> link;
+  link.bind_address = "127.0.0.1";
+  link.bind_port = 0;
+  link.thrust_map.hover_thrust_normalised = S(0.5);
+  link.gcs_system = 255;
+  if (io->open(link) != Status::kOk) {
+    f.failure = "cannot open the UDP link";
+    return f;
+  }
+  app::FlightAppHal<S> hal;
+  hal.clock = &clock;
+  hal.estimates = io.get();
+  hal.pois = io.get();
+  hal.commands = io.get();
+  hal.operator_link = io.get();
+  auto app = std::make_unique<app::FlightApp<S>>(hal);
+  const char* why = nullptr;
+  ControllerParams<S> params;
+  if (app->configure(params, &why) != Status::kOk ||
+      app->configureOperatorModes(app::OperatorConfig<S>(), &why) != Status::kOk) {
+    f.failure = std::string("refused: ") + (why ? why : "?");
+    return f;
+  }
+  const std::string tag = std::to_string(::getpid()) + (node_gcs ? "_node" : "_ours");
+  const std::string report = ::testing::TempDir() + "fake_vehicle_operator_" + tag + ".txt";
+  const std::string gcs_out = ::testing::TempDir() + "gcs_" + tag + ".txt";
+  std::remove(report.c_str());
+  const std::string port = std::to_string(io->boundPort());
+  // No point of interest: the modes are under test here (with one, the perception terms trade
+  // position for the view by design: tests/app/operator_flight_test.cpp).
+  const char* argv[] = {PAMPC_FAKE_VEHICLE, "--app-port", port.c_str(), "--report", report.c_str(),
+                        "--start", "0.6,-0.4,0", "--poi", "none", "--hover-thrust", "0.5",
+                        "--loss-timeout-s", "0.5", "--duration-s", "30", "--px4-modes", "1",
+                        "--engage-at-s", "1.0", "--ground", "1", nullptr};
+  pid_t pid = -1;
+  if (posix_spawn(&pid, PAMPC_FAKE_VEHICLE, nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
+    f.failure = "cannot start " PAMPC_FAKE_VEHICLE;
+    return f;
+  }
+  std::unique_ptr<OurGroundStation> ours;
+  pid_t gcs_pid = -1;
+  if (node_gcs) {
+    gcs_pid = startNodeGroundStation(io->boundPort(), gcs_out);
+    if (gcs_pid < 0) f.failure = "cannot start node " PAMPC_GCS_JS;
+  } else {
+    ours = std::make_unique<OurGroundStation>(io->boundPort());
+  }
+  rt::LoopConfig cfg;
+  cfg.period_ns = 10000000;
+  cfg.max_ticks = kOperatorTicks;
+  rt::RealTimeLoop loop(clock, cfg);
+  const bool trace = std::getenv("PAMPC_LOOPBACK_TRACE") != nullptr;
+  (void)loop.run([&](const rt::TickContext& ctx) {
+    if (ctx.previous_overran) app->reportOverrun();
+    app->controlTick(static_cast<S>(clock.now_s()));
+    const int tick = static_cast<int>(ctx.index);
+    if (ours) ours->tick(tick);
+    const StateEstimate<S> e = io->latestEstimate();
+    const Vec3<double> p = e.x.template head<3>().template cast<double>();
+    const OperatorMode m = app->operatorModes().mode();
+    if (trace && tick % 25 == 0)
+      std::printf("t=%.2f mode=%s p=(%.3f %.3f %.3f) src=%d\n", tick * 0.01, operatorModeName(m), p[0], p[1],
+                  p[2], int(app->lastCommand().source));
+    if (tick == 190) { f.p_engaged = p; f.mode_at_engage = m; }
+    if (tick == 690) { f.p_took_off = p; f.mode_at_takeoff = m; }
+    if (tick == 1190) { f.p_at_goal = p; f.mode_at_goal = m; }
+  });
+  f.mode_end = app->operatorModes().mode();
+  f.requests = app->counters().operator_requests;
+  f.refusals = app->counters().operator_refusals;
+  f.transitions = app->counters().operator_transitions;
+  f.setpoints_out = io->counters().setpoints_out;
+  ::kill(pid, SIGTERM);
+  int wstatus = 0;
+  if (::waitpid(pid, &wstatus, 0) != pid || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0) {
+    f.failure = "the fake vehicle process failed";
+    return f;
+  }
+  if (gcs_pid > 0) {
+    ::kill(gcs_pid, SIGTERM);
+    int gs = 0;
+    if (::waitpid(gcs_pid, &gs, 0) != gcs_pid || !WIFEXITED(gs) || WEXITSTATUS(gs) != 0) {
+      f.failure = "the node ground station failed";
+      return f;
+    }
+    f.gcs = readReport(gcs_out);
+  } else if (ours) {
+    f.gcs = ours->report();
+  }
+  f.vehicle = readReport(report);
+  if (f.vehicle.empty()) {
+    f.failure = "no report from the fake vehicle";
+    return f;
+  }
+  f.p_end = vec3(f.vehicle["position_m"]);
+  std::printf("operator loopback (%s ground station): engaged at (%.3f %.3f %.3f), took off to (%.3f %.3f %.3f), "
+              "goal (%.3f %.3f %.3f), end (%.3f %.3f %.3f) in %s; %u requests, %u refused, %u mode changes; "
+              "ground station saw: %s\n",
+              node_gcs ? "node-mavlink" : "our codec", f.p_engaged[0], f.p_engaged[1], f.p_engaged[2],
+              f.p_took_off[0], f.p_took_off[1], f.p_took_off[2], f.p_at_goal[0], f.p_at_goal[1], f.p_at_goal[2],
+              f.p_end[0], f.p_end[1], f.p_end[2], operatorModeName(f.mode_end), f.requests, f.refusals,
+              f.transitions, f.gcs["status_texts"].c_str());
+  return f;
+}
+
+void expectOperatorFlight(const OperatorFlight& f) {
+  ASSERT_TRUE(f.failure.empty()) << f.failure;
+  // engaged on the ground (PX4 armed in offboard at 1 s) and held the pose
+  EXPECT_EQ(f.mode_at_engage, OperatorMode::kHold);
+  EXPECT_LT((f.p_engaged - kGroundStart).norm(), 0.05);
+  // the take-off reached 1 m above it, the goal its point
+  EXPECT_EQ(f.mode_at_takeoff, OperatorMode::kHold);
+  EXPECT_LT((f.p_took_off - (kGroundStart + Vec3<double>(0, 0, 1))).norm(), 0.05);
+  EXPECT_EQ(f.mode_at_goal, OperatorMode::kHold);
+  EXPECT_LT((f.p_at_goal - kGoalEnu).norm(), 0.05);
+  // the landing touched down below the goal, the stream stopped, PX4 left offboard and disarmed
+  EXPECT_LT(std::fabs(f.p_end[2]), 1e-6);
+  EXPECT_LT((f.p_end.head<2>() - kGoalEnu.head<2>()).norm(), 0.1);
+  EXPECT_EQ(f.vehicle.at("armed"), "0");
+  EXPECT_GE(std::stod(f.vehicle.at("t_disarmed_s")), 12.0);
+  EXPECT_TRUE(f.mode_end == OperatorMode::kReady || f.mode_end == OperatorMode::kLanded)
+      << operatorModeName(f.mode_end);
+  EXPECT_EQ(f.requests, 3u);
+  EXPECT_EQ(f.refusals, 0u);
+  // what the ground station saw: both commands accepted, every mode change announced
+  EXPECT_EQ(f.gcs.at("ack_takeoff"), "0");  // MAV_RESULT_ACCEPTED
+  EXPECT_EQ(f.gcs.at("ack_land"), "0");
+  const std::string& t = f.gcs.at("status_texts");
+  for (const char* want : {"pampc: ready -> hold: engaged: PX4 armed and in offboard; holding the pose",
+                           "pampc: hold -> takeoff: takeoff", "pampc: takeoff -> hold: takeoff height reached",
+                           "pampc: hold -> goal: goal", "pampc: goal -> hold: goal reached",
+                           "pampc: hold -> land: land", "pampc: land -> landed: touchdown: idle, setpoints stopped"})
+    EXPECT_NE(t.find(want), std::string::npos) << "missing: " << want << "\nin: " << t;
+}
+
+TEST_F(MavlinkLoopback, OperatorModesEngageTakeOffFlyAGoalAndLandForAGroundStationOnOurCodec) {
+  expectOperatorFlight(flyOperatorLoopback(false));
+}
+
+TEST_F(MavlinkLoopback, OperatorModesPassTheSameScriptForANodeMavlinkGroundStation) {
+  expectOperatorFlight(flyOperatorLoopback(true));
+}
+
 }  // namespace
 }  // namespace pampc

@@ -1,0 +1,103 @@
+// A ground station built with node-mavlink (independent of our codec), for the operator-mode
+// loopback flight (tests/mavlink/loopback_test.cpp): system 255, component 190 (a GCS).
+//   node gcs_script.js NPM_PREFIX PORT
+// Sends a HEARTBEAT every second and, counted from its start, MAV_CMD_NAV_TAKEOFF at 2 s, a
+// SET_POSITION_TARGET_LOCAL_NED goal at 7 s (PX4's NED: north 0.6, east 1.6, down -1.5 m,
+// heading 90 deg: the firmware's ENU (1.6, 0.6, 1.5), yaw 0) and MAV_CMD_NAV_LAND at 12 s, all
+// to the board (system 1, component 191). Collects COMMAND_ACK results and STATUSTEXT (chunks
+// joined by id). On SIGTERM prints key=value lines and exits 0.
+'use strict';
+const dgram = require('dgram');
+const path = require('path');
+
+const [prefix, portArg] = process.argv.slice(2);
+const mav = require(path.join(prefix, 'node_modules', 'node-mavlink'));
+const { common, minimal, MavLinkProtocolV2 } = mav;
+const port = Number(portArg);
+if (!(port > 0)) {
+  console.error('usage: node gcs_script.js NPM_PREFIX PORT');
+  process.exit(2);
+}
+
+function message(clazz, values) {
+  const msg = new clazz();
+  for (const f of clazz.FIELDS) {
+    const v = values[f.source];
+    if (v !== undefined) msg[f.name] = Array.isArray(v) ? [...v] : v;
+  }
+  return msg;
+}
+function snake(data, clazz) {
+  const out = {};
+  for (const f of clazz.FIELDS) out[f.source] = data[f.name];
+  return out;
+}
+
+const gcs = new MavLinkProtocolV2(255, 190);
+let seq = 0;
+const sock = dgram.createSocket('udp4');
+function send(clazz, values) {
+  sock.send(gcs.serialize(message(clazz, values), seq++ & 0xff), port, '127.0.0.1');
+}
+function command(cmd) {
+  send(common.CommandLong, {
+    param1: 0, param2: 0, param3: 0, param4: 0, param5: 0, param6: 0, param7: 0,
+    command: cmd, target_system: 1, target_component: 191, confirmation: 0,
+  });
+}
+
+const result = { ack_takeoff: -1, ack_land: -1 };
+const texts = [];
+const chunks = new Map();  // id -> text so far
+const splitter = new mav.MavLinkPacketSplitter({}, { magicNumbers: mav.MSG_ID_MAGIC_NUMBER });
+const parser = splitter.pipe(new mav.MavLinkPacketParser());
+parser.on('data', (p) => {
+  if (p.header.msgid === common.CommandAck.MSG_ID) {
+    const a = snake(p.protocol.data(p.payload, common.CommandAck), common.CommandAck);
+    if (a.command === 22) result.ack_takeoff = a.result;
+    if (a.command === 21) result.ack_land = a.result;
+  } else if (p.header.msgid === common.StatusText.MSG_ID) {
+    const t = snake(p.protocol.data(p.payload, common.StatusText), common.StatusText);
+    const text = String(t.text).replace(/\0+$/, '');
+    if (!t.id) {
+      texts.push(text);
+    } else {
+      const sofar = (chunks.get(t.id) || '') + text;
+      if (text.length < 50) {
+        texts.push(sofar);
+        chunks.delete(t.id);
+      } else {
+        chunks.set(t.id, sofar);
+      }
+    }
+  }
+});
+sock.on('message', (msg) => splitter.write(msg));
+
+const t0 = Date.now();
+const done = { takeoff: false, goal: false, land: false };
+sock.bind(0, '127.0.0.1', () => {
+  setInterval(() => send(minimal.Heartbeat, {
+    custom_mode: 0, type: 6, autopilot: 8, base_mode: 0, system_status: 4, mavlink_version: 3,
+  }), 1000);
+  send(minimal.Heartbeat, { custom_mode: 0, type: 6, autopilot: 8, base_mode: 0, system_status: 4, mavlink_version: 3 });
+  setInterval(() => {
+    const t = (Date.now() - t0) / 1000;
+    if (!done.takeoff && t >= 2) { done.takeoff = true; command(22); }
+    if (!done.goal && t >= 7) {
+      done.goal = true;
+      send(common.SetPositionTargetLocalNed, {
+        time_boot_ms: 0, x: 0.6, y: 1.6, z: -1.5, vx: 0, vy: 0, vz: 0, afx: 0, afy: 0, afz: 0,
+        yaw: Math.PI / 2, yaw_rate: 0, type_mask: 2552, target_system: 1, target_component: 191,
+        coordinate_frame: 1,
+      });
+    }
+    if (!done.land && t >= 12) { done.land = true; command(21); }
+  }, 10);
+});
+
+process.on('SIGTERM', () => {
+  for (const [k, v] of Object.entries(result)) console.log(`${k}=${v}`);
+  console.log(`status_texts=${texts.join('|')}`);
+  process.exit(0);
+});
