@@ -24,12 +24,15 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <type_traits>
 #include <utility>
 
 #include "firmware/app/operator_modes.hpp"
+#include "firmware/app/parameter_ids.hpp"
 #include "firmware/app/tick_log.hpp"
 #include "firmware/common/status.hpp"
+#include "firmware/control/controller_params.hpp"
 #include "firmware/messages/controller_io.hpp"
 #include "firmware/ocp/pampc_problem_data.hpp"
 #include "hal/interfaces/clock.hpp"
@@ -39,6 +42,7 @@
 #include "hal/interfaces/log_sink.hpp"
 #include "hal/interfaces/motor_output.hpp"
 #include "hal/interfaces/operator_link.hpp"
+#include "hal/interfaces/parameter_link.hpp"
 #include "hal/interfaces/poi_source.hpp"
 
 namespace pampc {
@@ -67,6 +71,7 @@ struct FlightAppHal {
   hal::GyroSource<S>* gyro = nullptr;
   hal::LogSink<S>* log = nullptr;
   hal::OperatorLink<S>* operator_link = nullptr;
+  hal::ParameterLink<S>* param_link = nullptr;  // the MAVLink parameter protocol (may be null)
 };
 
 struct FlightAppCounters {
@@ -85,6 +90,8 @@ struct FlightAppCounters {
   std::uint32_t operator_transitions = 0;  // operator mode changes
   std::uint32_t operator_requests = 0;     // requests answered (accepted or refused)
   std::uint32_t operator_refusals = 0;     // ... of them refused
+  std::uint32_t param_sets = 0;            // parameter sets applied over the link
+  std::uint32_t param_refusals = 0;        // parameter requests refused
 };
 
 namespace detail {
@@ -125,6 +132,10 @@ class FlightAppT {
       if (logCameraFrom(params.camera, camera) == Status::kOk) log_camera_ = camera;
       replacement_bounds_ = params.bounds;
       replacement_hover_thrust_ = params.gravity_m_s2;
+      if constexpr (std::is_same<Params, ControllerParams<S>>::value) {
+        params_in_force_ = params;  // what the parameter protocol reads and changes
+        have_params_ = true;
+      }
     }
     return s;
   }
@@ -165,6 +176,7 @@ class FlightAppT {
     const StateEstimate<S> est = hal_.estimates->latestEstimate();
     const PoiMeasurement<S> poi = hal_.pois->latestPoi();
     last_estimate_ = est;
+    if (hal_.param_link != nullptr) serviceParameters(*hal_.param_link);
     if (modes_on_) stepOperatorModes(t_now_s, est, poi);
     rec.operator_mode = modes_on_ ? static_cast<std::uint8_t>(modes_.mode()) : hal::kLogNoOperatorMode;
 
@@ -270,6 +282,68 @@ class FlightAppT {
     } else {
       ++counters_.init_failures;
     }
+  }
+
+  // The parameter protocol, at the start of a tick (between the last tick's preparation and this
+  // one's feedback): a set is validated on the complete set by configure() and applied whole,
+  // or refused with the reason and nothing changes; every answer echoes the value in force. A
+  // list goes out kParamValuesPerTick values a tick.
+  void serviceParameters(hal::ParameterLink<S>& link) {
+    hal::ParamRequest r;
+    for (int k = 0; k < kParamRequestsPerTick && link.nextParamRequest(r); ++k) {
+      if (r.kind == hal::ParamRequestKind::kList) {
+        list_cursor_ = 0;
+        continue;
+      }
+      int index = r.index;
+      const ParamId* p = nullptr;
+      if (r.kind == hal::ParamRequestKind::kRead && index >= 0) {
+        p = index < kParamCount ? &kParamIds[index] : nullptr;
+      } else {
+        p = findParamByMavId(r.id, std::strlen(r.id), &index);
+      }
+      if (p == nullptr || !have_params_) {
+        ++counters_.param_refusals;
+        link.refuseParam(r.id, p == nullptr ? "unknown parameter"
+                                            : "the app's parameters were not set through FlightApp::configure");
+        continue;
+      }
+      if (r.kind == hal::ParamRequestKind::kSet) applyParameter(link, *p, r.value);
+      sendParamValue(link, index);
+    }
+    for (int k = 0; list_cursor_ >= 0 && k < kParamValuesPerTick; ++k) {
+      sendParamValue(link, list_cursor_);
+      if (++list_cursor_ >= kParamCount) list_cursor_ = -1;
+    }
+  }
+
+  void applyParameter(hal::ParameterLink<S>& link, const ParamId& p, double value) {
+    if (!p.in_flight && initialised_) {
+      ++counters_.param_refusals;
+      link.refuseParam(p.mav_id, "shapes the solver (horizon, grid, model): set it in the parameter file");
+      return;
+    }
+    ControllerParams<S> next = params_in_force_;
+    const Status set = setParameter(next, p.name, value);
+    const char* why = "refused";
+    if (set != Status::kOk) {
+      ++counters_.param_refusals;
+      link.refuseParam(p.mav_id, set == Status::kNonFiniteInput ? "not a finite value"
+                                                               : "not a value of this switch or count");
+      return;
+    }
+    if (configure(next, &why) != Status::kOk) {  // the old set stays in force
+      ++counters_.param_refusals;
+      link.refuseParam(p.mav_id, why);
+      return;
+    }
+    ++counters_.param_sets;
+  }
+
+  void sendParamValue(hal::ParameterLink<S>& link, int index) {
+    double v = 0.0;
+    (void)getParameter(params_in_force_, kParamIds[index].name, &v);  // every id is a name (tested)
+    link.sendParamValue(kParamIds[index].mav_id, v, index, kParamCount);
   }
 
   // The operator modes' tick: their transitions, then the link's requests, then the reference
@@ -378,6 +452,11 @@ class FlightAppT {
   OperatorModes<S> modes_{};
   bool modes_on_ = false;
   std::uint32_t applied_generation_ = 0;
+  static constexpr int kParamRequestsPerTick = 4;
+  static constexpr int kParamValuesPerTick = 8;
+  ControllerParams<S> params_in_force_{};  // the set of the last successful configure()
+  bool have_params_ = false;
+  int list_cursor_ = -1;                   // next PARAM_VALUE of a list in progress; -1: none
 };
 
 }  // namespace app

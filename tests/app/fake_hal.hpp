@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
 
 #include "hal/interfaces/clock.hpp"
 #include "hal/interfaces/command_sink.hpp"
@@ -13,6 +15,7 @@
 #include "hal/interfaces/log_sink.hpp"
 #include "hal/interfaces/motor_output.hpp"
 #include "hal/interfaces/operator_link.hpp"
+#include "hal/interfaces/parameter_link.hpp"
 #include "hal/interfaces/poi_source.hpp"
 
 namespace pampc {
@@ -156,6 +159,61 @@ class FakeOperatorLink final : public hal::OperatorLink<S> {
 
  private:
   OperatorRequest<S> queue_[kCapacity];
+  int queued_ = 0, read_ = 0;
+};
+
+// A scripted parameter link: requests queued by the test; PARAM_VALUEs and refusals recorded.
+template <typename S>
+class FakeParamLink final : public hal::ParameterLink<S> {
+ public:
+  static constexpr int kCapacity = 256;
+  struct Value {
+    char id[17];
+    double value;
+    int index, count;
+  };
+  struct Refusal {
+    char id[17];
+    const char* reason;
+  };
+  void push(hal::ParamRequestKind kind, const char* id, double value = 0.0, int index = -1) {
+    if (queued_ >= 16) return;
+    hal::ParamRequest& r = queue_[queued_++];
+    r = hal::ParamRequest{};
+    r.kind = kind;
+    std::snprintf(r.id, sizeof r.id, "%s", id);
+    r.value = value;
+    r.index = index;
+  }
+  bool nextParamRequest(hal::ParamRequest& out) override {
+    if (read_ >= queued_) {
+      read_ = queued_ = 0;
+      return false;
+    }
+    out = queue_[read_++];
+    return true;
+  }
+  void sendParamValue(const char* id, double value, int index, int count) override {
+    if (values >= kCapacity) return;
+    Value& v = value_[values++];
+    std::snprintf(v.id, sizeof v.id, "%.16s", id);
+    v.value = value;
+    v.index = index;
+    v.count = count;
+  }
+  void refuseParam(const char* id, const char* reason) override {
+    if (refusals >= kCapacity) return;
+    Refusal& r = refusal_[refusals++];
+    std::snprintf(r.id, sizeof r.id, "%.16s", id);
+    r.reason = reason;
+  }
+  Value value_[kCapacity] = {};
+  int values = 0;
+  Refusal refusal_[kCapacity] = {};
+  int refusals = 0;
+
+ private:
+  hal::ParamRequest queue_[16];
   int queued_ = 0, read_ = 0;
 };
 
