@@ -196,13 +196,20 @@ TEST(OperatorModes, LandDescendsAndTouchdownNeedsTheVehicleStillWhileTheReferenc
   double t = 2.0;
   for (; t < 4.0; t += 0.01) m.update(flying(t, Vec3<double>(1, 2, 3 - 0.3 * std::fmax(0, t - 2.5))));
   EXPECT_EQ(m.mode(), OperatorMode::kLand);
-  // on the ground at z = 2.5 while the reference goes on down: touchdown after touchdown_time_s
+  // still at z = 2.5 with the reference below but the MPC holding hover thrust: slowed in the
+  // air (perception terms, a gust), not on the ground: no touchdown
+  for (double t_end = t + 1.0; t < t_end; t += 0.01) m.update(flying(t, Vec3<double>(1, 2, 2.5)));
+  EXPECT_EQ(m.mode(), OperatorMode::kLand);
+  // on the ground at z = 2.5 while the reference goes on down and the MPC pushes down:
+  // touchdown after touchdown_time_s
   int ticks_pressing = 0;
-  for (; t < 8.0 && m.mode() == OperatorMode::kLand; t += 0.01) {
+  for (; t < 9.0 && m.mode() == OperatorMode::kLand; t += 0.01) {
     In in = flying(t, Vec3<double>(1, 2, 2.5));
+    in.thrust_ratio = 0.3;
     m.update(in);
     ++ticks_pressing;
   }
+  EXPECT_NEAR(ticks_pressing, 51, 1);  // 0.5 s
   EXPECT_EQ(m.mode(), OperatorMode::kLanded);
   EXPECT_FALSE(m.streams());
   EXPECT_STREQ(m.lastTransitionReason(), "touchdown: idle, setpoints stopped");
