@@ -485,6 +485,293 @@ TEST(MavlinkParser, FindsOperatorLinkFramesAmongTheOthersInOneStream) {
   for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(frames[i].msgid, ids[i]);
 }
 
+// ---- The parameter protocol: PARAM_REQUEST_READ, PARAM_REQUEST_LIST, PARAM_VALUE, PARAM_SET.
+// Official values: mavlink/mavlink's generated C headers (MAVLINK_MSG_ID_*_CRC, *_LEN, *_MIN_LEN
+// and the offsets of MAVLINK_MESSAGE_INFO_*).
+
+TEST(MavlinkCrcExtra, ParameterMessagesHaveTheOfficialValuesAndLengths) {
+  struct Expected { std::uint32_t id; std::uint8_t crc, min_len, max_len; };
+  const Expected expected[] = {{20, 214, 20, 20}, {21, 159, 2, 2}, {22, 220, 25, 25}, {23, 168, 23, 23}};
+  for (const Expected& e : expected) {
+    SCOPED_TRACE(e.id);
+    const MessageInfo* info = findMessage(e.id);
+    ASSERT_NE(info, nullptr);
+    EXPECT_EQ(info->crc_extra, e.crc);
+    EXPECT_EQ(info->min_length, e.min_len);
+    EXPECT_EQ(info->max_length, e.max_len);
+  }
+  EXPECT_EQ(kParamRequestReadDef.crcExtra(), 214);
+  EXPECT_EQ(kParamRequestListDef.crcExtra(), 159);
+  EXPECT_EQ(kParamValueDef.crcExtra(), 220);
+  EXPECT_EQ(kParamSetDef.crcExtra(), 168);
+  // param_id enters as "char" with its length 16: another type name or length is another value.
+  MessageDef<5> changed = kParamValueDef;
+  changed.fields[3].type = "uint8_t";
+  EXPECT_NE(changed.crcExtra(), 220);
+  changed = kParamValueDef;
+  changed.fields[3].count = 15;
+  EXPECT_NE(changed.crcExtra(), 220);
+  EXPECT_EQ(kMavParamTypeUint8, 1);
+  EXPECT_EQ(kMavParamTypeInt32, 6);
+  EXPECT_EQ(kMavParamTypeReal32, 9);
+  EXPECT_EQ(kMavParamTypeReal64, 10);
+}
+
+TEST(MavlinkFrame, ParameterFieldsSitAtTheOfficialOffsets) {
+  std::uint8_t p[kMaxPayload]{};
+  ParamRequestRead rr;
+  rr.param_index = -2;  // 0xFFFE
+  rr.target_system = 0x11; rr.target_component = 0x22;
+  ASSERT_EQ(setParamId(rr.param_id, "AB"), 2u);
+  ASSERT_EQ(pack(rr, p), 20u);
+  EXPECT_EQ(p[0], 0xFE); EXPECT_EQ(p[1], 0xFF);  // int16 at 0..1
+  EXPECT_EQ(p[2], 0x11); EXPECT_EQ(p[3], 0x22);
+  EXPECT_EQ(p[4], 'A'); EXPECT_EQ(p[5], 'B'); EXPECT_EQ(p[6], 0);  // param_id at 4..19
+
+  std::memset(p, 0, sizeof p);
+  ParamRequestList rl;
+  rl.target_system = 0x33; rl.target_component = 0x44;
+  ASSERT_EQ(pack(rl, p), 2u);
+  EXPECT_EQ(p[0], 0x33); EXPECT_EQ(p[1], 0x44);
+
+  std::memset(p, 0, sizeof p);
+  ParamValue pv;
+  pv.param_value = -2.0f;  // 0xC0000000
+  pv.param_count = 0x0102; pv.param_index = 0x0304;
+  ASSERT_EQ(setParamId(pv.param_id, "XY"), 2u);
+  pv.param_type = kMavParamTypeInt32;
+  ASSERT_EQ(pack(pv, p), 25u);
+  EXPECT_EQ(p[3], 0xC0);
+  EXPECT_EQ(p[4], 0x02); EXPECT_EQ(p[5], 0x01);  // param_count at 4..5
+  EXPECT_EQ(p[6], 0x04); EXPECT_EQ(p[7], 0x03);  // param_index at 6..7
+  EXPECT_EQ(p[8], 'X'); EXPECT_EQ(p[9], 'Y'); EXPECT_EQ(p[10], 0);  // param_id at 8..23
+  EXPECT_EQ(p[24], kMavParamTypeInt32);
+
+  std::memset(p, 0, sizeof p);
+  ParamSet ps;
+  ps.param_value = 1.0f;  // 0x3F800000
+  ps.target_system = 5; ps.target_component = 6;
+  ASSERT_EQ(setParamId(ps.param_id, "Q"), 1u);
+  ps.param_type = kMavParamTypeUint8;
+  ASSERT_EQ(pack(ps, p), 23u);
+  EXPECT_EQ(p[3], 0x3F);
+  EXPECT_EQ(p[4], 5); EXPECT_EQ(p[5], 6);
+  EXPECT_EQ(p[6], 'Q'); EXPECT_EQ(p[7], 0);  // param_id at 6..21
+  EXPECT_EQ(p[22], kMavParamTypeUint8);
+}
+
+TEST(MavlinkFrame, ParamIdHelpersHandleFullShortAndTooLongNames) {
+  char id[kParamIdLength];
+  std::memset(id, 'x', sizeof id);
+  EXPECT_EQ(setParamId(id, "MPC_THR_HOVER"), 13u);
+  EXPECT_EQ(std::memcmp(id, "MPC_THR_HOVER", 13), 0);
+  for (std::size_t i = 13; i < kParamIdLength; ++i) EXPECT_EQ(id[i], '\0');  // NUL-padded
+  EXPECT_EQ(paramIdLength(id), 13u);
+  EXPECT_TRUE(paramIdEquals(id, "MPC_THR_HOVER"));
+  EXPECT_FALSE(paramIdEquals(id, "MPC_THR_HOVE"));
+  EXPECT_FALSE(paramIdEquals(id, "MPC_THR_HOVER2"));
+  EXPECT_FALSE(paramIdEquals(id, ""));
+
+  // Exactly 16 bytes: all of id, no NUL.
+  const char* sixteen = "PAMPC_MAX_THRUST";
+  ASSERT_EQ(std::strlen(sixteen), kParamIdLength);
+  EXPECT_EQ(setParamId(id, sixteen), 16u);
+  EXPECT_EQ(std::memcmp(id, sixteen, 16), 0);
+  EXPECT_EQ(paramIdLength(id), 16u);
+  EXPECT_TRUE(paramIdEquals(id, sixteen));
+  EXPECT_FALSE(paramIdEquals(id, "PAMPC_MAX_THRUST_"));  // one more byte: not the same name
+  EXPECT_FALSE(paramIdEquals(id, "PAMPC_MAX_THRUS"));
+
+  // 17 bytes: refused, not cut to a 16-byte name that could be another parameter.
+  EXPECT_EQ(setParamId(id, "PAMPC_MAX_THRUST2"), 0u);
+  for (std::size_t i = 0; i < kParamIdLength; ++i) EXPECT_EQ(id[i], '\0');
+  EXPECT_EQ(paramIdLength(id), 0u);
+  EXPECT_FALSE(paramIdEquals(id, "PAMPC_MAX_THRUST"));
+  EXPECT_TRUE(paramIdEquals(id, ""));
+  EXPECT_EQ(setParamId(id, "a name much longer than sixteen bytes"), 0u);
+  EXPECT_EQ(paramIdLength(id), 0u);
+
+  EXPECT_EQ(setParamId(id, "A"), 1u);
+  EXPECT_EQ(setParamId(id, nullptr), 0u);
+  EXPECT_EQ(paramIdLength(id), 0u);
+  EXPECT_TRUE(paramIdEquals(id, nullptr));
+  EXPECT_EQ(setParamId(id, ""), 0u);
+  EXPECT_TRUE(paramIdEquals(id, ""));
+}
+
+TEST(MavlinkFrame, ParameterMessagesRoundTripThroughTheParser) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> u(-1000.0f, 1000.0f);
+  const char* names[] = {"", "A", "MPC_THR_HOVER", "PAMPC_HOVER_THR", "PAMPC_MAX_THRUST"};  // 0..16 bytes
+  Encoder enc(255, 190);
+  Parser parser;
+  for (int k = 0; k < 100; ++k) {
+    const char* name = names[k % 5];
+    ParamRequestRead rr;
+    rr.param_index = static_cast<std::int16_t>(rng());
+    rr.target_system = static_cast<std::uint8_t>(rng());
+    rr.target_component = static_cast<std::uint8_t>(rng());
+    setParamId(rr.param_id, name);
+    ParamRequestList rl;
+    rl.target_system = static_cast<std::uint8_t>(rng());
+    rl.target_component = static_cast<std::uint8_t>(rng());
+    ParamValue pv;
+    pv.param_value = u(rng);
+    pv.param_count = static_cast<std::uint16_t>(rng());
+    pv.param_index = static_cast<std::uint16_t>(rng());
+    setParamId(pv.param_id, name);
+    pv.param_type = static_cast<std::uint8_t>(1 + rng() % 10);
+    ParamSet ps;
+    ps.param_value = u(rng);
+    ps.target_system = static_cast<std::uint8_t>(rng());
+    ps.target_component = static_cast<std::uint8_t>(rng());
+    setParamId(ps.param_id, name);
+    ps.param_type = static_cast<std::uint8_t>(1 + rng() % 10);
+
+    auto bytes = encodeOne(enc, rr);
+    for (const auto& f : {encodeOne(enc, rl), encodeOne(enc, pv), encodeOne(enc, ps)}) {
+      bytes.insert(bytes.end(), f.begin(), f.end());
+    }
+    const auto frames = parseAll(parser, bytes);
+    ASSERT_EQ(frames.size(), 4u);
+    EXPECT_EQ(frames[0].sysid, 255);
+    EXPECT_EQ(frames[0].compid, 190);
+    ParamRequestRead rr2;
+    ParamRequestList rl2;
+    ParamValue pv2;
+    ParamSet ps2;
+    std::memset(rr2.param_id, 'x', kParamIdLength);  // decode overwrites every byte
+    std::memset(pv2.param_id, 'x', kParamIdLength);
+    std::memset(ps2.param_id, 'x', kParamIdLength);
+    EXPECT_FALSE(decode(frames[0], pv2));
+    ASSERT_TRUE(decode(frames[0], rr2));
+    ASSERT_TRUE(decode(frames[1], rl2));
+    ASSERT_TRUE(decode(frames[2], pv2));
+    ASSERT_TRUE(decode(frames[3], ps2));
+    EXPECT_EQ(rr2.param_index, rr.param_index);
+    EXPECT_EQ(rr2.target_system, rr.target_system);
+    EXPECT_EQ(rr2.target_component, rr.target_component);
+    EXPECT_EQ(std::memcmp(rr2.param_id, rr.param_id, kParamIdLength), 0);
+    EXPECT_TRUE(paramIdEquals(rr2.param_id, name));
+    EXPECT_EQ(rl2.target_system, rl.target_system);
+    EXPECT_EQ(rl2.target_component, rl.target_component);
+    EXPECT_EQ(pv2.param_value, pv.param_value);
+    EXPECT_EQ(pv2.param_count, pv.param_count);
+    EXPECT_EQ(pv2.param_index, pv.param_index);
+    EXPECT_EQ(std::memcmp(pv2.param_id, pv.param_id, kParamIdLength), 0);
+    EXPECT_TRUE(paramIdEquals(pv2.param_id, name));
+    EXPECT_EQ(pv2.param_type, pv.param_type);
+    EXPECT_EQ(ps2.param_value, ps.param_value);
+    EXPECT_EQ(ps2.target_system, ps.target_system);
+    EXPECT_EQ(ps2.target_component, ps.target_component);
+    EXPECT_EQ(std::memcmp(ps2.param_id, ps.param_id, kParamIdLength), 0);
+    EXPECT_TRUE(paramIdEquals(ps2.param_id, name));
+    EXPECT_EQ(ps2.param_type, ps.param_type);
+  }
+  EXPECT_EQ(parser.stats().crc_errors, 0u);
+}
+
+TEST(MavlinkFrame, ParamIdOfSixteenBytesTravelsWithoutANul) {
+  Encoder enc(1, 1);
+  Parser parser;
+  ParamValue pv;
+  pv.param_value = 19.62f;
+  pv.param_count = 42;
+  pv.param_index = 7;
+  ASSERT_EQ(setParamId(pv.param_id, "PAMPC_MAX_THRUST"), 16u);
+  pv.param_type = kMavParamTypeReal32;
+  const auto bytes = encodeOne(enc, pv);
+  EXPECT_EQ(bytes[1], 25u);  // param_type is the last byte: nothing to truncate
+  EXPECT_EQ(std::memcmp(bytes.data() + kHeaderLength + 8, "PAMPC_MAX_THRUST", 16), 0);
+  EXPECT_EQ(bytes[kHeaderLength + 24], kMavParamTypeReal32);  // right behind the id, no NUL between
+  const auto frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  ParamValue got;
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(paramIdLength(got.param_id), 16u);
+  EXPECT_TRUE(paramIdEquals(got.param_id, "PAMPC_MAX_THRUST"));
+  EXPECT_EQ(got.param_value, 19.62f);
+  EXPECT_EQ(got.param_count, 42);
+  EXPECT_EQ(got.param_index, 7);
+  EXPECT_EQ(got.param_type, kMavParamTypeReal32);
+}
+
+TEST(MavlinkFrame, ParameterRequestsTruncateTrailingZerosAndAreRestored) {
+  Encoder enc(255, 190);
+  Parser parser;
+  // PARAM_REQUEST_READ by name: the id's NUL padding is the end of the payload.
+  ParamRequestRead byName;
+  byName.param_index = kParamIndexById;
+  ASSERT_EQ(setParamId(byName.param_id, "MPC_THR_HOVER"), 13u);
+  auto bytes = encodeOne(enc, byName);
+  EXPECT_EQ(bytes[1], 4u + 13u);
+  auto frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].wire_length, 17u);
+  ParamRequestRead got;
+  std::memset(got.param_id, 'x', kParamIdLength);
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.param_index, -1);
+  EXPECT_EQ(got.target_system, 1);
+  EXPECT_EQ(got.target_component, 1);
+  EXPECT_TRUE(paramIdEquals(got.param_id, "MPC_THR_HOVER"));
+  for (std::size_t i = 13; i < kParamIdLength; ++i) EXPECT_EQ(got.param_id[i], '\0');
+
+  // By index with an empty id: only the index and the targets remain.
+  ParamRequestRead byIndex;
+  byIndex.param_index = 3;
+  bytes = encodeOne(enc, byIndex);
+  EXPECT_EQ(bytes[1], 4u);
+  frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  ASSERT_TRUE(decode(frames[0], got));  // got held a name: every byte is overwritten
+  EXPECT_EQ(got.param_index, 3);
+  EXPECT_EQ(paramIdLength(got.param_id), 0u);
+
+  // PARAM_REQUEST_LIST to every component (target_component 0): one byte on the wire.
+  ParamRequestList all;
+  all.target_system = 1;
+  all.target_component = 0;
+  bytes = encodeOne(enc, all);
+  EXPECT_EQ(bytes[1], 1u);
+  frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  ParamRequestList gotList;
+  gotList.target_component = 77;
+  ASSERT_TRUE(decode(frames[0], gotList));
+  EXPECT_EQ(gotList.target_system, 1);
+  EXPECT_EQ(gotList.target_component, 0);
+
+  // PARAM_SET of the value 0 (its four bytes zero): param_type is the last byte and non-zero,
+  // so nothing is truncated and all 23 bytes go out.
+  ParamSet set;
+  set.param_value = 0.0f;
+  ASSERT_EQ(setParamId(set.param_id, "PAMPC_OP_MODES"), 14u);
+  set.param_type = kMavParamTypeUint8;
+  bytes = encodeOne(enc, set);
+  EXPECT_EQ(bytes[1], 23u);
+  EXPECT_EQ(parser.stats().crc_errors, 0u);
+}
+
+TEST(MavlinkParser, FindsParameterFramesAmongTheOthersInOneStream) {
+  Encoder enc(1, 1);
+  std::vector<std::uint8_t> stream;
+  auto add = [&](const std::vector<std::uint8_t>& f) { stream.insert(stream.end(), f.begin(), f.end()); };
+  add(encodeOne(enc, Heartbeat{}));
+  add(encodeOne(enc, ParamRequestList{}));
+  stream.push_back(0xFD);  // a false start byte
+  add(encodeOne(enc, ParamRequestRead{}));
+  add(encodeOne(enc, ParamValue{}));
+  add(encodeOne(enc, CommandAck{}));
+  add(encodeOne(enc, ParamSet{}));
+  add(encodeOne(enc, StatusText{}));
+  Parser parser;
+  const auto frames = parseAll(parser, stream);
+  ASSERT_EQ(frames.size(), 7u);
+  const std::uint32_t ids[] = {0, 21, 20, 22, 77, 23, 253};
+  for (std::size_t i = 0; i < 7; ++i) EXPECT_EQ(frames[i].msgid, ids[i]);
+}
+
 TEST(MavlinkParser, EncodingAndParsingAllocateNothing) {
   Encoder enc(1, 1);
   Parser parser;

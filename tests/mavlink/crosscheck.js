@@ -65,6 +65,16 @@ const ref = [
   [253, { severity: 4, text: 'PAMPC: estimate lost, holding position (50 chars).', id: 0x1234, chunk_seq: 2 }],
   // ... and a short one without: the payload ends with the text.
   [253, { severity: 6, text: 'offboard goal accepted', id: 0, chunk_seq: 0 }],
+  // The parameter protocol. A read by name (-1: the NUL padding of the 13-byte id truncates
+  // away) and by index with a full 16-byte id (no terminating NUL) ...
+  [20, { param_index: -1, target_system: 1, target_component: 1, param_id: 'MPC_THR_HOVER' }],
+  [20, { param_index: 7, target_system: 1, target_component: 191, param_id: 'PAMPC_MAX_THRUST' }],
+  // ... a list request to every component of system 1 (target_component 0: one byte) ...
+  [21, { target_system: 1, target_component: 0 }],
+  // ... two values (16-byte id as REAL32 = 9, a short id as INT32 = 6) and a set.
+  [22, { param_id: 'PAMPC_MAX_THRUST', param_value: f32(19.62), param_type: 9, param_count: 42, param_index: 7 }],
+  [22, { param_id: 'PAMPC_OP_MODES', param_value: 1, param_type: 6, param_count: 42, param_index: 41 }],
+  [23, { target_system: 1, target_component: 191, param_id: 'PAMPC_HOVER_THR', param_value: 0.4375, param_type: 9 }],
 ];
 const refIds = ref.map(([id]) => id);
 // The C++ side computes the covariances in float: i-th = 0.001f * float(i+1) rounded to float.
@@ -122,6 +132,8 @@ function classes(Poi) {
     0: minimal.Heartbeat, 331: common.Odometry, 82: common.SetAttitudeTarget, 44100: Poi,
     84: common.SetPositionTargetLocalNed, 76: common.CommandLong, 77: common.CommandAck,
     253: common.StatusText,
+    20: common.ParamRequestRead, 21: common.ParamRequestList, 22: common.ParamValue,
+    23: common.ParamSet,
   };
 }
 
@@ -234,8 +246,8 @@ async function main() {
     process.exit(1);
   }
   console.log('OK: HEARTBEAT, ODOMETRY, SET_ATTITUDE_TARGET, PAMPC_POI, SET_POSITION_TARGET_LOCAL_NED, ' +
-              'COMMAND_LONG, COMMAND_ACK, STATUSTEXT agree field for field in both directions, byte for ' +
-              'byte, and in CRC_EXTRA and lengths');
+              'COMMAND_LONG, COMMAND_ACK, STATUSTEXT, PARAM_REQUEST_READ, PARAM_REQUEST_LIST, PARAM_VALUE, ' +
+              'PARAM_SET agree field for field in both directions, byte for byte, and in CRC_EXTRA and lengths');
 }
 
 main().catch((e) => { console.error('FAIL: ' + (e && e.stack || e)); process.exit(1); });

@@ -110,6 +110,59 @@ StatusText refStatusTextShort() {
   return m;
 }
 
+// The parameter protocol; values as in crosscheck.js. A read by name (13 bytes: the NUL padding
+// truncates away) and one by index with a full 16-byte id (no NUL on the wire) ...
+ParamRequestRead refParamRequestReadByName() {
+  ParamRequestRead m;
+  m.param_index = kParamIndexById;
+  m.target_system = 1; m.target_component = 1;
+  setParamId(m.param_id, "MPC_THR_HOVER");
+  return m;
+}
+
+ParamRequestRead refParamRequestReadByIndex() {
+  ParamRequestRead m;
+  m.param_index = 7;
+  m.target_system = 1; m.target_component = 191;
+  setParamId(m.param_id, "PAMPC_MAX_THRUST");
+  return m;
+}
+
+// ... a list request to every component of system 1 (target_component 0: one byte) ...
+ParamRequestList refParamRequestList() {
+  ParamRequestList m;
+  m.target_system = 1; m.target_component = 0;
+  return m;
+}
+
+// ... two values (16-byte id as REAL32, a short id as INT32) and a set.
+ParamValue refParamValueFull() {
+  ParamValue m;
+  m.param_value = 19.62f;
+  m.param_count = 42; m.param_index = 7;
+  setParamId(m.param_id, "PAMPC_MAX_THRUST");
+  m.param_type = kMavParamTypeReal32;
+  return m;
+}
+
+ParamValue refParamValueShort() {
+  ParamValue m;
+  m.param_value = 1.0f;
+  m.param_count = 42; m.param_index = 41;
+  setParamId(m.param_id, "PAMPC_OP_MODES");
+  m.param_type = kMavParamTypeInt32;
+  return m;
+}
+
+ParamSet refParamSet() {
+  ParamSet m;
+  m.param_value = 0.4375f;
+  m.target_system = 1; m.target_component = 191;
+  setParamId(m.param_id, "PAMPC_HOVER_THR");
+  m.param_type = kMavParamTypeReal32;
+  return m;
+}
+
 PampcPoi refPoi() {
   PampcPoi m;
   m.time_usec = 42424242ull;
@@ -148,6 +201,7 @@ void print(const Frame& f) {
               f.sysid, f.compid, f.seq);
   Heartbeat hb; Odometry od; SetAttitudeTarget sp; PampcPoi poi;
   SetPositionTargetLocalNed pt; CommandLong cl; CommandAck ack; StatusText st;
+  ParamRequestRead rr; ParamRequestList rl; ParamValue pv; ParamSet ps;
   if (decode(f, hb)) {
     std::printf("\"custom_mode\":%" PRIu32 ",\"type\":%u,\"autopilot\":%u,\"base_mode\":%u,"
                 "\"system_status\":%u,\"mavlink_version\":%u",
@@ -205,6 +259,22 @@ void print(const Frame& f) {
     std::printf("\"severity\":%u,\"text\":", st.severity);
     printJsonText(st.text, kStatusTextLength);
     std::printf(",\"id\":%u,\"chunk_seq\":%u", st.id, st.chunk_seq);
+  } else if (decode(f, rr)) {
+    std::printf("\"param_index\":%d,\"target_system\":%u,\"target_component\":%u,\"param_id\":",
+                rr.param_index, rr.target_system, rr.target_component);
+    printJsonText(rr.param_id, kParamIdLength);
+  } else if (decode(f, rl)) {
+    std::printf("\"target_system\":%u,\"target_component\":%u", rl.target_system, rl.target_component);
+  } else if (decode(f, pv)) {
+    std::printf("\"param_value\":%.9g,\"param_count\":%u,\"param_index\":%u,\"param_id\":",
+                double(pv.param_value), pv.param_count, pv.param_index);
+    printJsonText(pv.param_id, kParamIdLength);
+    std::printf(",\"param_type\":%u", pv.param_type);
+  } else if (decode(f, ps)) {
+    std::printf("\"param_value\":%.9g,\"target_system\":%u,\"target_component\":%u,\"param_id\":",
+                double(ps.param_value), ps.target_system, ps.target_component);
+    printJsonText(ps.param_id, kParamIdLength);
+    std::printf(",\"param_type\":%u", ps.param_type);
   }
   std::printf("}}\n");
 }
@@ -248,6 +318,12 @@ int main(int argc, char** argv) {
     add(enc.encode(refCommandAckBase(), buf, sizeof buf));
     add(enc.encode(refStatusTextFull(), buf, sizeof buf));
     add(enc.encode(refStatusTextShort(), buf, sizeof buf));
+    add(enc.encode(refParamRequestReadByName(), buf, sizeof buf));
+    add(enc.encode(refParamRequestReadByIndex(), buf, sizeof buf));
+    add(enc.encode(refParamRequestList(), buf, sizeof buf));
+    add(enc.encode(refParamValueFull(), buf, sizeof buf));
+    add(enc.encode(refParamValueShort(), buf, sizeof buf));
+    add(enc.encode(refParamSet(), buf, sizeof buf));
     std::FILE* f = std::fopen(argv[2], "wb");
     if (!f || std::fwrite(out.data(), 1, out.size(), f) != out.size()) return 1;
     std::fclose(f);

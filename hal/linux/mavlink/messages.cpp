@@ -28,6 +28,12 @@ constexpr MessageInfo kKnown[] = {
     infoOf(kCommandLongDef.id, kCommandLongDef.crcExtra(), kCommandLongDef.minLength(), kCommandLongDef.maxLength()),
     infoOf(kCommandAckDef.id, kCommandAckDef.crcExtra(), kCommandAckDef.minLength(), kCommandAckDef.maxLength()),
     infoOf(kStatusTextDef.id, kStatusTextDef.crcExtra(), kStatusTextDef.minLength(), kStatusTextDef.maxLength()),
+    infoOf(kParamRequestReadDef.id, kParamRequestReadDef.crcExtra(), kParamRequestReadDef.minLength(),
+           kParamRequestReadDef.maxLength()),
+    infoOf(kParamRequestListDef.id, kParamRequestListDef.crcExtra(), kParamRequestListDef.minLength(),
+           kParamRequestListDef.maxLength()),
+    infoOf(kParamValueDef.id, kParamValueDef.crcExtra(), kParamValueDef.minLength(), kParamValueDef.maxLength()),
+    infoOf(kParamSetDef.id, kParamSetDef.crcExtra(), kParamSetDef.minLength(), kParamSetDef.maxLength()),
 };
 // Every table fits the parser's buffer and the uint8_t lengths above.
 static_assert(kSetPositionTargetLocalNedDef.maxLength() <= kMaxPayload && kOdometryDef.maxLength() <= kMaxPayload &&
@@ -38,6 +44,12 @@ void putF32Array(std::uint8_t* p, std::size_t off, const float* v, int n) {
 }
 void getF32Array(const std::uint8_t* p, std::size_t off, float* v, int n) {
   for (int i = 0; i < n; ++i) v[i] = wire::getF32(p, off + 4 * static_cast<std::size_t>(i));
+}
+void putParamId(std::uint8_t* p, std::size_t off, const char (&id)[kParamIdLength]) {
+  for (std::size_t i = 0; i < kParamIdLength; ++i) wire::putU8(p, off + i, static_cast<std::uint8_t>(id[i]));
+}
+void getParamId(const std::uint8_t* p, std::size_t off, char (&id)[kParamIdLength]) {
+  for (std::size_t i = 0; i < kParamIdLength; ++i) id[i] = static_cast<char>(wire::getU8(p, off + i));
 }
 
 }  // namespace
@@ -303,6 +315,99 @@ std::size_t statusTextLength(const StatusText& m) {
   std::size_t n = 0;
   while (n < kStatusTextLength && m.text[n] != '\0') ++n;
   return n;
+}
+
+// ---- PARAM_REQUEST_READ
+std::size_t pack(const ParamRequestRead& m, std::uint8_t* p) {
+  constexpr const auto& D = kParamRequestReadDef;
+  wire::putU16(p, kOff<D, 0>, static_cast<std::uint16_t>(m.param_index));
+  wire::putU8(p, kOff<D, 1>, m.target_system);
+  wire::putU8(p, kOff<D, 2>, m.target_component);
+  putParamId(p, kOff<D, 3>, m.param_id);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, ParamRequestRead& m) {
+  constexpr const auto& D = kParamRequestReadDef;
+  m.param_index = static_cast<std::int16_t>(wire::getU16(p, kOff<D, 0>));
+  m.target_system = wire::getU8(p, kOff<D, 1>);
+  m.target_component = wire::getU8(p, kOff<D, 2>);
+  getParamId(p, kOff<D, 3>, m.param_id);
+}
+
+// ---- PARAM_REQUEST_LIST
+std::size_t pack(const ParamRequestList& m, std::uint8_t* p) {
+  constexpr const auto& D = kParamRequestListDef;
+  wire::putU8(p, kOff<D, 0>, m.target_system);
+  wire::putU8(p, kOff<D, 1>, m.target_component);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, ParamRequestList& m) {
+  constexpr const auto& D = kParamRequestListDef;
+  m.target_system = wire::getU8(p, kOff<D, 0>);
+  m.target_component = wire::getU8(p, kOff<D, 1>);
+}
+
+// ---- PARAM_VALUE
+std::size_t pack(const ParamValue& m, std::uint8_t* p) {
+  constexpr const auto& D = kParamValueDef;
+  wire::putF32(p, kOff<D, 0>, m.param_value);
+  wire::putU16(p, kOff<D, 1>, m.param_count);
+  wire::putU16(p, kOff<D, 2>, m.param_index);
+  putParamId(p, kOff<D, 3>, m.param_id);
+  wire::putU8(p, kOff<D, 4>, m.param_type);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, ParamValue& m) {
+  constexpr const auto& D = kParamValueDef;
+  m.param_value = wire::getF32(p, kOff<D, 0>);
+  m.param_count = wire::getU16(p, kOff<D, 1>);
+  m.param_index = wire::getU16(p, kOff<D, 2>);
+  getParamId(p, kOff<D, 3>, m.param_id);
+  m.param_type = wire::getU8(p, kOff<D, 4>);
+}
+
+// ---- PARAM_SET
+std::size_t pack(const ParamSet& m, std::uint8_t* p) {
+  constexpr const auto& D = kParamSetDef;
+  wire::putF32(p, kOff<D, 0>, m.param_value);
+  wire::putU8(p, kOff<D, 1>, m.target_system);
+  wire::putU8(p, kOff<D, 2>, m.target_component);
+  putParamId(p, kOff<D, 3>, m.param_id);
+  wire::putU8(p, kOff<D, 4>, m.param_type);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, ParamSet& m) {
+  constexpr const auto& D = kParamSetDef;
+  m.param_value = wire::getF32(p, kOff<D, 0>);
+  m.target_system = wire::getU8(p, kOff<D, 1>);
+  m.target_component = wire::getU8(p, kOff<D, 2>);
+  getParamId(p, kOff<D, 3>, m.param_id);
+  m.param_type = wire::getU8(p, kOff<D, 4>);
+}
+
+std::size_t setParamId(char (&id)[kParamIdLength], const char* name) {
+  std::size_t n = 0;
+  if (name != nullptr) {
+    while (n <= kParamIdLength && name[n] != '\0') ++n;  // stops one past 16: too long
+  }
+  if (n > kParamIdLength) n = 0;  // refused, not cut
+  for (std::size_t i = 0; i < kParamIdLength; ++i) id[i] = i < n ? name[i] : '\0';
+  return n;
+}
+
+std::size_t paramIdLength(const char (&id)[kParamIdLength]) {
+  std::size_t n = 0;
+  while (n < kParamIdLength && id[n] != '\0') ++n;
+  return n;
+}
+
+bool paramIdEquals(const char (&id)[kParamIdLength], const char* name) {
+  if (name == nullptr) name = "";
+  const std::size_t n = paramIdLength(id);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (name[i] != id[i]) return false;  // also stops at a shorter name's NUL
+  }
+  return name[n] == '\0';  // n == 16: a longer name has more bytes here
 }
 
 }  // namespace mavlink

@@ -11,7 +11,8 @@
 // "uint8_t"; extension fields do not enter CRC_EXTRA). The static_asserts below pin the
 // computed values against the official constants of mavlink/mavlink's generated headers
 // (HEARTBEAT 50, SET_ATTITUDE_TARGET 49, ODOMETRY 91, SET_POSITION_TARGET_LOCAL_NED 143,
-// COMMAND_LONG 152, COMMAND_ACK 143, STATUSTEXT 83), so a reordered or misspelt field fails
+// COMMAND_LONG 152, COMMAND_ACK 143, STATUSTEXT 83, PARAM_REQUEST_READ 214, PARAM_REQUEST_LIST
+// 159, PARAM_VALUE 220, PARAM_SET 168), so a reordered or misspelt field fails
 // the build. The project's own PAMPC_POI message has no official constant; its CRC_EXTRA is
 // checked at test time against node's mavlink-mappings-gen run on hal/linux/mavlink/pampc.xml.
 //
@@ -313,6 +314,91 @@ std::size_t setStatusText(StatusText& m, const char* text);
 // The length of m.text (up to the first NUL, at most 50).
 std::size_t statusTextLength(const StatusText& m);
 
+// ---- The parameter protocol: PARAM_REQUEST_READ (20), PARAM_REQUEST_LIST (21), PARAM_VALUE
+// (22), PARAM_SET (23), common.xml (https://mavlink.io/en/services/parameter.html) -----------
+// MAV_PARAM_TYPE values (common.xml): the type a parameter has on the vehicle. param_value is a
+// float on the wire whatever the type; how an integer is carried in it (bytewise or cast) is
+// the sender's MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_* choice, not the codec's.
+constexpr std::uint8_t kMavParamTypeUint8 = 1;
+constexpr std::uint8_t kMavParamTypeInt8 = 2;
+constexpr std::uint8_t kMavParamTypeUint16 = 3;
+constexpr std::uint8_t kMavParamTypeInt16 = 4;
+constexpr std::uint8_t kMavParamTypeUint32 = 5;
+constexpr std::uint8_t kMavParamTypeInt32 = 6;
+constexpr std::uint8_t kMavParamTypeUint64 = 7;
+constexpr std::uint8_t kMavParamTypeInt64 = 8;
+constexpr std::uint8_t kMavParamTypeReal32 = 9;
+constexpr std::uint8_t kMavParamTypeReal64 = 10;
+
+// param_id is a char[16]: NUL-padded when shorter, NOT NUL-terminated when all 16 bytes are used.
+constexpr std::size_t kParamIdLength = 16;
+// PARAM_REQUEST_READ.param_index: -1 = look the parameter up by param_id (else param_id is ignored).
+constexpr std::int16_t kParamIndexById = -1;
+
+struct ParamRequestRead {
+  std::int16_t param_index = kParamIndexById;
+  std::uint8_t target_system = 1;
+  std::uint8_t target_component = 1;
+  char param_id[kParamIdLength] = {};  // setParamId / paramIdLength / paramIdEquals
+};
+// Wire order: the int16 first, then the uint8s and the char array (element size 1) in XML order.
+constexpr MessageDef<4> kParamRequestReadDef{"PARAM_REQUEST_READ", 20, {
+    {"int16_t", "param_index", 2, 0, false},
+    {"uint8_t", "target_system", 1, 0, false},
+    {"uint8_t", "target_component", 1, 0, false},
+    {"char", "param_id", 1, kParamIdLength, false},
+}};
+
+struct ParamRequestList {
+  std::uint8_t target_system = 1;
+  std::uint8_t target_component = 1;  // 0 (MAV_COMP_ID_ALL): every component of the system
+};
+constexpr MessageDef<2> kParamRequestListDef{"PARAM_REQUEST_LIST", 21, {
+    {"uint8_t", "target_system", 1, 0, false},
+    {"uint8_t", "target_component", 1, 0, false},
+}};
+
+struct ParamValue {
+  float param_value = 0.0f;
+  std::uint16_t param_count = 0;       // parameters the component has
+  std::uint16_t param_index = 0;       // index of this one (0 .. param_count - 1)
+  char param_id[kParamIdLength] = {};
+  std::uint8_t param_type = kMavParamTypeReal32;  // MAV_PARAM_TYPE
+};
+constexpr MessageDef<5> kParamValueDef{"PARAM_VALUE", 22, {
+    {"float", "param_value", 4, 0, false},
+    {"uint16_t", "param_count", 2, 0, false},
+    {"uint16_t", "param_index", 2, 0, false},
+    {"char", "param_id", 1, kParamIdLength, false},
+    {"uint8_t", "param_type", 1, 0, false},
+}};
+
+struct ParamSet {
+  float param_value = 0.0f;
+  std::uint8_t target_system = 1;
+  std::uint8_t target_component = 1;
+  char param_id[kParamIdLength] = {};
+  std::uint8_t param_type = kMavParamTypeReal32;  // MAV_PARAM_TYPE
+};
+constexpr MessageDef<5> kParamSetDef{"PARAM_SET", 23, {
+    {"float", "param_value", 4, 0, false},
+    {"uint8_t", "target_system", 1, 0, false},
+    {"uint8_t", "target_component", 1, 0, false},
+    {"char", "param_id", 1, kParamIdLength, false},
+    {"uint8_t", "param_type", 1, 0, false},
+}};
+
+// Writes a NUL-terminated name into id and NUL-pads the rest. A name of exactly 16 bytes fills
+// id without a NUL. A name longer than 16 bytes is refused, not cut (a cut name could be another
+// parameter): id is then all NUL and 0 is returned. Returns the length written; nullptr counts
+// as "" (0, an empty id).
+std::size_t setParamId(char (&id)[kParamIdLength], const char* name);
+// The length of id (up to the first NUL, at most 16).
+std::size_t paramIdLength(const char (&id)[kParamIdLength]);
+// True when id holds exactly name (same length, same bytes); a name longer than 16 bytes never
+// matches. nullptr counts as "".
+bool paramIdEquals(const char (&id)[kParamIdLength], const char* name);
+
 // ---- PAMPC_POI (44100), the project's own: hal/linux/mavlink/pampc.xml, README.md ----------
 // The point of interest of the perception front end (the centroid of the tracked features, or
 // a fixed / moving point) in the same local frame as ODOMETRY. Id 44100 lies in a range that no
@@ -366,6 +452,19 @@ static_assert(kCommandLongDef.minLength() == 33 && kCommandLongDef.maxLength() =
 static_assert(kCommandAckDef.minLength() == 3 && kCommandAckDef.maxLength() == 10, "COMMAND_ACK length");
 static_assert(kStatusTextDef.minLength() == 51 && kStatusTextDef.maxLength() == 54, "STATUSTEXT length");
 static_assert(kCommandAckDef.offset(3) == 4 && kStatusTextDef.offset(2) == 51, "extension offsets");
+// The parameter protocol: MAVLINK_MSG_ID_<NAME>_CRC and _LEN (= _MIN_LEN: no extensions) of
+// mavlink/mavlink's generated C headers, and mavlink-mappings' (test MavlinkCrosscheck.*).
+static_assert(kParamRequestReadDef.crcExtra() == 214, "PARAM_REQUEST_READ field table");
+static_assert(kParamRequestListDef.crcExtra() == 159, "PARAM_REQUEST_LIST field table");
+static_assert(kParamValueDef.crcExtra() == 220, "PARAM_VALUE field table");
+static_assert(kParamSetDef.crcExtra() == 168, "PARAM_SET field table");
+static_assert(kParamRequestReadDef.minLength() == 20 && kParamRequestReadDef.maxLength() == 20, "PARAM_REQUEST_READ length");
+static_assert(kParamRequestListDef.minLength() == 2 && kParamRequestListDef.maxLength() == 2, "PARAM_REQUEST_LIST length");
+static_assert(kParamValueDef.minLength() == 25 && kParamValueDef.maxLength() == 25, "PARAM_VALUE length");
+static_assert(kParamSetDef.minLength() == 23 && kParamSetDef.maxLength() == 23, "PARAM_SET length");
+// param_id offsets of the official headers' MAVLINK_MESSAGE_INFO_* (4, 8, 6).
+static_assert(kParamRequestReadDef.offset(3) == 4 && kParamValueDef.offset(3) == 8 &&
+              kParamSetDef.offset(3) == 6, "param_id offsets");
 
 constexpr std::size_t kMaxPayload = 255;
 
@@ -390,6 +489,10 @@ std::size_t pack(const SetPositionTargetLocalNed& m, std::uint8_t* payload);
 std::size_t pack(const CommandLong& m, std::uint8_t* payload);
 std::size_t pack(const CommandAck& m, std::uint8_t* payload);
 std::size_t pack(const StatusText& m, std::uint8_t* payload);
+std::size_t pack(const ParamRequestRead& m, std::uint8_t* payload);
+std::size_t pack(const ParamRequestList& m, std::uint8_t* payload);
+std::size_t pack(const ParamValue& m, std::uint8_t* payload);
+std::size_t pack(const ParamSet& m, std::uint8_t* payload);
 void unpack(const std::uint8_t* payload, Heartbeat& m);
 void unpack(const std::uint8_t* payload, SetAttitudeTarget& m);
 void unpack(const std::uint8_t* payload, Odometry& m);
@@ -398,6 +501,10 @@ void unpack(const std::uint8_t* payload, SetPositionTargetLocalNed& m);
 void unpack(const std::uint8_t* payload, CommandLong& m);
 void unpack(const std::uint8_t* payload, CommandAck& m);
 void unpack(const std::uint8_t* payload, StatusText& m);
+void unpack(const std::uint8_t* payload, ParamRequestRead& m);
+void unpack(const std::uint8_t* payload, ParamRequestList& m);
+void unpack(const std::uint8_t* payload, ParamValue& m);
+void unpack(const std::uint8_t* payload, ParamSet& m);
 
 template <class Msg> struct MessageTraits;
 template <> struct MessageTraits<Heartbeat> { static constexpr const auto& def = kHeartbeatDef; };
@@ -408,6 +515,10 @@ template <> struct MessageTraits<SetPositionTargetLocalNed> { static constexpr c
 template <> struct MessageTraits<CommandLong> { static constexpr const auto& def = kCommandLongDef; };
 template <> struct MessageTraits<CommandAck> { static constexpr const auto& def = kCommandAckDef; };
 template <> struct MessageTraits<StatusText> { static constexpr const auto& def = kStatusTextDef; };
+template <> struct MessageTraits<ParamRequestRead> { static constexpr const auto& def = kParamRequestReadDef; };
+template <> struct MessageTraits<ParamRequestList> { static constexpr const auto& def = kParamRequestListDef; };
+template <> struct MessageTraits<ParamValue> { static constexpr const auto& def = kParamValueDef; };
+template <> struct MessageTraits<ParamSet> { static constexpr const auto& def = kParamSetDef; };
 
 }  // namespace mavlink
 }  // namespace pampc
