@@ -326,6 +326,7 @@ int main(int argc, char** argv) {
     io.pois = &g_udp;
     io.commands = &g_udp;
     io.operator_link = &g_udp;
+    io.param_link = &g_udp;
     char peer[80] = "the flight controller's (system 1, component 1) address";
     if (opt.peer_host[0] != '\0')
       std::snprintf(peer, sizeof peer, "%s:%u", opt.peer_host, static_cast<unsigned>(opt.peer_port));

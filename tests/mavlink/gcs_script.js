@@ -4,8 +4,10 @@
 // Sends a HEARTBEAT every second and, counted from its start, MAV_CMD_NAV_TAKEOFF at 2 s, a
 // SET_POSITION_TARGET_LOCAL_NED goal at 7 s (PX4's NED: north 0.6, east 1.6, down -1.5 m,
 // heading 90 deg: the firmware's ENU (1.6, 0.6, 1.5), yaw 0) and MAV_CMD_NAV_LAND at 12 s, all
-// to the board (system 1, component 191). Collects COMMAND_ACK results and STATUSTEXT (chunks
-// joined by id). On SIGTERM prints key=value lines and exits 0.
+// to the board (system 1, component 191); the parameter protocol: PARAM_REQUEST_LIST at 3 s,
+// PARAM_SET max_bodyrate_xy = 0.15 (changes the flight) and max_thrust = 1 (refused: below
+// min_thrust) at 6 s. Collects COMMAND_ACK results, PARAM_VALUE and STATUSTEXT (chunks joined by
+// id). On SIGTERM prints key=value lines and exits 0.
 'use strict';
 const dgram = require('dgram');
 const path = require('path');
@@ -46,13 +48,21 @@ function command(cmd) {
   });
 }
 
-const result = { ack_takeoff: -1, ack_land: -1 };
+const result = { ack_takeoff: -1, ack_land: -1, param_count: -1, max_bodyrate_xy: NaN, max_thrust: NaN };
+const paramIndices = new Set();
 const texts = [];
 const chunks = new Map();  // id -> text so far
 const splitter = new mav.MavLinkPacketSplitter({}, { magicNumbers: mav.MSG_ID_MAGIC_NUMBER });
 const parser = splitter.pipe(new mav.MavLinkPacketParser());
 parser.on('data', (p) => {
-  if (p.header.msgid === common.CommandAck.MSG_ID) {
+  if (p.header.msgid === common.ParamValue.MSG_ID) {
+    const v = snake(p.protocol.data(p.payload, common.ParamValue), common.ParamValue);
+    paramIndices.add(v.param_index);
+    result.param_count = v.param_count;
+    const id = String(v.param_id).replace(/\0+$/, '');
+    if (id === 'max_bodyrate_xy') result.max_bodyrate_xy = v.param_value;
+    if (id === 'max_thrust') result.max_thrust = v.param_value;
+  } else if (p.header.msgid === common.CommandAck.MSG_ID) {
     const a = snake(p.protocol.data(p.payload, common.CommandAck), common.CommandAck);
     if (a.command === 22) result.ack_takeoff = a.result;
     if (a.command === 21) result.ack_land = a.result;
@@ -75,7 +85,10 @@ parser.on('data', (p) => {
 sock.on('message', (msg) => splitter.write(msg));
 
 const t0 = Date.now();
-const done = { takeoff: false, goal: false, land: false };
+const done = { takeoff: false, goal: false, land: false, list: false, set: false };
+function paramSet(id, value) {
+  send(common.ParamSet, { param_value: value, target_system: 1, target_component: 191, param_id: id, param_type: 9 });
+}
 sock.bind(0, '127.0.0.1', () => {
   setInterval(() => send(minimal.Heartbeat, {
     custom_mode: 0, type: 6, autopilot: 8, base_mode: 0, system_status: 4, mavlink_version: 3,
@@ -93,11 +106,21 @@ sock.bind(0, '127.0.0.1', () => {
       });
     }
     if (!done.land && t >= 12) { done.land = true; command(21); }
+    if (!done.list && t >= 3) {
+      done.list = true;
+      send(common.ParamRequestList, { target_system: 1, target_component: 191 });
+    }
+    if (!done.set && t >= 6) {
+      done.set = true;
+      paramSet('max_bodyrate_xy', 0.15);
+      paramSet('max_thrust', 1.0);
+    }
   }, 10);
 });
 
 process.on('SIGTERM', () => {
   for (const [k, v] of Object.entries(result)) console.log(`${k}=${v}`);
+  console.log(`param_values_distinct=${paramIndices.size}`);
   console.log(`status_texts=${texts.join('|')}`);
   process.exit(0);
 });

@@ -22,6 +22,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -380,6 +381,15 @@ class OurGroundStation {
       send(t);
     }
     if (tick == 1200) send(command(mavlink::kMavCmdNavLand));
+    if (tick == 300) {
+      mavlink::ParamRequestList l;
+      l.target_component = 191;
+      send(l);
+    }
+    if (tick == 600) {  // a set that changes the flight, and one that is refused
+      send(paramSet("max_bodyrate_xy", 0.15f));
+      send(paramSet("max_thrust", 1.0f));
+    }
     receive();
   }
   std::map<std::string, std::string> report() const {
@@ -387,10 +397,22 @@ class OurGroundStation {
     r["ack_takeoff"] = std::to_string(ack_takeoff);
     r["ack_land"] = std::to_string(ack_land);
     r["status_texts"] = texts;
+    r["param_values_distinct"] = std::to_string(param_indices.size());
+    r["param_count"] = std::to_string(param_count);
+    r["max_bodyrate_xy"] = std::to_string(max_bodyrate_xy);
+    r["max_thrust"] = std::to_string(max_thrust);
     return r;
   }
 
  private:
+  static mavlink::ParamSet paramSet(const char* id, float v) {
+    mavlink::ParamSet m;
+    m.target_system = 1;
+    m.target_component = 191;
+    (void)mavlink::setParamId(m.param_id, id);
+    m.param_value = v;
+    return m;
+  }
   static mavlink::CommandLong command(std::uint16_t c) {
     mavlink::CommandLong m;
     m.command = c;
@@ -412,7 +434,13 @@ class OurGroundStation {
       parser_.parse(buf, std::size_t(n), [&](const mavlink::Frame& f) {
         mavlink::CommandAck a;
         mavlink::StatusText t;
-        if (mavlink::decode(f, a)) {
+        mavlink::ParamValue v;
+        if (mavlink::decode(f, v)) {
+          param_indices.insert(v.param_index);
+          param_count = v.param_count;
+          if (mavlink::paramIdEquals(v.param_id, "max_bodyrate_xy")) max_bodyrate_xy = v.param_value;
+          if (mavlink::paramIdEquals(v.param_id, "max_thrust")) max_thrust = v.param_value;
+        } else if (mavlink::decode(f, a)) {
           if (a.command == mavlink::kMavCmdNavTakeoff) ack_takeoff = a.result;
           if (a.command == mavlink::kMavCmdNavLand) ack_land = a.result;
         } else if (mavlink::decode(f, t)) {
@@ -428,6 +456,9 @@ class OurGroundStation {
   mavlink::Parser parser_;
   int ack_takeoff = -1, ack_land = -1;
   std::string texts;
+  std::set<int> param_indices;
+  int param_count = -1;
+  float max_bodyrate_xy = NAN, max_thrust = NAN;
 };
 
 pid_t startNodeGroundStation(std::uint16_t port, const std::string& out_path) {
@@ -452,6 +483,8 @@ struct OperatorFlight {
                mode_at_goal = OperatorMode::kStandby, mode_end = OperatorMode::kStandby;
   std::map<std::string, std::string> gcs, vehicle;
   std::uint32_t requests = 0, refusals = 0, transitions = 0, setpoints_out = 0;
+  std::uint32_t param_sets = 0, param_refusals = 0;
+  double max_rate_xy_in_goal = 0;  // commanded, while flying the goal (after the set)
 };
 
 OperatorFlight flyOperatorLoopback(bool node_gcs) {
@@ -473,6 +506,7 @@ OperatorFlight flyOperatorLoopback(bool node_gcs) {
   hal.pois = io.get();
   hal.commands = io.get();
   hal.operator_link = io.get();
+  hal.param_link = io.get();
   auto app = std::make_unique<app::FlightApp<S>>(hal);
   const char* why = nullptr;
   ControllerParams<S> params;
@@ -524,12 +558,18 @@ OperatorFlight flyOperatorLoopback(bool node_gcs) {
     if (tick == 190) { f.p_engaged = p; f.mode_at_engage = m; }
     if (tick == 690) { f.p_took_off = p; f.mode_at_takeoff = m; }
     if (tick == 1190) { f.p_at_goal = p; f.mode_at_goal = m; }
+    if (tick >= 700 && tick < 1190) {
+      const Vec3<S>& w = app->lastCommand().bodyrate_rad_s;
+      f.max_rate_xy_in_goal = std::fmax(f.max_rate_xy_in_goal, std::fmax(std::fabs(double(w[0])), std::fabs(double(w[1]))));
+    }
   });
   f.mode_end = app->operatorModes().mode();
   f.requests = app->counters().operator_requests;
   f.refusals = app->counters().operator_refusals;
   f.transitions = app->counters().operator_transitions;
   f.setpoints_out = io->counters().setpoints_out;
+  f.param_sets = app->counters().param_sets;
+  f.param_refusals = app->counters().param_refusals;
   ::kill(pid, SIGTERM);
   int wstatus = 0;
   if (::waitpid(pid, &wstatus, 0) != pid || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0) {
@@ -555,11 +595,11 @@ OperatorFlight flyOperatorLoopback(bool node_gcs) {
   f.p_end = vec3(f.vehicle["position_m"]);
   std::printf("operator loopback (%s ground station): engaged at (%.3f %.3f %.3f), took off to (%.3f %.3f %.3f), "
               "goal (%.3f %.3f %.3f), end (%.3f %.3f %.3f) in %s; %u requests, %u refused, %u mode changes; "
-              "ground station saw: %s\n",
+              "%u parameter sets, %u refused; max roll/pitch rate in the goal %.3f rad/s; ground station saw: %s\n",
               node_gcs ? "node-mavlink" : "our codec", f.p_engaged[0], f.p_engaged[1], f.p_engaged[2],
               f.p_took_off[0], f.p_took_off[1], f.p_took_off[2], f.p_at_goal[0], f.p_at_goal[1], f.p_at_goal[2],
               f.p_end[0], f.p_end[1], f.p_end[2], operatorModeName(f.mode_end), f.requests, f.refusals,
-              f.transitions, f.gcs["status_texts"].c_str());
+              f.transitions, f.param_sets, f.param_refusals, f.max_rate_xy_in_goal, f.gcs["status_texts"].c_str());
   return f;
 }
 
@@ -582,6 +622,18 @@ void expectOperatorFlight(const OperatorFlight& f) {
       << operatorModeName(f.mode_end);
   EXPECT_EQ(f.requests, 3u);
   EXPECT_EQ(f.refusals, 0u);
+  // the parameter protocol: the whole list, a set that changed the flight (the goal flown
+  // with roll / pitch rates at the new 0.15 rad/s, where it commanded 0.21 rad/s without the
+  // set), a bad set refused with its reason and the
+  // value in force echoed
+  EXPECT_EQ(f.gcs.at("param_count"), std::to_string(app::kParamCount));
+  EXPECT_EQ(f.gcs.at("param_values_distinct"), std::to_string(app::kParamCount));
+  EXPECT_NEAR(std::stod(f.gcs.at("max_bodyrate_xy")), 0.15, 1e-6);
+  EXPECT_NEAR(std::stod(f.gcs.at("max_thrust")), double(ControllerParams<S>().bounds.max_thrust), 1e-4);
+  EXPECT_EQ(f.param_sets, 1u);
+  EXPECT_EQ(f.param_refusals, 1u);
+  EXPECT_GT(f.max_rate_xy_in_goal, 0.05) << "the goal was flown";
+  EXPECT_LE(f.max_rate_xy_in_goal, 0.15 + 1e-6);
   // what the ground station saw: both commands accepted, every mode change announced
   EXPECT_EQ(f.gcs.at("ack_takeoff"), "0");  // MAV_RESULT_ACCEPTED
   EXPECT_EQ(f.gcs.at("ack_land"), "0");
@@ -589,7 +641,8 @@ void expectOperatorFlight(const OperatorFlight& f) {
   for (const char* want : {"pampc: ready -> hold: engaged: PX4 armed and in offboard; holding the pose",
                            "pampc: hold -> takeoff: takeoff", "pampc: takeoff -> hold: takeoff height reached",
                            "pampc: hold -> goal: goal", "pampc: goal -> hold: goal reached",
-                           "pampc: hold -> land: land", "pampc: land -> landed: touchdown: idle, setpoints stopped"})
+                           "pampc: hold -> land: land", "pampc: land -> landed: touchdown: idle, setpoints stopped",
+                           "pampc: parameter max_thrust refused: "})
     EXPECT_NE(t.find(want), std::string::npos) << "missing: " << want << "\nin: " << t;
 }
 

@@ -694,6 +694,65 @@ TEST(UdpBoardIoOperator, AFullQueueRefusesTemporarilyAndABadGoalIsRefusedAtTheEd
   EXPECT_EQ(texts[0] + texts[1], "pampc: goal refused: only LOCAL_NED position (+ yaw) setpoints are flown");
 }
 
+TEST(UdpBoardIoOperator, ParameterRequestsOfTheGroundStationAreQueuedAndAnsweredAsParamValue) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  ASSERT_EQ(io.open(operatorParams()), Status::kOk);
+  Peer gcs(255, 190);
+  ParamRequestList list;
+  list.target_system = 1;
+  list.target_component = 0;  // every component
+  gcs.send(list, io.boundPort());
+  ParamRequestRead read;
+  read.target_component = 191;
+  (void)setParamId(read.param_id, "vel_slack_weight");  // 16 characters, no NUL on the wire
+  gcs.send(read, io.boundPort());
+  ParamSet set;
+  set.target_component = 191;
+  (void)setParamId(set.param_id, "Q_perception");
+  set.param_value = 12.5f;
+  gcs.send(set, io.boundPort());
+  ParamSet as_int = set;
+  as_int.param_type = kMavParamTypeInt32;
+  gcs.send(as_int, io.boundPort());
+  ParamSet for_px4 = set;
+  for_px4.target_component = 1;
+  gcs.send(for_px4, io.boundPort());
+  settle();
+  hal::ParamRequest r;
+  ASSERT_TRUE(io.nextParamRequest(r));
+  EXPECT_EQ(r.kind, hal::ParamRequestKind::kList);
+  ASSERT_TRUE(io.nextParamRequest(r));
+  EXPECT_EQ(r.kind, hal::ParamRequestKind::kRead);
+  EXPECT_STREQ(r.id, "vel_slack_weight");
+  EXPECT_EQ(r.index, -1);
+  ASSERT_TRUE(io.nextParamRequest(r));
+  EXPECT_EQ(r.kind, hal::ParamRequestKind::kSet);
+  EXPECT_STREQ(r.id, "Q_perception");
+  EXPECT_EQ(r.value, 12.5);
+  EXPECT_FALSE(io.nextParamRequest(r)) << "the INT32 set and the one for PX4 are not queued";
+  EXPECT_EQ(io.counters().param_requests_dropped, 1u);
+  EXPECT_EQ(io.counters().gcs_frames_not_for_us, 1u);
+  io.sendParamValue("Q_perception", 12.5, 4, 62);
+  settle();
+  const std::vector<Frame> back = gcs.drain();
+  int values = 0;
+  for (const Frame& f : back) {
+    ParamValue v;
+    if (!decode(f, v)) continue;
+    ++values;
+    EXPECT_TRUE(paramIdEquals(v.param_id, "Q_perception"));
+    EXPECT_EQ(v.param_value, 12.5f);
+    EXPECT_EQ(v.param_index, 4);
+    EXPECT_EQ(v.param_count, 62);
+    EXPECT_EQ(v.param_type, kMavParamTypeReal32);
+  }
+  EXPECT_EQ(values, 1);
+  const std::vector<std::string> texts = statusTexts(back);
+  ASSERT_EQ(texts.size(), 2u);  // the INT32 set's refusal, 2 chunks
+  EXPECT_EQ(texts[0] + texts[1], "pampc: parameter Q_perception refused: parameters are REAL32 (switches and counts as 0.0, 1.0, ...)");
+}
+
 }  // namespace
 }  // namespace mavlink
 }  // namespace pampc

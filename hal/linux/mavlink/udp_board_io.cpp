@@ -80,6 +80,7 @@ Status UdpBoardIo<S>::open(const UdpLinkParams<S>& params) {
   vehicle_mode_rx_s_ = gcs_rx_s_ = -1.0;
   have_gcs_ = false;
   request_head_ = request_count_ = 0;
+  param_head_ = param_count_ = 0;
   return Status::kOk;
 }
 
@@ -184,7 +185,49 @@ void UdpBoardIo<S>::handleGroundFrame(const Frame& frame, const sockaddr_in& fro
   };
   CommandLong cmd;
   SetPositionTargetLocalNed target;
-  if (decode(frame, cmd)) {
+  ParamRequestList list;
+  ParamRequestRead read;
+  ParamSet set;
+  if (decode(frame, list)) {
+    if (!for_us(list.target_system, list.target_component)) {
+      ++counters_.gcs_frames_not_for_us;
+      return;
+    }
+    gcs_ = from;
+    have_gcs_ = true;
+    hal::ParamRequest r;
+    r.kind = hal::ParamRequestKind::kList;
+    (void)queueParamRequest(r);
+  } else if (decode(frame, read)) {
+    if (!for_us(read.target_system, read.target_component)) {
+      ++counters_.gcs_frames_not_for_us;
+      return;
+    }
+    gcs_ = from;
+    have_gcs_ = true;
+    hal::ParamRequest r;
+    r.kind = hal::ParamRequestKind::kRead;
+    r.index = read.param_index;
+    std::memcpy(r.id, read.param_id, paramIdLength(read.param_id));
+    (void)queueParamRequest(r);
+  } else if (decode(frame, set)) {
+    if (!for_us(set.target_system, set.target_component)) {
+      ++counters_.gcs_frames_not_for_us;
+      return;
+    }
+    gcs_ = from;
+    have_gcs_ = true;
+    hal::ParamRequest r;
+    r.kind = hal::ParamRequestKind::kSet;
+    std::memcpy(r.id, set.param_id, paramIdLength(set.param_id));
+    r.value = static_cast<double>(set.param_value);
+    if (set.param_type != kMavParamTypeReal32) {
+      ++counters_.param_requests_dropped;
+      refuseParam(r.id, "parameters are REAL32 (switches and counts as 0.0, 1.0, ...)");
+      return;
+    }
+    (void)queueParamRequest(r);
+  } else if (decode(frame, cmd)) {
     if (!for_us(cmd.target_system, cmd.target_component)) {
       ++counters_.gcs_frames_not_for_us;
       return;
@@ -240,6 +283,49 @@ bool UdpBoardIo<S>::queueRequest(const OperatorRequest<S>& r) {
   ++request_count_;
   ++counters_.requests_in;
   return true;
+}
+
+template <typename S>
+bool UdpBoardIo<S>::queueParamRequest(const hal::ParamRequest& r) {
+  if (param_count_ >= kParamQueue) {
+    ++counters_.param_requests_dropped;  // the ground station repeats an unanswered request
+    return false;
+  }
+  param_requests_[(param_head_ + param_count_) % kParamQueue] = r;
+  ++param_count_;
+  ++counters_.param_requests_in;
+  return true;
+}
+
+template <typename S>
+bool UdpBoardIo<S>::nextParamRequest(hal::ParamRequest& out) {
+  poll();
+  if (param_count_ == 0) return false;
+  out = param_requests_[param_head_];
+  param_head_ = (param_head_ + 1) % kParamQueue;
+  --param_count_;
+  return true;
+}
+
+template <typename S>
+void UdpBoardIo<S>::sendParamValue(const char* id, double value, int index, int count) {
+  if (!have_gcs_) return;
+  ParamValue v;
+  (void)setParamId(v.param_id, id);
+  v.param_value = static_cast<float>(value);
+  v.param_index = static_cast<std::uint16_t>(index);
+  v.param_count = static_cast<std::uint16_t>(count);
+  v.param_type = kMavParamTypeReal32;
+  std::uint8_t out[kMaxFrameLength];
+  if (sendFrameTo(gcs_, out, encoder_.encode(v, out, sizeof out))) ++counters_.param_values_out;
+}
+
+template <typename S>
+void UdpBoardIo<S>::refuseParam(const char* id, const char* reason) {
+  char text[200];
+  std::snprintf(text, sizeof text, "pampc: parameter %s refused: %s", id != nullptr ? id : "?",
+                reason != nullptr ? reason : "");
+  sendStatusText(kMavSeverityWarning, text);
 }
 
 template <typename S>

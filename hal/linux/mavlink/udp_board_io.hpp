@@ -49,6 +49,13 @@
 //        when its MAVLink forwarding is on), in 50-byte chunks.
 //   With gcs_system = 0 (the default) no ground-station frame is accepted (dropped as frames
 //   of another system, as before) and the ground link counts as alive.
+//
+// The parameter protocol (hal::ParameterLink; ids: firmware/app/parameter_ids.hpp), from the
+// ground station, addressed to our compid or to all (0): PARAM_REQUEST_LIST, PARAM_REQUEST_READ,
+// PARAM_SET are queued (kParamQueue) for the app, which answers between ticks; each answer is
+// a PARAM_VALUE to the ground station, every value as MAV_PARAM_TYPE_REAL32 (switches and
+// counts as 0.0, 1.0, ...; a PARAM_SET of another type is refused), and a refusal adds a
+// STATUSTEXT with the reason.
 #pragma once
 
 #include <cstdint>
@@ -60,6 +67,7 @@
 #include "hal/interfaces/command_sink.hpp"
 #include "hal/interfaces/estimate_source.hpp"
 #include "hal/interfaces/operator_link.hpp"
+#include "hal/interfaces/parameter_link.hpp"
 #include "hal/interfaces/poi_source.hpp"
 #include "hal/linux/mavlink/frame.hpp"
 #include "hal/linux/mavlink/px4_adapter.hpp"
@@ -116,6 +124,9 @@ struct UdpLinkCounters {
   std::uint32_t gcs_frames_not_for_us = 0;   // ground-station frames addressed to someone else
   std::uint32_t acks_out = 0;
   std::uint32_t status_texts_out = 0;        // STATUSTEXT chunks sent
+  std::uint32_t param_requests_in = 0;       // PARAM_REQUEST_LIST / READ / SET queued
+  std::uint32_t param_requests_dropped = 0;  // queue full, or a PARAM_SET not REAL32
+  std::uint32_t param_values_out = 0;
 };
 
 // The HEARTBEAT's system_status (MAV_STATE): STANDBY (3) until a valid estimate has arrived
@@ -129,7 +140,8 @@ template <typename S>
 class UdpBoardIo final : public hal::EstimateSource<S>,
                          public hal::PoiSource<S>,
                          public hal::CommandSink<S>,
-                         public hal::OperatorLink<S> {
+                         public hal::OperatorLink<S>,
+                         public hal::ParameterLink<S> {
  public:
   explicit UdpBoardIo(const hal::Clock& clock) : clock_(clock) {}
   ~UdpBoardIo();
@@ -159,6 +171,12 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   void answerRequest(const OperatorRequest<S>& request, Status result, const char* reason) override;
   void announceMode(OperatorMode from, OperatorMode to, const char* reason) override;
   static constexpr int kRequestQueue = 8;
+
+  // hal::ParameterLink
+  bool nextParamRequest(hal::ParamRequest& out) override;
+  void sendParamValue(const char* id, double value, int index, int count) override;
+  void refuseParam(const char* id, const char* reason) override;
+  static constexpr int kParamQueue = 8;
 
   // True while setpoints go out (a valid estimate within command_timeout_s).
   bool commanding() const;
@@ -205,6 +223,9 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   OperatorRequest<S> requests_[kRequestQueue]{};
   int request_head_ = 0, request_count_ = 0;
   std::uint16_t status_text_id_ = 0;
+  hal::ParamRequest param_requests_[kParamQueue]{};
+  int param_head_ = 0, param_count_ = 0;
+  bool queueParamRequest(const hal::ParamRequest& r);
 };
 
 extern template class UdpBoardIo<float>;
