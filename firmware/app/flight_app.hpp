@@ -25,6 +25,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -43,6 +44,7 @@
 #include "hal/interfaces/motor_output.hpp"
 #include "hal/interfaces/operator_link.hpp"
 #include "hal/interfaces/parameter_link.hpp"
+#include "hal/interfaces/telemetry_sink.hpp"
 #include "hal/interfaces/poi_source.hpp"
 
 namespace pampc {
@@ -55,6 +57,9 @@ struct FlightAppConfig {
   S compute_budget_s = S(0.008);
   // Hover at the first valid estimate (position, yaw) unless setHoverReference() was called.
   bool hover_at_first_estimate = true;
+  // A telemetry record (FlightAppHal::telemetry) every this many control ticks (10: 10 Hz at
+  // 100 Hz); 0: none.
+  int telemetry_every_ticks = 10;
 };
 
 // What the HAL gives the app. clock, estimates, pois and commands are required; motors may be
@@ -72,6 +77,7 @@ struct FlightAppHal {
   hal::LogSink<S>* log = nullptr;
   hal::OperatorLink<S>* operator_link = nullptr;
   hal::ParameterLink<S>* param_link = nullptr;  // the MAVLink parameter protocol (may be null)
+  hal::TelemetrySink<S>* telemetry = nullptr;   // what the MPC plans (may be null)
 };
 
 struct FlightAppCounters {
@@ -104,6 +110,14 @@ template <class C, class = void>
 struct HasLastPrepareLayer : std::false_type {};
 template <class C>
 struct HasLastPrepareLayer<C, std::void_t<decltype(std::declval<const C&>().lastPrepareLayer())>>
+    : std::true_type {};
+// The controller's plan for telemetry: horizonNodes(), predictedState(i), solver().lastQpIterations().
+template <class C, class = void>
+struct HasPlan : std::false_type {};
+template <class C>
+struct HasPlan<C, std::void_t<decltype(std::declval<const C&>().predictedState(0)),
+                              decltype(std::declval<const C&>().horizonNodes()),
+                              decltype(std::declval<const C&>().solver().lastQpIterations())>>
     : std::true_type {};
 }  // namespace detail
 
@@ -201,6 +215,9 @@ class FlightAppT {
     if (hal_.commands->sendCommand(cmd) != Status::kOk) ++counters_.command_send_errors;
     last_command_ = cmd;
     const std::int64_t t1_ns = hal_.clock->now_ns();
+    const bool telemetry_tick = hal_.telemetry != nullptr && config_.telemetry_every_ticks > 0 &&
+                                counters_.control_ticks % static_cast<std::uint32_t>(config_.telemetry_every_ticks) == 0;
+    if (telemetry_tick) capturePlan(t_now_s, cmd, poi);  // the plan this command came from
 
     const Status prep = controller_.prepare(t_now_s);
     if (!isUsable(prep)) ++counters_.prepare_failures;
@@ -225,6 +242,12 @@ class FlightAppT {
       rec.flags |= hal::kLogFlagOverrun;
     }
     if (hal_.log != nullptr) (void)hal_.log->pushRecord(rec);  // drops are counted by the sink
+    if (telemetry_tick) {
+      telemetry_.feedback_us = rec.feedback_us;
+      telemetry_.prepare_us = rec.prepare_us;
+      telemetry_.total_us = rec.total_us;
+      hal_.telemetry->pushTelemetry(telemetry_);
+    }
     ++counters_.control_ticks;
   }
 
@@ -412,6 +435,36 @@ class FlightAppT {
     return c;
   }
 
+  // The telemetry record's plan: the solution's positions at kPlanPoints nodes spread over the
+  // horizon, and where the point of interest of this tick lies in the image at each of them.
+  void capturePlan(S t_now_s, const RateCommand<S>& cmd, const PoiMeasurement<S>& poi) {
+    hal::TelemetryRecord<S>& r = telemetry_;
+    r = hal::TelemetryRecord<S>{};
+    r.tick_index = counters_.control_ticks;
+    r.t_s = t_now_s;
+    r.operator_mode = modes_on_ ? static_cast<std::uint8_t>(modes_.mode()) : hal::kLogNoOperatorMode;
+    r.cmd_source = static_cast<std::uint8_t>(cmd.source);
+    r.solver_status = static_cast<std::uint8_t>(cmd.solver_status);
+    r.solver_layer = static_cast<std::uint8_t>(cmd.status_layer);
+    r.fallback_reasons = cmd.fallback_reasons;
+    if constexpr (detail::HasPlan<Controller>::value) {
+      const int n = initialised_ ? controller_.horizonNodes() : 0;
+      if (n < 1) return;
+      r.qp_iterations = static_cast<std::uint16_t>(controller_.solver().lastQpIterations());
+      constexpr int kPoints = hal::TelemetryRecord<S>::kPlanPoints;
+      r.plan_points = static_cast<std::uint8_t>(kPoints);
+      r.plan_dt_s = have_params_ ? params_in_force_.dt_s * S(n) / S(kPoints - 1) : S(0);
+      for (int k = 0; k < kPoints; ++k) {
+        const int i = (k * n + (kPoints - 1) / 2) / (kPoints - 1);  // round(k n / 7)
+        const Vec<S, kNx>& x = controller_.predictedState(i);
+        for (int a = 0; a < 3; ++a) r.plan_position_m[k][a] = x[sx::kPos + a];
+        const PoiInImage<S> img = poi.valid ? projectPoi(x, poi.position_w, log_camera_) : PoiInImage<S>{};
+        r.plan_poi_u_px[k] = img.valid ? img.u_px : std::numeric_limits<S>::quiet_NaN();
+        r.plan_poi_v_px[k] = img.valid ? img.v_px : std::numeric_limits<S>::quiet_NaN();
+      }
+    }
+  }
+
   void reportOverrunToController() {
     if constexpr (detail::HasReportDeadlineOverrun<Controller>::value) controller_.reportDeadlineOverrun();
   }
@@ -457,6 +510,7 @@ class FlightAppT {
   ControllerParams<S> params_in_force_{};  // the set of the last successful configure()
   bool have_params_ = false;
   int list_cursor_ = -1;                   // next PARAM_VALUE of a list in progress; -1: none
+  hal::TelemetryRecord<S> telemetry_{};
 };
 
 }  // namespace app

@@ -16,6 +16,7 @@
 #include "hal/interfaces/motor_output.hpp"
 #include "hal/interfaces/operator_link.hpp"
 #include "hal/interfaces/parameter_link.hpp"
+#include "hal/interfaces/telemetry_sink.hpp"
 #include "hal/interfaces/poi_source.hpp"
 
 namespace pampc {
@@ -215,6 +216,18 @@ class FakeParamLink final : public hal::ParameterLink<S> {
  private:
   hal::ParamRequest queue_[16];
   int queued_ = 0, read_ = 0;
+};
+
+// Keeps the last telemetry record and counts them.
+template <typename S>
+class FakeTelemetry final : public hal::TelemetrySink<S> {
+ public:
+  void pushTelemetry(const hal::TelemetryRecord<S>& r) override {
+    last = r;
+    ++count;
+  }
+  hal::TelemetryRecord<S> last{};
+  std::uint32_t count = 0;
 };
 
 }  // namespace test
