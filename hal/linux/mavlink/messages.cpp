@@ -23,6 +23,8 @@ constexpr MessageInfo kKnown[] = {
            kSetAttitudeTargetDef.maxLength()),
     infoOf(kOdometryDef.id, kOdometryDef.crcExtra(), kOdometryDef.minLength(), kOdometryDef.maxLength()),
     infoOf(kPampcPoiDef.id, kPampcPoiDef.crcExtra(), kPampcPoiDef.minLength(), kPampcPoiDef.maxLength()),
+    infoOf(kPampcTelemetryDef.id, kPampcTelemetryDef.crcExtra(), kPampcTelemetryDef.minLength(),
+           kPampcTelemetryDef.maxLength()),
     infoOf(kSetPositionTargetLocalNedDef.id, kSetPositionTargetLocalNedDef.crcExtra(),
            kSetPositionTargetLocalNedDef.minLength(), kSetPositionTargetLocalNedDef.maxLength()),
     infoOf(kCommandLongDef.id, kCommandLongDef.crcExtra(), kCommandLongDef.minLength(), kCommandLongDef.maxLength()),
@@ -183,6 +185,51 @@ void unpack(const std::uint8_t* p, PampcPoi& m) {
   m.tracked_features = wire::getU16(p, kOff<D, 7>);
   m.frame_id = wire::getU8(p, kOff<D, 8>);
   m.flags = wire::getU8(p, kOff<D, 9>);
+}
+
+// ---- PAMPC_TELEMETRY
+std::size_t pack(const PampcTelemetry& m, std::uint8_t* p) {
+  constexpr const auto& D = kPampcTelemetryDef;
+  wire::putU64(p, kOff<D, 0>, m.time_usec);
+  wire::putU32(p, kOff<D, 1>, m.tick);
+  putF32Array(p, kOff<D, 2>, m.x, kTelemetryPlanPoints);
+  putF32Array(p, kOff<D, 3>, m.y, kTelemetryPlanPoints);
+  putF32Array(p, kOff<D, 4>, m.z, kTelemetryPlanPoints);
+  putF32Array(p, kOff<D, 5>, m.poi_u, kTelemetryPlanPoints);
+  putF32Array(p, kOff<D, 6>, m.poi_v, kTelemetryPlanPoints);
+  wire::putF32(p, kOff<D, 7>, m.plan_dt);
+  wire::putF32(p, kOff<D, 8>, m.feedback_us);
+  wire::putF32(p, kOff<D, 9>, m.prepare_us);
+  wire::putF32(p, kOff<D, 10>, m.total_us);
+  wire::putU16(p, kOff<D, 11>, m.fallback_reasons);
+  wire::putU16(p, kOff<D, 12>, m.qp_iterations);
+  wire::putU8(p, kOff<D, 13>, m.operator_mode);
+  wire::putU8(p, kOff<D, 14>, m.source);
+  wire::putU8(p, kOff<D, 15>, m.solver_status);
+  wire::putU8(p, kOff<D, 16>, m.solver_layer);
+  wire::putU8(p, kOff<D, 17>, m.plan_points);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, PampcTelemetry& m) {
+  constexpr const auto& D = kPampcTelemetryDef;
+  m.time_usec = wire::getU64(p, kOff<D, 0>);
+  m.tick = wire::getU32(p, kOff<D, 1>);
+  getF32Array(p, kOff<D, 2>, m.x, kTelemetryPlanPoints);
+  getF32Array(p, kOff<D, 3>, m.y, kTelemetryPlanPoints);
+  getF32Array(p, kOff<D, 4>, m.z, kTelemetryPlanPoints);
+  getF32Array(p, kOff<D, 5>, m.poi_u, kTelemetryPlanPoints);
+  getF32Array(p, kOff<D, 6>, m.poi_v, kTelemetryPlanPoints);
+  m.plan_dt = wire::getF32(p, kOff<D, 7>);
+  m.feedback_us = wire::getF32(p, kOff<D, 8>);
+  m.prepare_us = wire::getF32(p, kOff<D, 9>);
+  m.total_us = wire::getF32(p, kOff<D, 10>);
+  m.fallback_reasons = wire::getU16(p, kOff<D, 11>);
+  m.qp_iterations = wire::getU16(p, kOff<D, 12>);
+  m.operator_mode = wire::getU8(p, kOff<D, 13>);
+  m.source = wire::getU8(p, kOff<D, 14>);
+  m.solver_status = wire::getU8(p, kOff<D, 15>);
+  m.solver_layer = wire::getU8(p, kOff<D, 16>);
+  m.plan_points = wire::getU8(p, kOff<D, 17>);
 }
 
 // ---- SET_POSITION_TARGET_LOCAL_NED

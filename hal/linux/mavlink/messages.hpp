@@ -427,6 +427,53 @@ constexpr MessageDef<10> kPampcPoiDef{"PAMPC_POI", 44100, {
     {"uint8_t", "flags", 1, 0, false},
 }};
 
+// ---- PAMPC_TELEMETRY (44101), the project's own: what the MPC plans (issue 13) --------------
+// Sent to the ground station every FlightAppConfig::telemetry_every_ticks: the solution's
+// positions at 8 nodes spread over the horizon (LOCAL_NED), the point of interest's image
+// position at each (px from the principal point, u right, v down; NaN: none / not in front of
+// the camera), the solver and the tick's compute times. hal/linux/mavlink/pampc.xml.
+constexpr int kTelemetryPlanPoints = 8;
+
+struct PampcTelemetry {
+  std::uint64_t time_usec = 0;             // us, board time of the tick
+  std::uint32_t tick = 0;                  // control tick index
+  float x[kTelemetryPlanPoints] = {};      // m, north
+  float y[kTelemetryPlanPoints] = {};      // m, east
+  float z[kTelemetryPlanPoints] = {};      // m, down
+  float poi_u[kTelemetryPlanPoints] = {};  // px
+  float poi_v[kTelemetryPlanPoints] = {};  // px
+  float plan_dt = 0.0f;                    // s between two plan points
+  float feedback_us = 0.0f, prepare_us = 0.0f, total_us = 0.0f;  // us, this tick's compute
+  std::uint16_t fallback_reasons = 0;      // FallbackReason bits
+  std::uint16_t qp_iterations = 0;
+  std::uint8_t operator_mode = 255;        // OperatorMode (255: off)
+  std::uint8_t source = 0;                 // CommandSource
+  std::uint8_t solver_status = 0;          // Status
+  std::uint8_t solver_layer = 0;           // StatusLayer
+  std::uint8_t plan_points = 0;            // valid plan entries (0: no plan)
+};
+// Wire order: the uint64, the 4-byte fields and float arrays in XML order, the uint16s, the uint8s.
+constexpr MessageDef<18> kPampcTelemetryDef{"PAMPC_TELEMETRY", 44101, {
+    {"uint64_t", "time_usec", 8, 0, false},
+    {"uint32_t", "tick", 4, 0, false},
+    {"float", "x", 4, kTelemetryPlanPoints, false},
+    {"float", "y", 4, kTelemetryPlanPoints, false},
+    {"float", "z", 4, kTelemetryPlanPoints, false},
+    {"float", "poi_u", 4, kTelemetryPlanPoints, false},
+    {"float", "poi_v", 4, kTelemetryPlanPoints, false},
+    {"float", "plan_dt", 4, 0, false},
+    {"float", "feedback_us", 4, 0, false},
+    {"float", "prepare_us", 4, 0, false},
+    {"float", "total_us", 4, 0, false},
+    {"uint16_t", "fallback_reasons", 2, 0, false},
+    {"uint16_t", "qp_iterations", 2, 0, false},
+    {"uint8_t", "operator_mode", 1, 0, false},
+    {"uint8_t", "source", 1, 0, false},
+    {"uint8_t", "solver_status", 1, 0, false},
+    {"uint8_t", "solver_layer", 1, 0, false},
+    {"uint8_t", "plan_points", 1, 0, false},
+}};
+
 // Official CRC_EXTRA values (mavlink/mavlink generated C headers, MAVLINK_MSG_ID_*_CRC) and
 // payload lengths; a mismatch means the field table above is wrong.
 static_assert(kHeartbeatDef.crcExtra() == 50, "HEARTBEAT field table");
@@ -439,6 +486,9 @@ static_assert(kHeartbeatDef.maxLength() == 9, "HEARTBEAT length");
 static_assert(kSetAttitudeTargetDef.minLength() == 39 && kSetAttitudeTargetDef.maxLength() == 51, "");
 static_assert(kOdometryDef.minLength() == 230 && kOdometryDef.maxLength() == 233, "ODOMETRY length");
 static_assert(kPampcPoiDef.maxLength() == 36, "PAMPC_POI length");
+// PAMPC_TELEMETRY: 129, as mavlink-mappings-gen computes it from pampc.xml (the cross-check).
+static_assert(kPampcTelemetryDef.crcExtra() == 129, "PAMPC_TELEMETRY field table (see pampc.xml)");
+static_assert(kPampcTelemetryDef.maxLength() == 197 && kPampcTelemetryDef.minLength() == 197, "PAMPC_TELEMETRY length");
 // common.xml messages of the operator link (issue 13): CRC_EXTRA as in mavlink/mavlink's
 // generated C headers (MAVLINK_MSG_ID_<NAME>_CRC) and as mavlink-mappings has them (test
 // MavlinkCrosscheck.AgainstNodeMavlink); lengths MAVLINK_MSG_ID_<NAME>_MIN_LEN / _LEN.
@@ -485,6 +535,7 @@ std::size_t pack(const Heartbeat& m, std::uint8_t* payload);
 std::size_t pack(const SetAttitudeTarget& m, std::uint8_t* payload);
 std::size_t pack(const Odometry& m, std::uint8_t* payload);
 std::size_t pack(const PampcPoi& m, std::uint8_t* payload);
+std::size_t pack(const PampcTelemetry& m, std::uint8_t* payload);
 std::size_t pack(const SetPositionTargetLocalNed& m, std::uint8_t* payload);
 std::size_t pack(const CommandLong& m, std::uint8_t* payload);
 std::size_t pack(const CommandAck& m, std::uint8_t* payload);
@@ -497,6 +548,7 @@ void unpack(const std::uint8_t* payload, Heartbeat& m);
 void unpack(const std::uint8_t* payload, SetAttitudeTarget& m);
 void unpack(const std::uint8_t* payload, Odometry& m);
 void unpack(const std::uint8_t* payload, PampcPoi& m);
+void unpack(const std::uint8_t* payload, PampcTelemetry& m);
 void unpack(const std::uint8_t* payload, SetPositionTargetLocalNed& m);
 void unpack(const std::uint8_t* payload, CommandLong& m);
 void unpack(const std::uint8_t* payload, CommandAck& m);
@@ -511,6 +563,7 @@ template <> struct MessageTraits<Heartbeat> { static constexpr const auto& def =
 template <> struct MessageTraits<SetAttitudeTarget> { static constexpr const auto& def = kSetAttitudeTargetDef; };
 template <> struct MessageTraits<Odometry> { static constexpr const auto& def = kOdometryDef; };
 template <> struct MessageTraits<PampcPoi> { static constexpr const auto& def = kPampcPoiDef; };
+template <> struct MessageTraits<PampcTelemetry> { static constexpr const auto& def = kPampcTelemetryDef; };
 template <> struct MessageTraits<SetPositionTargetLocalNed> { static constexpr const auto& def = kSetPositionTargetLocalNedDef; };
 template <> struct MessageTraits<CommandLong> { static constexpr const auto& def = kCommandLongDef; };
 template <> struct MessageTraits<CommandAck> { static constexpr const auto& def = kCommandAckDef; };

@@ -1,8 +1,8 @@
 <?xml version="1.0"?>
-<!-- The project's own MAVLink message (dialect "pampc"). Message id range: 44100 is claimed by
+<!-- The project's own MAVLink messages (dialect "pampc"). Message id range: 44100-44101 is claimed by
      no dialect of mavlink/mavlink (common 0-299 / 300-10000, uAvionix 10001-10999,
      ardupilotmega 11000-11999, icarous 42000-42999, storm32 60000-60049).
-     The codec (hal/linux/mavlink/messages.hpp) hard-codes the same field table; the test
+     The codec (hal/linux/mavlink/messages.hpp) hard-codes the same field tables; the test
      MavlinkCrosscheck.AgainstNodeMavlink computes CRC_EXTRA from THIS file with
      mavlink-mappings-gen and compares. Change both together. -->
 <mavlink>
@@ -29,6 +29,27 @@
       <field type="float" name="vz" units="m/s">Velocity, z (down).</field>
       <field type="uint16_t" name="tracked_features">Number of features the front end tracks now.</field>
       <field type="uint8_t" name="flags" enum="PAMPC_POI_FLAGS" display="bitmask">PAMPC_POI_FLAGS.</field>
+    </message>
+    <message id="44101" name="PAMPC_TELEMETRY">
+      <description>What the perception-aware MPC plans and how its solver does, at a configured rate: the solution's positions at 8 nodes spread over the horizon, the point of interest's image position at each, the solver's status and the tick's compute times.</description>
+      <field type="uint64_t" name="time_usec" units="us">Board time of the control tick.</field>
+      <field type="uint32_t" name="tick">Control tick index.</field>
+      <field type="float[8]" name="x" units="m">Planned position, north (LOCAL_NED), at the plan points.</field>
+      <field type="float[8]" name="y" units="m">Planned position, east.</field>
+      <field type="float[8]" name="z" units="m">Planned position, down.</field>
+      <field type="float[8]" name="poi_u" units="px">Point of interest in the image at the plan points, from the principal point, right; NaN: none or not in front of the camera.</field>
+      <field type="float[8]" name="poi_v" units="px">Same, down.</field>
+      <field type="float" name="plan_dt" units="s">Time between two plan points.</field>
+      <field type="float" name="feedback_us" units="us">Compute of the feedback phase (inputs to command sent).</field>
+      <field type="float" name="prepare_us" units="us">Compute of the preparation phase.</field>
+      <field type="float" name="total_us" units="us">Compute of the whole tick.</field>
+      <field type="uint16_t" name="fallback_reasons" display="bitmask">Why the controller fell back this tick (FallbackReason bits; 0: none).</field>
+      <field type="uint16_t" name="qp_iterations">Iterations of the feedback's QP.</field>
+      <field type="uint8_t" name="operator_mode">Operator mode (0 standby, 1 ready, 2 hold, 3 takeoff, 4 goal, 5 land, 6 landed, 7 lost; 255: the modes are off).</field>
+      <field type="uint8_t" name="source">Which law produced the command (0 PAMPC, 1 shifted solution, 2 hover hold, 3 idle).</field>
+      <field type="uint8_t" name="solver_status">Status of the feedback (firmware/common/status.hpp).</field>
+      <field type="uint8_t" name="solver_layer">Where that status was decided (StatusLayer).</field>
+      <field type="uint8_t" name="plan_points">Valid plan points (0: no plan yet).</field>
     </message>
   </messages>
 </mavlink>
