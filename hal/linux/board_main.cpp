@@ -4,7 +4,7 @@
 //               [--hover-north M] [--hover-east M] [--hover-down M] [--hover-heading-deg DEG]
 //               [--hover-thrust F] [--check-params]
 //               [--duration-s S] [--rate-hz HZ] [--priority P] [--cpu N] [--no-mlock]
-//               [--log FILE|-|none]
+//               [--log FILE|-|none] [--telemetry-log FILE|none]
 //               [--io standin|mavlink] [--udp-bind HOST:PORT] [--udp-peer HOST:PORT]
 //
 // Parameters (hal/linux/board_params.hpp; example toolchain/board/pampc.conf): the defaults,
@@ -50,6 +50,7 @@
 #include "hal/linux/rt_privileges.hpp"
 #include "hal/linux/standin_io.hpp"
 #include "hal/linux/stop_signal.hpp"
+#include "hal/linux/telemetry_log.hpp"
 #ifndef PAMPC_BOARD_HAS_MAVLINK
 #define PAMPC_BOARD_HAS_MAVLINK 0  // set by hal/linux/CMakeLists.txt when pampc_mavlink exists
 #endif
@@ -81,6 +82,8 @@ rt::StandInDiscardCommands<Scalar> g_commands;
 mavlink::UdpBoardIo<Scalar> g_udp(g_clock);
 #endif
 hal::RingLogSink<Scalar, kLogRecords> g_log;
+constexpr std::uint32_t kTelemetryRecords = 128;  // ~13 s at 10 Hz before drops
+hal::rt::BoardTelemetry<Scalar, kTelemetryRecords> g_telemetry;
 app::ControllerParameterStore<Scalar> g_params;  // the controller's parameters (staged set)
 app::FlightApp<Scalar>* g_app = nullptr;  // built in main() once --io is known (static storage)
 
@@ -107,6 +110,7 @@ struct Options {
   int cpu = -1;
   bool lock_memory = true;
   const char* log_path = "-";  // "-": stderr, "none": no log
+  const char* telemetry_log_path = nullptr;  // nullptr: LOG.telemetry.csv beside a --log FILE, else none
   IoKind io = PAMPC_BOARD_HAS_MAVLINK ? IoKind::kMavlink : IoKind::kStandIn;
   char bind_host[64] = "0.0.0.0";
   std::uint16_t bind_port = 14540;
@@ -129,6 +133,7 @@ void usage() {
                "                    clockwise from north) [--hover-thrust F (PX4 MPC_THR_HOVER)]\n"
                "                   [--duration-s S] [--rate-hz HZ] [--priority P (0: no SCHED_FIFO)]\n"
                "                   [--cpu N] [--no-mlock] [--log FILE|-|none]\n"
+               "                   [--telemetry-log FILE|none (default: LOG.telemetry.csv beside --log FILE)]\n"
                "                   [--io standin|mavlink (default %s)]\n"
                "                   [--udp-bind HOST:PORT (default 0.0.0.0:14540)]\n"
                "                   [--udp-peer HOST:PORT (default: the flight controller's address)]\n",
@@ -151,6 +156,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.lock_memory = false;
     } else if (std::strcmp(a, "--log") == 0 && has_value) {
       o.log_path = argv[++i];
+    } else if (std::strcmp(a, "--telemetry-log") == 0 && has_value) {
+      o.telemetry_log_path = argv[++i];
     } else if (std::strcmp(a, "--io") == 0 && has_value) {
       const char* v = argv[++i];
       if (std::strcmp(v, "standin") == 0) {
@@ -304,6 +311,7 @@ int main(int argc, char** argv) {
 
   app::FlightAppHal<Scalar> io{&g_clock, &g_estimates, &g_pois, &g_commands, nullptr, nullptr,
                                &g_log};
+  io.telemetry = &g_telemetry;
   const char* io_text = "STAND-IN (no estimator, commands discarded)";
 #if PAMPC_BOARD_HAS_MAVLINK
   static char io_line[200];
@@ -327,6 +335,7 @@ int main(int argc, char** argv) {
     io.commands = &g_udp;
     io.operator_link = &g_udp;
     io.param_link = &g_udp;
+    g_telemetry.setLink(&g_udp);
     char peer[80] = "the flight controller's (system 1, component 1) address";
     if (opt.peer_host[0] != '\0')
       std::snprintf(peer, sizeof peer, "%s:%u", opt.peer_host, static_cast<unsigned>(opt.peer_port));
@@ -374,6 +383,22 @@ int main(int argc, char** argv) {
   // The drain starts before mlockall so its stack is locked with the rest (MCL_CURRENT).
   static rt::LogDrain<Scalar, kLogRecords> drain(g_log, log_file != nullptr ? log_file : stderr);
   if (log_file != nullptr) drain.start();
+  // The telemetry log (hal/linux/telemetry_log.hpp), also started before mlockall.
+  static std::string telemetry_path;
+  if (opt.telemetry_log_path != nullptr) {
+    if (std::strcmp(opt.telemetry_log_path, "none") != 0) telemetry_path = opt.telemetry_log_path;
+  } else if (log_file != nullptr && log_file != stderr) {
+    telemetry_path = std::string(opt.log_path) + ".telemetry.csv";
+  }
+  std::FILE* telemetry_file = nullptr;
+  if (!telemetry_path.empty()) {
+    telemetry_file = std::fopen(telemetry_path.c_str(), "w");
+    if (telemetry_file == nullptr) {
+      std::fprintf(stderr, "pampc-board: cannot open telemetry log '%s'\n", telemetry_path.c_str());
+      return 2;
+    }
+    g_telemetry.startLog(telemetry_file);
+  }
 
   rt::RtRequest request;
   request.fifo_priority = opt.priority;
@@ -401,6 +426,7 @@ int main(int argc, char** argv) {
   });
   rt::removeStopSignals();
   drain.stop();
+  g_telemetry.stopLog();
 
   const app::FlightAppCounters& c = g_app->counters();
   std::uint64_t commands_sent = g_commands.count();  // stand-in: commands handed to the sink
@@ -446,5 +472,11 @@ int main(int argc, char** argv) {
   }
 #endif
   if (log_file != nullptr && log_file != stderr) std::fclose(log_file);
+  if (telemetry_file != nullptr) {
+    std::fprintf(stderr, "pampc-board: telemetry: %llu records written to %s, %u dropped\n",
+                 static_cast<unsigned long long>(g_telemetry.written()), telemetry_path.c_str(),
+                 g_telemetry.droppedRecords());
+    std::fclose(telemetry_file);
+  }
   return 0;
 }

@@ -36,7 +36,7 @@ run() {  # name, parameter file, extra pampc-board args...
     --duration-s 7 2>"$dir/$name-vehicle.err" &
   vpid=$!
   "$board" --params "$conf" "$@" --io mavlink --udp-bind "127.0.0.1:$port" \
-    --duration-s 6 --priority 0 --no-mlock --log none 2>"$dir/$name-board.err" || fail "$name: pampc-board exit $?"
+    --duration-s 6 --priority 0 --no-mlock --log "$dir/$name.csv" 2>"$dir/$name-board.err" || fail "$name: pampc-board exit $?"
   wait "$vpid" || fail "$name: vehicle exit $?"
   vpid=""
   [ -s "$dir/$name.txt" ] || fail "$name: no vehicle report"
@@ -48,6 +48,20 @@ p=$(run matched "$dir/hover-noobs.conf")
 echo "matched hover thrust: final position $p"
 echo "$p" | awk -F, '{ d = sqrt(($1 - 0.6)^2 + ($2 + 0.4)^2 + ($3 - 1.5)^2); print "  distance to the file setpoint " d " m"; exit !(d < 0.15) }' ||
   fail "the vehicle did not reach the file's hover setpoint"
+
+# the on-board telemetry log beside the tick log (hal/linux/telemetry_log.hpp): 10 Hz, and the
+# last plan ends at the setpoint
+t="$dir/matched.csv.telemetry.csv"
+[ -s "$t" ] || fail "no telemetry log $t"
+head -1 "$t" | grep -q "^tick,t_s,operator_mode,source,solver_status" || fail "telemetry log header"
+rows=$(($(wc -l < "$t") - 1))
+[ "$rows" -ge 55 ] && [ "$rows" -le 61 ] || fail "telemetry log has $rows rows, want ~60 (6 s at 10 Hz)"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+  END { d = sqrt(($c["px7_m"] - 0.6)^2 + ($c["py7_m"] + 0.4)^2 + ($c["pz7_m"] - 1.5)^2)
+        print "  telemetry: last plan ends " d " m from the setpoint, " $c["plan_points"] " points, operator_mode " $c["operator_mode"]
+        exit !($c["plan_points"] == 8 && d < 0.1 && $c["operator_mode"] == 255) }' "$t" ||
+  fail "the telemetry log's last plan"
+grep -q "pampc-board: telemetry: [0-9]* records written to $t, 0 dropped" "$dir/matched-board.err" || fail "no telemetry summary"
 
 ez_matched=$(echo "$p" | awk -F, '{ e = $3 - 1.5; print (e < 0 ? -e : e) }')
 p=$(run mismatched "$dir/hover-noobs.conf" --hover-thrust 0.5)

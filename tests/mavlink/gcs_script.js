@@ -52,10 +52,15 @@ const result = { ack_takeoff: -1, ack_land: -1, param_count: -1, max_bodyrate_xy
 const paramIndices = new Set();
 const texts = [];
 const chunks = new Map();  // id -> text so far
-const splitter = new mav.MavLinkPacketSplitter({}, { magicNumbers: mav.MSG_ID_MAGIC_NUMBER });
+// PAMPC_TELEMETRY (44101) is the project's own message (pampc.xml, CRC_EXTRA 129): counted by
+// id, not decoded (node-mavlink's registry has no class for it).
+let telemetry = 0;
+const splitter = new mav.MavLinkPacketSplitter({}, { magicNumbers: { ...mav.MSG_ID_MAGIC_NUMBER, 44101: 129 } });
 const parser = splitter.pipe(new mav.MavLinkPacketParser());
 parser.on('data', (p) => {
-  if (p.header.msgid === common.ParamValue.MSG_ID) {
+  if (p.header.msgid === 44101) {
+    telemetry++;
+  } else if (p.header.msgid === common.ParamValue.MSG_ID) {
     const v = snake(p.protocol.data(p.payload, common.ParamValue), common.ParamValue);
     paramIndices.add(v.param_index);
     result.param_count = v.param_count;
@@ -121,6 +126,7 @@ sock.bind(0, '127.0.0.1', () => {
 process.on('SIGTERM', () => {
   for (const [k, v] of Object.entries(result)) console.log(`${k}=${v}`);
   console.log(`param_values_distinct=${paramIndices.size}`);
+  console.log(`telemetry=${telemetry}`);
   console.log(`status_texts=${texts.join('|')}`);
   process.exit(0);
 });

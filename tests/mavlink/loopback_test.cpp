@@ -401,6 +401,8 @@ class OurGroundStation {
     r["param_count"] = std::to_string(param_count);
     r["max_bodyrate_xy"] = std::to_string(max_bodyrate_xy);
     r["max_thrust"] = std::to_string(max_thrust);
+    r["telemetry"] = std::to_string(telemetry);
+    r["telemetry_with_plan"] = std::to_string(telemetry_with_plan);
     return r;
   }
 
@@ -435,7 +437,14 @@ class OurGroundStation {
         mavlink::CommandAck a;
         mavlink::StatusText t;
         mavlink::ParamValue v;
-        if (mavlink::decode(f, v)) {
+        mavlink::PampcTelemetry tm;
+        if (mavlink::decode(f, tm)) {
+          ++telemetry;
+          if (tm.plan_points == mavlink::kTelemetryPlanPoints) {
+            ++telemetry_with_plan;
+            last_plan_z_ned = tm.z[mavlink::kTelemetryPlanPoints - 1];
+          }
+        } else if (mavlink::decode(f, v)) {
           param_indices.insert(v.param_index);
           param_count = v.param_count;
           if (mavlink::paramIdEquals(v.param_id, "max_bodyrate_xy")) max_bodyrate_xy = v.param_value;
@@ -459,6 +468,8 @@ class OurGroundStation {
   std::set<int> param_indices;
   int param_count = -1;
   float max_bodyrate_xy = NAN, max_thrust = NAN;
+  int telemetry = 0, telemetry_with_plan = 0;
+  float last_plan_z_ned = NAN;
 };
 
 pid_t startNodeGroundStation(std::uint16_t port, const std::string& out_path) {
@@ -507,6 +518,7 @@ OperatorFlight flyOperatorLoopback(bool node_gcs) {
   hal.commands = io.get();
   hal.operator_link = io.get();
   hal.param_link = io.get();
+  hal.telemetry = io.get();
   auto app = std::make_unique<app::FlightApp<S>>(hal);
   const char* why = nullptr;
   ControllerParams<S> params;
@@ -633,6 +645,13 @@ void expectOperatorFlight(const OperatorFlight& f) {
   EXPECT_EQ(f.param_sets, 1u);
   EXPECT_EQ(f.param_refusals, 1u);
   EXPECT_GT(f.max_rate_xy_in_goal, 0.05) << "the goal was flown";
+  // telemetry at 10 Hz from the first heartbeat of the ground station on (23 s), with the plan
+  // once the controller runs
+  ASSERT_EQ(f.gcs.count("telemetry"), 1u);
+  EXPECT_GE(std::stoi(f.gcs.at("telemetry")), 200);
+  if (f.gcs.count("telemetry_with_plan") != 0) {  // decoded by our codec (node-mavlink counts the frames)
+    EXPECT_GE(std::stoi(f.gcs.at("telemetry_with_plan")), 200);
+  }
   EXPECT_LE(f.max_rate_xy_in_goal, 0.15 + 1e-6);
   // what the ground station saw: both commands accepted, every mode change announced
   EXPECT_EQ(f.gcs.at("ack_takeoff"), "0");  // MAV_RESULT_ACCEPTED

@@ -56,6 +56,8 @@
 // a PARAM_VALUE to the ground station, every value as MAV_PARAM_TYPE_REAL32 (switches and
 // counts as 0.0, 1.0, ...; a PARAM_SET of another type is refused), and a refusal adds a
 // STATUSTEXT with the reason.
+//
+// Telemetry (hal::TelemetrySink): PAMPC_TELEMETRY (pampc.xml) to the ground station.
 #pragma once
 
 #include <cstdint>
@@ -68,6 +70,7 @@
 #include "hal/interfaces/estimate_source.hpp"
 #include "hal/interfaces/operator_link.hpp"
 #include "hal/interfaces/parameter_link.hpp"
+#include "hal/interfaces/telemetry_sink.hpp"
 #include "hal/interfaces/poi_source.hpp"
 #include "hal/linux/mavlink/frame.hpp"
 #include "hal/linux/mavlink/px4_adapter.hpp"
@@ -127,6 +130,7 @@ struct UdpLinkCounters {
   std::uint32_t param_requests_in = 0;       // PARAM_REQUEST_LIST / READ / SET queued
   std::uint32_t param_requests_dropped = 0;  // queue full, or a PARAM_SET not REAL32
   std::uint32_t param_values_out = 0;
+  std::uint32_t telemetry_out = 0;
 };
 
 // The HEARTBEAT's system_status (MAV_STATE): STANDBY (3) until a valid estimate has arrived
@@ -141,7 +145,8 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
                          public hal::PoiSource<S>,
                          public hal::CommandSink<S>,
                          public hal::OperatorLink<S>,
-                         public hal::ParameterLink<S> {
+                         public hal::ParameterLink<S>,
+                         public hal::TelemetrySink<S> {
  public:
   explicit UdpBoardIo(const hal::Clock& clock) : clock_(clock) {}
   ~UdpBoardIo();
@@ -177,6 +182,10 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   void sendParamValue(const char* id, double value, int index, int count) override;
   void refuseParam(const char* id, const char* reason) override;
   static constexpr int kParamQueue = 8;
+
+  // hal::TelemetrySink: PAMPC_TELEMETRY to the ground station (positions in LOCAL_NED); nothing
+  // before a ground station was heard.
+  void pushTelemetry(const hal::TelemetryRecord<S>& record) override;
 
   // True while setpoints go out (a valid estimate within command_timeout_s).
   bool commanding() const;
