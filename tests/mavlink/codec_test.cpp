@@ -772,6 +772,241 @@ TEST(MavlinkParser, FindsParameterFramesAmongTheOthersInOneStream) {
   for (std::size_t i = 0; i < 7; ++i) EXPECT_EQ(frames[i].msgid, ids[i]);
 }
 
+// ---- PAMPC_TELEMETRY (44101), ours (pampc.xml). CRC_EXTRA 129 as mavlink-mappings-gen computes
+// it from pampc.xml (MavlinkCrosscheck.AgainstNodeMavlink); offsets by the MAVLink wire order.
+
+std::uint32_t floatBits(float v) {
+  std::uint32_t b = 0;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+float bitsFloat(std::uint32_t b) {
+  float v = 0.0f;
+  std::memcpy(&v, &b, sizeof v);
+  return v;
+}
+std::uint64_t le(const std::uint8_t* p, std::size_t off, int bytes) {
+  std::uint64_t v = 0;
+  for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | p[off + static_cast<std::size_t>(i)];
+  return v;
+}
+
+TEST(MavlinkCrcExtra, PampcTelemetryHasItsCrcExtraAndLengths) {
+  const MessageInfo* info = findMessage(44101);
+  ASSERT_NE(info, nullptr);
+  EXPECT_EQ(info->crc_extra, 129);
+  EXPECT_EQ(info->min_length, 197);  // no extensions
+  EXPECT_EQ(info->max_length, 197);
+  EXPECT_EQ(kPampcTelemetryDef.crcExtra(), 129);
+  // The five float[8] enter CRC_EXTRA with their length byte.
+  MessageDef<18> changed = kPampcTelemetryDef;
+  changed.fields[6].count = 7;
+  EXPECT_NE(changed.crcExtra(), 129);
+  changed = kPampcTelemetryDef;
+  changed.fields[5].name = "poi_v";  // poi_u renamed
+  EXPECT_NE(changed.crcExtra(), 129);
+}
+
+TEST(MavlinkFrame, PampcTelemetryFieldsSitAtTheirOffsets) {
+  // The table's wire order: the uint64, then every 4-byte field (the float arrays by their
+  // element size) in XML order, the uint16s, the uint8s.
+  struct Expected { const char* name; std::size_t offset; };
+  const Expected expected[] = {
+      {"time_usec", 0}, {"tick", 8}, {"x", 12}, {"y", 44}, {"z", 76}, {"poi_u", 108},
+      {"poi_v", 140}, {"plan_dt", 172}, {"feedback_us", 176}, {"prepare_us", 180},
+      {"total_us", 184}, {"fallback_reasons", 188}, {"qp_iterations", 190}, {"operator_mode", 192},
+      {"source", 193}, {"solver_status", 194}, {"solver_layer", 195}, {"plan_points", 196}};
+  static_assert(sizeof expected / sizeof expected[0] == kPampcTelemetryDef.kFieldCount, "");
+  for (std::size_t i = 0; i < kPampcTelemetryDef.kFieldCount; ++i) {
+    SCOPED_TRACE(expected[i].name);
+    EXPECT_STREQ(kPampcTelemetryDef.fields[i].name, expected[i].name);
+    EXPECT_EQ(kPampcTelemetryDef.offset(i), expected[i].offset);
+  }
+
+  // pack puts every field there: a distinct bit pattern per float element.
+  PampcTelemetry m;
+  m.time_usec = 0x0102030405060708ull;
+  m.tick = 0x0A0B0C0Du;
+  float* arrays[] = {m.x, m.y, m.z, m.poi_u, m.poi_v};
+  const std::size_t array_offsets[] = {12, 44, 76, 108, 140};
+  auto elementBits = [](std::uint32_t a, std::uint32_t i) { return 0x41000000u | (a << 16) | (i << 8) | 0x5Au; };
+  for (std::uint32_t a = 0; a < 5; ++a) {
+    for (std::uint32_t i = 0; i < kTelemetryPlanPoints; ++i) arrays[a][i] = bitsFloat(elementBits(a, i));
+  }
+  m.plan_dt = bitsFloat(0x3E000001u);
+  m.feedback_us = bitsFloat(0x43000002u);
+  m.prepare_us = bitsFloat(0x44000003u);
+  m.total_us = bitsFloat(0x45000004u);
+  m.fallback_reasons = 0xA1B2; m.qp_iterations = 0xC3D4;
+  m.operator_mode = 0x11; m.source = 0x22; m.solver_status = 0x33; m.solver_layer = 0x44;
+  m.plan_points = 0x55;
+  std::uint8_t p[kMaxPayload]{};
+  ASSERT_EQ(pack(m, p), 197u);
+  EXPECT_EQ(le(p, 0, 8), 0x0102030405060708ull);
+  EXPECT_EQ(le(p, 8, 4), 0x0A0B0C0Du);
+  for (std::uint32_t a = 0; a < 5; ++a) {
+    for (std::uint32_t i = 0; i < kTelemetryPlanPoints; ++i) {
+      EXPECT_EQ(le(p, array_offsets[a] + 4 * i, 4), elementBits(a, i)) << "array " << a << " [" << i << "]";
+    }
+  }
+  EXPECT_EQ(le(p, 172, 4), 0x3E000001u);
+  EXPECT_EQ(le(p, 176, 4), 0x43000002u);
+  EXPECT_EQ(le(p, 180, 4), 0x44000003u);
+  EXPECT_EQ(le(p, 184, 4), 0x45000004u);
+  EXPECT_EQ(le(p, 188, 2), 0xA1B2u);
+  EXPECT_EQ(le(p, 190, 2), 0xC3D4u);
+  EXPECT_EQ(p[192], 0x11); EXPECT_EQ(p[193], 0x22); EXPECT_EQ(p[194], 0x33);
+  EXPECT_EQ(p[195], 0x44); EXPECT_EQ(p[196], 0x55);
+}
+
+TEST(MavlinkFrame, PampcTelemetryRoundTripsThroughTheParserWithNanBitsKept) {
+  PampcTelemetry sent;
+  sent.time_usec = 9876543210987ull;
+  sent.tick = 123456u;
+  for (int i = 0; i < kTelemetryPlanPoints; ++i) {
+    sent.x[i] = 1.25f + 0.5f * float(i);
+    sent.y[i] = -0.375f - 0.25f * float(i);
+    sent.z[i] = -3.0625f - 0.125f * float(i);
+    sent.poi_u[i] = 12.5f + 16.0f * float(i);
+    sent.poi_v[i] = -7.75f + 9.0f * float(i);
+  }
+  // "No point" at some plan points: NaNs of different bits (quiet, negative, with a payload).
+  // Quiet NaNs only: a signalling one may be quieted by a float copy on some ABIs.
+  const std::uint32_t nans[] = {0x7FC00000u, 0xFFC00000u, 0x7FC0BEEFu, 0x7FFFFFFFu};
+  sent.poi_u[2] = bitsFloat(nans[0]);
+  sent.poi_u[7] = bitsFloat(nans[1]);
+  sent.poi_v[0] = bitsFloat(nans[2]);
+  sent.poi_v[5] = bitsFloat(nans[3]);
+  sent.plan_dt = 0.125f;
+  sent.feedback_us = 321.5f; sent.prepare_us = 1234.25f; sent.total_us = 1789.75f;
+  sent.fallback_reasons = 0x0105; sent.qp_iterations = 17;
+  sent.operator_mode = 4; sent.source = 1; sent.solver_status = 2; sent.solver_layer = 3;
+  sent.plan_points = 8;
+
+  Encoder enc(1, 191);
+  const auto bytes = encodeOne(enc, sent);
+  ASSERT_EQ(bytes.size(), kHeaderLength + 197 + kChecksumLength);
+  EXPECT_EQ(bytes[1], 197u);
+  EXPECT_EQ(bytes[7] | (bytes[8] << 8) | (bytes[9] << 16), 44101);
+  EXPECT_EQ(le(bytes.data(), kHeaderLength + 108 + 4 * 2, 4), nans[0]);
+  EXPECT_EQ(le(bytes.data(), kHeaderLength + 140 + 4 * 5, 4), nans[3]);
+
+  Parser parser;
+  const auto frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].wire_length, 197u);
+  PampcTelemetry got;
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.time_usec, sent.time_usec);
+  EXPECT_EQ(got.tick, sent.tick);
+  for (int i = 0; i < kTelemetryPlanPoints; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(floatBits(got.x[i]), floatBits(sent.x[i]));
+    EXPECT_EQ(floatBits(got.y[i]), floatBits(sent.y[i]));
+    EXPECT_EQ(floatBits(got.z[i]), floatBits(sent.z[i]));
+    EXPECT_EQ(floatBits(got.poi_u[i]), floatBits(sent.poi_u[i]));
+    EXPECT_EQ(floatBits(got.poi_v[i]), floatBits(sent.poi_v[i]));
+  }
+  EXPECT_TRUE(std::isnan(got.poi_u[2]) && std::isnan(got.poi_u[7]) && std::isnan(got.poi_v[0]) &&
+              std::isnan(got.poi_v[5]));
+  EXPECT_EQ(floatBits(got.poi_u[7]), 0xFFC00000u);  // the sign of the NaN too
+  EXPECT_EQ(got.poi_u[3], 60.5f);
+  EXPECT_EQ(got.plan_dt, 0.125f);
+  EXPECT_EQ(got.feedback_us, 321.5f);
+  EXPECT_EQ(got.prepare_us, 1234.25f);
+  EXPECT_EQ(got.total_us, 1789.75f);
+  EXPECT_EQ(got.fallback_reasons, 0x0105);
+  EXPECT_EQ(got.qp_iterations, 17);
+  EXPECT_EQ(got.operator_mode, 4);
+  EXPECT_EQ(got.source, 1);
+  EXPECT_EQ(got.solver_status, 2);
+  EXPECT_EQ(got.solver_layer, 3);
+  EXPECT_EQ(got.plan_points, 8);
+  EXPECT_EQ(parser.stats().crc_errors, 0u);
+}
+
+TEST(MavlinkFrame, PampcTelemetryTruncatesTrailingZerosAndIsRestored) {
+  Encoder enc(1, 191);
+  Parser parser;
+  // No plan yet: every field after total_us zero -> the payload ends with total_us (188 bytes).
+  PampcTelemetry noPlan;
+  noPlan.time_usec = 5000;
+  noPlan.tick = 7;
+  for (int i = 0; i < kTelemetryPlanPoints; ++i) {
+    noPlan.poi_u[i] = std::nanf("");
+    noPlan.poi_v[i] = std::nanf("");
+  }
+  noPlan.plan_dt = 0.0625f;
+  noPlan.feedback_us = 250.5f;
+  noPlan.total_us = 1500.0f;  // 0x44BB8000: its last byte is non-zero
+  noPlan.operator_mode = 0;
+  auto bytes = encodeOne(enc, noPlan);
+  EXPECT_EQ(bytes[1], 188u);
+  auto frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].wire_length, 188u);
+  PampcTelemetry got;
+  got.fallback_reasons = 1; got.qp_iterations = 2; got.operator_mode = 3; got.source = 4;
+  got.solver_status = 5; got.solver_layer = 6; got.plan_points = 7; got.x[7] = 9.0f;
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.time_usec, 5000u);
+  EXPECT_EQ(got.tick, 7u);
+  EXPECT_EQ(got.x[7], 0.0f);
+  EXPECT_TRUE(std::isnan(got.poi_u[0]) && std::isnan(got.poi_v[7]));
+  EXPECT_EQ(got.plan_dt, 0.0625f);
+  EXPECT_EQ(got.total_us, 1500.0f);
+  EXPECT_EQ(got.fallback_reasons, 0);
+  EXPECT_EQ(got.qp_iterations, 0);
+  EXPECT_EQ(got.operator_mode, 0);
+  EXPECT_EQ(got.source, 0);
+  EXPECT_EQ(got.solver_status, 0);
+  EXPECT_EQ(got.solver_layer, 0);
+  EXPECT_EQ(got.plan_points, 0);
+
+  // Only plan_points zero: one byte goes.
+  PampcTelemetry partly = noPlan;
+  partly.solver_layer = 2;
+  bytes = encodeOne(enc, partly);
+  EXPECT_EQ(bytes[1], 196u);
+  frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  got.plan_points = 9;
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.solver_layer, 2);
+  EXPECT_EQ(got.plan_points, 0);
+
+  // A default message (operator_mode 255: the modes are off, zeros after it): 193 bytes.
+  bytes = encodeOne(enc, PampcTelemetry{});
+  EXPECT_EQ(bytes[1], 193u);
+  frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.operator_mode, 255);
+  EXPECT_EQ(got.total_us, 0.0f);
+  EXPECT_EQ(got.plan_points, 0);
+  EXPECT_EQ(parser.stats().crc_errors, 0u);
+}
+
+TEST(MavlinkParser, FindsTelemetryFramesAmongTheOthersInOneStream) {
+  Encoder enc(1, 1);
+  std::vector<std::uint8_t> stream;
+  auto add = [&](const std::vector<std::uint8_t>& f) { stream.insert(stream.end(), f.begin(), f.end()); };
+  PampcTelemetry t;
+  t.plan_points = 8;
+  add(encodeOne(enc, Heartbeat{}));
+  add(encodeOne(enc, t));
+  stream.push_back(0xFD);  // a false start byte
+  add(encodeOne(enc, PampcPoi{}));
+  add(encodeOne(enc, PampcTelemetry{}));
+  add(encodeOne(enc, StatusText{}));
+  Parser parser;
+  const auto frames = parseAll(parser, stream);
+  ASSERT_EQ(frames.size(), 5u);
+  const std::uint32_t ids[] = {0, 44101, 44100, 44101, 253};
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_EQ(frames[i].msgid, ids[i]);
+  EXPECT_EQ(frames[1].wire_length, 197u);
+}
+
 TEST(MavlinkParser, EncodingAndParsingAllocateNothing) {
   Encoder enc(1, 1);
   Parser parser;

@@ -1,7 +1,7 @@
 // Cross-check of our MAVLink v2 codec against an independent implementation: node-mavlink with
 // the message classes of mavlink-mappings (generated from the official XML), and, for our own
-// PAMPC_POI, a class built from hal/linux/mavlink/pampc.xml by mavlink-mappings-gen (which also
-// computes its CRC_EXTRA).
+// messages (every message of hal/linux/mavlink/pampc.xml: PAMPC_POI, PAMPC_TELEMETRY), classes
+// built from that XML with mavlink-mappings-gen's parser (which also computes their CRC_EXTRA).
 //   (a) our encoder's bytes (written by mavlink_crosscheck_tool) -> node-mavlink decodes ->
 //       every field equals the reference value below;
 //   (b) node-mavlink encodes the same reference messages -> our decoder parses -> every field
@@ -75,6 +75,30 @@ const ref = [
   [22, { param_id: 'PAMPC_MAX_THRUST', param_value: f32(19.62), param_type: 9, param_count: 42, param_index: 7 }],
   [22, { param_id: 'PAMPC_OP_MODES', param_value: 1, param_type: 6, param_count: 42, param_index: 41 }],
   [23, { target_system: 1, target_component: 191, param_id: 'PAMPC_HOVER_THR', param_value: 0.4375, param_type: 9 }],
+  // PAMPC_TELEMETRY (ours, pampc.xml). A full plan: a distinct value in every array element, the
+  // point of interest behind the camera (NaN) at one plan point in poi_u and another in poi_v;
+  // plan_points (the last byte) is non-zero, so all 197 bytes go out ...
+  [44101, {
+    time_usec: 9876543210987n, tick: 123456,
+    x: [1.25, 1.75, 2.25, 2.75, 3.25, 3.75, 4.25, 4.75],
+    y: [-0.375, -0.625, -0.875, -1.125, -1.375, -1.625, -1.875, -2.125],
+    z: [-3.0625, -3.1875, -3.3125, -3.4375, -3.5625, -3.6875, -3.8125, -3.9375],
+    poi_u: [12.5, 28.5, 44.5, 60.5, 76.5, NaN, 108.5, 124.5],
+    poi_v: [-7.75, 1.25, 10.25, 19.25, 28.25, 37.25, NaN, 55.25],
+    plan_dt: 0.125, feedback_us: 321.5, prepare_us: 1234.25, total_us: 1789.75,
+    fallback_reasons: 0x0105, qp_iterations: 17, operator_mode: 4, source: 1, solver_status: 2,
+    solver_layer: 3, plan_points: 8,
+  }],
+  // ... and a tick without a plan yet: positions zero, no point of interest (NaN everywhere),
+  // timings set, everything after total_us zero: the payload truncates to 188 bytes.
+  [44101, {
+    time_usec: 5000n, tick: 7,
+    x: Array(8).fill(0), y: Array(8).fill(0), z: Array(8).fill(0),
+    poi_u: Array(8).fill(NaN), poi_v: Array(8).fill(NaN),
+    plan_dt: 0.0625, feedback_us: 250.5, prepare_us: 0, total_us: 1500,
+    fallback_reasons: 0, qp_iterations: 0, operator_mode: 0, source: 0, solver_status: 0,
+    solver_layer: 0, plan_points: 0,
+  }],
 ];
 const refIds = ref.map(([id]) => id);
 // The C++ side computes the covariances in float: i-th = 0.001f * float(i+1) rounded to float.
@@ -82,7 +106,11 @@ for (const k of ['pose_covariance', 'velocity_covariance']) ref[1][1][k] = ref[1
 
 const camel = (s) => s.replace(/_([a-z])/g, (_, c) => c.toUpperCase());
 
+// NaN (a float field's "none") equals NaN and nothing else; our decoder prints it as "NaN"
+// (JSON has no NaN). Its bits are checked by the byte-for-byte comparison (c).
+const isNaNValue = (v) => (typeof v === 'number' && Number.isNaN(v)) || v === 'NaN';
 function equalValue(a, b) {
+  if (isNaNValue(a) || isNaNValue(b)) return isNaNValue(a) && isNaNValue(b);
   if (typeof a === 'string' || typeof b === 'string') return a === b;
   if (typeof a === 'bigint' || typeof b === 'bigint') return BigInt(a) === BigInt(b);
   if (typeof b === 'number' && !Number.isInteger(b)) return f32(a) === f32(b);
@@ -102,38 +130,49 @@ function compare(label, fields, expected) {
   }
 }
 
-// ---- PAMPC_POI class from our XML, by mavlink-mappings-gen ----
-async function poiClass() {
+// ---- our own messages: one class per message of pampc.xml, by mavlink-mappings-gen ----
+// The XML's field list as mavlink-mappings-gen parses it (names, types, element and array sizes,
+// extensions) and its CRC_EXTRA (def.magic); the wire order is the one MAVLink defines: base fields
+// sorted by element size (an array by its element's size), largest first, stable with respect to
+// the XML order, then the extension fields in XML order.
+async function dialectClasses() {
   const xml = fs.readFileSync(xmlPath, 'utf8');
   const { messageDefs } = await new gen.XmlDataSource().parse(xml);
-  const def = messageDefs.find((m) => m.source.name === 'PAMPC_POI');
-  if (!def) throw new Error('PAMPC_POI not in ' + xmlPath);
-  // Wire order: base fields sorted by element size (stable), then extensions in XML order.
-  const base = def.fields.filter((f) => !f.extension).sort((a, b) => b.fieldSize - a.fieldSize);
-  const ext = def.fields.filter((f) => f.extension);
-  let offset = 0;
-  const fields = [...base, ...ext].map((f) => {
-    const type = f.arrayLength ? f.itemType + '[]' : f.fieldType;
-    const pf = new MavLinkPacketField(f.source.name, f.name, offset, f.extension, f.fieldSize, type, f.units, f.arrayLength || undefined);
-    offset += f.size;
-    return pf;
-  });
-  class PampcPoi extends MavLinkData {}
-  PampcPoi.MSG_ID = Number(def.id);
-  PampcPoi.MSG_NAME = 'PAMPC_POI';
-  PampcPoi.PAYLOAD_LENGTH = offset;
-  PampcPoi.MAGIC_NUMBER = def.magic;
-  PampcPoi.FIELDS = fields;
-  return PampcPoi;
+  if (!messageDefs.length) throw new Error('no message in ' + xmlPath);
+  const out = {};
+  for (const def of messageDefs) {
+    // Array.prototype.sort is stable (ECMAScript 2019).
+    const base = def.fields.filter((f) => !f.extension).sort((a, b) => b.fieldSize - a.fieldSize);
+    const ext = def.fields.filter((f) => f.extension);
+    let offset = 0;
+    const fields = [...base, ...ext].map((f) => {
+      const type = f.arrayLength ? f.itemType + '[]' : f.fieldType;
+      const pf = new MavLinkPacketField(f.source.name, f.name, offset, f.extension, f.fieldSize, type, f.units, f.arrayLength || undefined);
+      offset += f.size;
+      return pf;
+    });
+    if (offset !== def.payloadLength) throw new Error(`${def.source.name}: fields ${offset} bytes, generator ${def.payloadLength}`);
+    const clazz = class extends MavLinkData {};
+    Object.defineProperty(clazz, 'name', { value: def.name });
+    clazz.MSG_ID = Number(def.id);
+    clazz.MSG_NAME = def.source.name;
+    clazz.PAYLOAD_LENGTH = offset;
+    clazz.MAGIC_NUMBER = def.magic;
+    clazz.FIELDS = fields;
+    if (out[clazz.MSG_ID]) throw new Error(`${xmlPath}: id ${clazz.MSG_ID} twice`);
+    out[clazz.MSG_ID] = clazz;
+  }
+  return out;
 }
 
-function classes(Poi) {
+function classes(own) {
   return {
-    0: minimal.Heartbeat, 331: common.Odometry, 82: common.SetAttitudeTarget, 44100: Poi,
+    0: minimal.Heartbeat, 331: common.Odometry, 82: common.SetAttitudeTarget,
     84: common.SetPositionTargetLocalNed, 76: common.CommandLong, 77: common.CommandAck,
     253: common.StatusText,
     20: common.ParamRequestRead, 21: common.ParamRequestList, 22: common.ParamValue,
     23: common.ParamSet,
+    ...own,
   };
 }
 
@@ -159,11 +198,16 @@ function toSnakeFields(data, clazz) {
 }
 
 async function main() {
-  const Poi = await poiClass();
-  console.log(`PAMPC_POI: id ${Poi.MSG_ID}, CRC_EXTRA ${Poi.MAGIC_NUMBER} (mavlink-mappings-gen from ${path.basename(xmlPath)})`);
-  const cls = classes(Poi);
-  const magic = { ...mav.MSG_ID_MAGIC_NUMBER, 44100: Poi.MAGIC_NUMBER };
-  for (const id of Object.keys(cls).map(Number).filter((id) => id !== 44100)) {
+  const own = await dialectClasses();
+  const cls = classes(own);
+  const magic = { ...mav.MSG_ID_MAGIC_NUMBER };
+  for (const [id, clazz] of Object.entries(own)) {
+    if (mav.MSG_ID_MAGIC_NUMBER[id] !== undefined) fail(`${clazz.MSG_NAME}: id ${id} is taken by mavlink-mappings`);
+    magic[id] = clazz.MAGIC_NUMBER;
+    console.log(`${clazz.MSG_NAME}: id ${id}, CRC_EXTRA ${clazz.MAGIC_NUMBER}, payload ${clazz.PAYLOAD_LENGTH} ` +
+                `(mavlink-mappings-gen from ${path.basename(xmlPath)})`);
+  }
+  for (const id of Object.keys(cls).map(Number).filter((id) => !own[id])) {
     console.log(`${cls[id].MSG_NAME}: id ${id}, CRC_EXTRA ${cls[id].MAGIC_NUMBER}, payload ${cls[id].PAYLOAD_LENGTH} (mavlink-mappings)`);
   }
 
@@ -180,6 +224,9 @@ async function main() {
     const minNode = clazz.FIELDS.filter((f) => !f.extension).reduce((n, f) => n + f.size * (f.length || 1), 0);
     if (m.min_length !== minNode) fail(`${clazz.MSG_NAME}: our base payload length ${m.min_length}, node ${minNode}`);
   }
+
+  // Every message the cross-check covers has at least one reference frame.
+  for (const id of clsIds) if (!refIds.includes(id)) fail(`${cls[id].MSG_NAME}: no reference frame`);
 
   // (a) our bytes -> node
   const oursPath = path.join(work, 'ours.bin');
@@ -245,9 +292,9 @@ async function main() {
     console.error(`FAIL: ${failures} mismatch(es) between our codec and node-mavlink`);
     process.exit(1);
   }
-  console.log('OK: HEARTBEAT, ODOMETRY, SET_ATTITUDE_TARGET, PAMPC_POI, SET_POSITION_TARGET_LOCAL_NED, ' +
-              'COMMAND_LONG, COMMAND_ACK, STATUSTEXT, PARAM_REQUEST_READ, PARAM_REQUEST_LIST, PARAM_VALUE, ' +
-              'PARAM_SET agree field for field in both directions, byte for byte, and in CRC_EXTRA and lengths');
+  const names = Object.keys(cls).map(Number).sort((a, b) => a - b).map((id) => cls[id].MSG_NAME);
+  console.log(`OK: ${names.join(', ')} agree field for field in both directions, byte for byte, ` +
+              'and in CRC_EXTRA and lengths');
 }
 
 main().catch((e) => { console.error('FAIL: ' + (e && e.stack || e)); process.exit(1); });

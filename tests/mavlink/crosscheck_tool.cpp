@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "hal/linux/mavlink/frame.hpp"
@@ -174,9 +175,59 @@ PampcPoi refPoi() {
   return m;
 }
 
+// PAMPC_TELEMETRY (ours, pampc.xml); values as in crosscheck.js. A full plan with a distinct
+// value in every array element and one NaN (the point behind the camera) in poi_u and in poi_v ...
+PampcTelemetry refTelemetryFull() {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  PampcTelemetry m;
+  m.time_usec = 9876543210987ull;
+  m.tick = 123456u;
+  const float x[] = {1.25f, 1.75f, 2.25f, 2.75f, 3.25f, 3.75f, 4.25f, 4.75f};
+  const float y[] = {-0.375f, -0.625f, -0.875f, -1.125f, -1.375f, -1.625f, -1.875f, -2.125f};
+  const float z[] = {-3.0625f, -3.1875f, -3.3125f, -3.4375f, -3.5625f, -3.6875f, -3.8125f, -3.9375f};
+  const float u[] = {12.5f, 28.5f, 44.5f, 60.5f, 76.5f, nan, 108.5f, 124.5f};
+  const float v[] = {-7.75f, 1.25f, 10.25f, 19.25f, 28.25f, 37.25f, nan, 55.25f};
+  for (int i = 0; i < kTelemetryPlanPoints; ++i) {
+    m.x[i] = x[i]; m.y[i] = y[i]; m.z[i] = z[i]; m.poi_u[i] = u[i]; m.poi_v[i] = v[i];
+  }
+  m.plan_dt = 0.125f;
+  m.feedback_us = 321.5f; m.prepare_us = 1234.25f; m.total_us = 1789.75f;
+  m.fallback_reasons = 0x0105; m.qp_iterations = 17;
+  m.operator_mode = 4; m.source = 1; m.solver_status = 2; m.solver_layer = 3; m.plan_points = 8;
+  return m;
+}
+
+// ... and a tick without a plan: positions zero, no point (NaN), everything after total_us zero
+// (the payload truncates to 188 bytes).
+PampcTelemetry refTelemetryNoPlan() {
+  PampcTelemetry m;
+  m.time_usec = 5000ull;
+  m.tick = 7u;
+  for (int i = 0; i < kTelemetryPlanPoints; ++i) {
+    m.poi_u[i] = std::numeric_limits<float>::quiet_NaN();
+    m.poi_v[i] = std::numeric_limits<float>::quiet_NaN();
+  }
+  m.plan_dt = 0.0625f;
+  m.feedback_us = 250.5f; m.prepare_us = 0.0f; m.total_us = 1500.0f;
+  m.operator_mode = 0; m.source = 0; m.solver_status = 0; m.solver_layer = 0; m.plan_points = 0;
+  return m;
+}
+
+// A float as JSON: NaN (which JSON lacks) as the string "NaN"; the script compares it NaN-aware.
+void printFloat(float v) {
+  if (std::isnan(v)) {
+    std::printf("\"NaN\"");
+  } else {
+    std::printf("%.9g", double(v));
+  }
+}
+
 void printFloats(const float* v, int n) {
   std::printf("[");
-  for (int i = 0; i < n; ++i) std::printf("%s%.9g", i ? "," : "", double(v[i]));
+  for (int i = 0; i < n; ++i) {
+    if (i) std::printf(",");
+    printFloat(v[i]);
+  }
   std::printf("]");
 }
 
@@ -201,7 +252,7 @@ void print(const Frame& f) {
               f.sysid, f.compid, f.seq);
   Heartbeat hb; Odometry od; SetAttitudeTarget sp; PampcPoi poi;
   SetPositionTargetLocalNed pt; CommandLong cl; CommandAck ack; StatusText st;
-  ParamRequestRead rr; ParamRequestList rl; ParamValue pv; ParamSet ps;
+  ParamRequestRead rr; ParamRequestList rl; ParamValue pv; ParamSet ps; PampcTelemetry tm;
   if (decode(f, hb)) {
     std::printf("\"custom_mode\":%" PRIu32 ",\"type\":%u,\"autopilot\":%u,\"base_mode\":%u,"
                 "\"system_status\":%u,\"mavlink_version\":%u",
@@ -275,6 +326,25 @@ void print(const Frame& f) {
                 double(ps.param_value), ps.target_system, ps.target_component);
     printJsonText(ps.param_id, kParamIdLength);
     std::printf(",\"param_type\":%u", ps.param_type);
+  } else if (decode(f, tm)) {
+    std::printf("\"time_usec\":\"%" PRIu64 "\",\"tick\":%" PRIu32, tm.time_usec, tm.tick);
+    const struct { const char* name; const float* v; } arrays[] = {
+        {"x", tm.x}, {"y", tm.y}, {"z", tm.z}, {"poi_u", tm.poi_u}, {"poi_v", tm.poi_v}};
+    for (const auto& a : arrays) {
+      std::printf(",\"%s\":", a.name);
+      printFloats(a.v, kTelemetryPlanPoints);
+    }
+    const struct { const char* name; float v; } scalars[] = {
+        {"plan_dt", tm.plan_dt}, {"feedback_us", tm.feedback_us}, {"prepare_us", tm.prepare_us},
+        {"total_us", tm.total_us}};
+    for (const auto& s : scalars) {
+      std::printf(",\"%s\":", s.name);
+      printFloat(s.v);
+    }
+    std::printf(",\"fallback_reasons\":%u,\"qp_iterations\":%u,\"operator_mode\":%u,\"source\":%u,"
+                "\"solver_status\":%u,\"solver_layer\":%u,\"plan_points\":%u",
+                tm.fallback_reasons, tm.qp_iterations, tm.operator_mode, tm.source, tm.solver_status,
+                tm.solver_layer, tm.plan_points);
   }
   std::printf("}}\n");
 }
@@ -324,6 +394,8 @@ int main(int argc, char** argv) {
     add(enc.encode(refParamValueFull(), buf, sizeof buf));
     add(enc.encode(refParamValueShort(), buf, sizeof buf));
     add(enc.encode(refParamSet(), buf, sizeof buf));
+    add(enc.encode(refTelemetryFull(), buf, sizeof buf));
+    add(enc.encode(refTelemetryNoPlan(), buf, sizeof buf));
     std::FILE* f = std::fopen(argv[2], "wb");
     if (!f || std::fwrite(out.data(), 1, out.size(), f) != out.size()) return 1;
     std::fclose(f);

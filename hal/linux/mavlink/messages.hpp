@@ -13,8 +13,9 @@
 // (HEARTBEAT 50, SET_ATTITUDE_TARGET 49, ODOMETRY 91, SET_POSITION_TARGET_LOCAL_NED 143,
 // COMMAND_LONG 152, COMMAND_ACK 143, STATUSTEXT 83, PARAM_REQUEST_READ 214, PARAM_REQUEST_LIST
 // 159, PARAM_VALUE 220, PARAM_SET 168), so a reordered or misspelt field fails
-// the build. The project's own PAMPC_POI message has no official constant; its CRC_EXTRA is
-// checked at test time against node's mavlink-mappings-gen run on hal/linux/mavlink/pampc.xml.
+// the build. The project's own PAMPC_POI and PAMPC_TELEMETRY messages have no official constant;
+// their CRC_EXTRA is checked at test time against node's mavlink-mappings-gen run on
+// hal/linux/mavlink/pampc.xml (and pinned here by the values it gave, 204 and 129).
 //
 // Heap-free, exception-free: pack/unpack write to / read from caller-owned buffers.
 #pragma once
