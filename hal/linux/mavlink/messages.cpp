@@ -25,6 +25,8 @@ constexpr MessageInfo kKnown[] = {
     infoOf(kPampcPoiDef.id, kPampcPoiDef.crcExtra(), kPampcPoiDef.minLength(), kPampcPoiDef.maxLength()),
     infoOf(kPampcTelemetryDef.id, kPampcTelemetryDef.crcExtra(), kPampcTelemetryDef.minLength(),
            kPampcTelemetryDef.maxLength()),
+    infoOf(kPampcTrajectoryDef.id, kPampcTrajectoryDef.crcExtra(), kPampcTrajectoryDef.minLength(),
+           kPampcTrajectoryDef.maxLength()),
     infoOf(kSetPositionTargetLocalNedDef.id, kSetPositionTargetLocalNedDef.crcExtra(),
            kSetPositionTargetLocalNedDef.minLength(), kSetPositionTargetLocalNedDef.maxLength()),
     infoOf(kCommandLongDef.id, kCommandLongDef.crcExtra(), kCommandLongDef.minLength(), kCommandLongDef.maxLength()),
@@ -230,6 +232,39 @@ void unpack(const std::uint8_t* p, PampcTelemetry& m) {
   m.solver_status = wire::getU8(p, kOff<D, 15>);
   m.solver_layer = wire::getU8(p, kOff<D, 16>);
   m.plan_points = wire::getU8(p, kOff<D, 17>);
+}
+
+// ---- PAMPC_TRAJECTORY
+std::size_t pack(const PampcTrajectory& m, std::uint8_t* p) {
+  constexpr const auto& D = kPampcTrajectoryDef;
+  putF32Array(p, kOff<D, 0>, m.x, kTrajectoryPoints);
+  putF32Array(p, kOff<D, 1>, m.y, kTrajectoryPoints);
+  putF32Array(p, kOff<D, 2>, m.z, kTrajectoryPoints);
+  putF32Array(p, kOff<D, 3>, m.heading, kTrajectoryPoints);
+  wire::putF32(p, kOff<D, 4>, m.speed);
+  wire::putF32(p, kOff<D, 5>, m.radius);
+  wire::putF32(p, kOff<D, 6>, m.laps);
+  wire::putU8(p, kOff<D, 7>, m.target_system);
+  wire::putU8(p, kOff<D, 8>, m.target_component);
+  wire::putU8(p, kOff<D, 9>, m.kind);
+  wire::putU8(p, kOff<D, 10>, m.count);
+  wire::putU8(p, kOff<D, 11>, m.yaw_mode);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, PampcTrajectory& m) {
+  constexpr const auto& D = kPampcTrajectoryDef;
+  getF32Array(p, kOff<D, 0>, m.x, kTrajectoryPoints);
+  getF32Array(p, kOff<D, 1>, m.y, kTrajectoryPoints);
+  getF32Array(p, kOff<D, 2>, m.z, kTrajectoryPoints);
+  getF32Array(p, kOff<D, 3>, m.heading, kTrajectoryPoints);
+  m.speed = wire::getF32(p, kOff<D, 4>);
+  m.radius = wire::getF32(p, kOff<D, 5>);
+  m.laps = wire::getF32(p, kOff<D, 6>);
+  m.target_system = wire::getU8(p, kOff<D, 7>);
+  m.target_component = wire::getU8(p, kOff<D, 8>);
+  m.kind = wire::getU8(p, kOff<D, 9>);
+  m.count = wire::getU8(p, kOff<D, 10>);
+  m.yaw_mode = wire::getU8(p, kOff<D, 11>);
 }
 
 // ---- SET_POSITION_TARGET_LOCAL_NED

@@ -475,6 +475,46 @@ constexpr MessageDef<18> kPampcTelemetryDef{"PAMPC_TELEMETRY", 44101, {
     {"uint8_t", "plan_points", 1, 0, false},
 }};
 
+// ---- PAMPC_TRAJECTORY (44102), the project's own: a trajectory for the operator modes -------
+// From the ground station (issue 13; docs/px4-offboard.md), flown from hold or goal:
+//   kind 1 (circle): centre (x[0], y[0], z[0]) LOCAL_NED, radius, laps, speed (the top speed of
+//     a smooth rest-to-rest run around it, starting and ending at the point east of the centre);
+//     yaw_mode 0: face the centre, 1: along the path.
+//   kind 2 (waypoints): count points (x[i], y[i], z[i]) LOCAL_NED with heading[i] (rad,
+//     clockwise from north; NaN: keep), flown as rest-to-rest moves at speed, in order.
+constexpr int kTrajectoryPoints = 8;
+constexpr std::uint8_t kTrajectoryKindCircle = 1;
+constexpr std::uint8_t kTrajectoryKindWaypoints = 2;
+
+struct PampcTrajectory {
+  float x[kTrajectoryPoints] = {};        // m, north
+  float y[kTrajectoryPoints] = {};        // m, east
+  float z[kTrajectoryPoints] = {};        // m, down
+  float heading[kTrajectoryPoints] = {};  // rad, clockwise from north; NaN: keep
+  float speed = 0.0f;                     // m/s
+  float radius = 0.0f;                    // m (circle)
+  float laps = 0.0f;                      // (circle)
+  std::uint8_t target_system = 1;
+  std::uint8_t target_component = 191;
+  std::uint8_t kind = 0;                  // kTrajectoryKind*
+  std::uint8_t count = 0;                 // waypoints used
+  std::uint8_t yaw_mode = 0;              // circle: 0 face the centre, 1 along the path
+};
+constexpr MessageDef<12> kPampcTrajectoryDef{"PAMPC_TRAJECTORY", 44102, {
+    {"float", "x", 4, kTrajectoryPoints, false},
+    {"float", "y", 4, kTrajectoryPoints, false},
+    {"float", "z", 4, kTrajectoryPoints, false},
+    {"float", "heading", 4, kTrajectoryPoints, false},
+    {"float", "speed", 4, 0, false},
+    {"float", "radius", 4, 0, false},
+    {"float", "laps", 4, 0, false},
+    {"uint8_t", "target_system", 1, 0, false},
+    {"uint8_t", "target_component", 1, 0, false},
+    {"uint8_t", "kind", 1, 0, false},
+    {"uint8_t", "count", 1, 0, false},
+    {"uint8_t", "yaw_mode", 1, 0, false},
+}};
+
 // Official CRC_EXTRA values (mavlink/mavlink generated C headers, MAVLINK_MSG_ID_*_CRC) and
 // payload lengths; a mismatch means the field table above is wrong.
 static_assert(kHeartbeatDef.crcExtra() == 50, "HEARTBEAT field table");
@@ -489,6 +529,9 @@ static_assert(kOdometryDef.minLength() == 230 && kOdometryDef.maxLength() == 233
 static_assert(kPampcPoiDef.maxLength() == 36, "PAMPC_POI length");
 // PAMPC_TELEMETRY: 129, as mavlink-mappings-gen computes it from pampc.xml (the cross-check).
 static_assert(kPampcTelemetryDef.crcExtra() == 129, "PAMPC_TELEMETRY field table (see pampc.xml)");
+// PAMPC_TRAJECTORY: 102 computed from the table (cross-checked against mavlink-mappings-gen).
+static_assert(kPampcTrajectoryDef.crcExtra() == 102, "PAMPC_TRAJECTORY field table (see pampc.xml)");
+static_assert(kPampcTrajectoryDef.maxLength() == 145 && kPampcTrajectoryDef.minLength() == 145, "PAMPC_TRAJECTORY length");
 static_assert(kPampcTelemetryDef.maxLength() == 197 && kPampcTelemetryDef.minLength() == 197, "PAMPC_TELEMETRY length");
 // common.xml messages of the operator link (issue 13): CRC_EXTRA as in mavlink/mavlink's
 // generated C headers (MAVLINK_MSG_ID_<NAME>_CRC) and as mavlink-mappings has them (test
@@ -537,6 +580,7 @@ std::size_t pack(const SetAttitudeTarget& m, std::uint8_t* payload);
 std::size_t pack(const Odometry& m, std::uint8_t* payload);
 std::size_t pack(const PampcPoi& m, std::uint8_t* payload);
 std::size_t pack(const PampcTelemetry& m, std::uint8_t* payload);
+std::size_t pack(const PampcTrajectory& m, std::uint8_t* payload);
 std::size_t pack(const SetPositionTargetLocalNed& m, std::uint8_t* payload);
 std::size_t pack(const CommandLong& m, std::uint8_t* payload);
 std::size_t pack(const CommandAck& m, std::uint8_t* payload);
@@ -550,6 +594,7 @@ void unpack(const std::uint8_t* payload, SetAttitudeTarget& m);
 void unpack(const std::uint8_t* payload, Odometry& m);
 void unpack(const std::uint8_t* payload, PampcPoi& m);
 void unpack(const std::uint8_t* payload, PampcTelemetry& m);
+void unpack(const std::uint8_t* payload, PampcTrajectory& m);
 void unpack(const std::uint8_t* payload, SetPositionTargetLocalNed& m);
 void unpack(const std::uint8_t* payload, CommandLong& m);
 void unpack(const std::uint8_t* payload, CommandAck& m);
@@ -565,6 +610,7 @@ template <> struct MessageTraits<SetAttitudeTarget> { static constexpr const aut
 template <> struct MessageTraits<Odometry> { static constexpr const auto& def = kOdometryDef; };
 template <> struct MessageTraits<PampcPoi> { static constexpr const auto& def = kPampcPoiDef; };
 template <> struct MessageTraits<PampcTelemetry> { static constexpr const auto& def = kPampcTelemetryDef; };
+template <> struct MessageTraits<PampcTrajectory> { static constexpr const auto& def = kPampcTrajectoryDef; };
 template <> struct MessageTraits<SetPositionTargetLocalNed> { static constexpr const auto& def = kSetPositionTargetLocalNedDef; };
 template <> struct MessageTraits<CommandLong> { static constexpr const auto& def = kCommandLongDef; };
 template <> struct MessageTraits<CommandAck> { static constexpr const auto& def = kCommandAckDef; };

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The project's own MAVLink messages (dialect "pampc"). Message id range: 44100-44101 is claimed by
+<!-- The project's own MAVLink messages (dialect "pampc"). Message id range: 44100-44102 is claimed by
      no dialect of mavlink/mavlink (common 0-299 / 300-10000, uAvionix 10001-10999,
      ardupilotmega 11000-11999, icarous 42000-42999, storm32 60000-60049).
      The codec (hal/linux/mavlink/messages.hpp) hard-codes the same field tables; the test
@@ -50,6 +50,21 @@
       <field type="uint8_t" name="solver_status">Status of the feedback (firmware/common/status.hpp).</field>
       <field type="uint8_t" name="solver_layer">Where that status was decided (StatusLayer).</field>
       <field type="uint8_t" name="plan_points">Valid plan points (0: no plan yet).</field>
+    </message>
+    <message id="44102" name="PAMPC_TRAJECTORY">
+      <description>A trajectory for the operator modes, from the ground station: a circle (kind 1: centre in x[0], y[0], z[0], radius, laps, top speed; starts and ends east of the centre at rest; yaw_mode 0 faces the centre, 1 along the path) or waypoints (kind 2: count points with their headings, flown as rest-to-rest moves at speed).</description>
+      <field type="float[8]" name="x" units="m">North (LOCAL_NED): the circle's centre in x[0], or the waypoints.</field>
+      <field type="float[8]" name="y" units="m">East.</field>
+      <field type="float[8]" name="z" units="m">Down.</field>
+      <field type="float[8]" name="heading" units="rad">Heading at each waypoint, clockwise from north; NaN: keep the heading.</field>
+      <field type="float" name="speed" units="m/s">Top speed.</field>
+      <field type="float" name="radius" units="m">Radius of the circle.</field>
+      <field type="float" name="laps">Laps of the circle.</field>
+      <field type="uint8_t" name="target_system">System ID of the board.</field>
+      <field type="uint8_t" name="target_component">Component ID of the board.</field>
+      <field type="uint8_t" name="kind">1: circle, 2: waypoints.</field>
+      <field type="uint8_t" name="count">Waypoints used (kind 2), 1..8.</field>
+      <field type="uint8_t" name="yaw_mode">Circle: 0 face the centre, 1 along the path.</field>
     </message>
   </messages>
 </mavlink>
