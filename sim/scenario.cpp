@@ -387,7 +387,9 @@ Scenario fromNode(const YAML::Node& root) {
     r.readVec<3>("collision_half_extents_m", v.collision_half_extents_m);
     r.read("mass_error", v.mass_error);
     r.readVec<3>("rate_ki_1_s2", v.rate_ki_1_s2);
+    r.read("actuation_delay_s", v.actuation_delay_s);
     r.finish();
+    require(v.actuation_delay_s >= 0 && v.actuation_delay_s <= 0.2, "'vehicle.actuation_delay_s' must lie in [0, 0.2]");
     require(v.rate_ki_1_s2.minCoeff() >= 0, "'vehicle.rate_ki_1_s2' must be >= 0");
     require(v.mass_kg > 0 && v.thrust_to_weight > 1.0, "'vehicle.mass_kg' > 0 and 'vehicle.thrust_to_weight' > 1 required");
     require(v.arm_length_m > 0 && v.motor_time_constant_s >= 0 && v.inertia_kg_m2.minCoeff() > 0,

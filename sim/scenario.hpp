@@ -93,6 +93,10 @@ struct VehicleSpec {
   // integral gain of the body-rate loop that stands in for the flight controller's (1/s^2 per
   // axis, firmware/control/body_rate_controller.hpp; 0 = proportional only, the default)
   Eigen::Vector3d rate_ki_1_s2{0, 0, 0};
+  // a command sent at a control tick reaches the body-rate loop this much later (s): the link
+  // to the flight controller and its own delay. 0 = at once through the app's own rate loop
+  // (the shipped flights); > 0: the rate loop flies the command of that long ago
+  double actuation_delay_s = 0.0;
 };
 
 struct VioSpec {

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -208,6 +209,14 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
   std::vector<char> est_jump_done(sc.faults.size(), 0);
   std::uint8_t vio_reset_counter = 0;  // the estimate's reset_counter (vio_reset faults)
   bool lost = false, crashed = false;
+  // vehicle.actuation_delay_s > 0: each sent command reaches the rate loop this much later
+  // (queued by the time it takes effect); the rate loop then runs here on the delayed command
+  // instead of in the app's rateTick (which always flies the newest one). Before the first
+  // delayed command arrives the rate loop flies the default (idle) RateCommand.
+  const double actuation_delay_s = sc.vehicle.actuation_delay_s;
+  std::deque<std::pair<double, RateCommand<S>>> command_queue;
+  RateCommand<S> delayed_command{};
+  std::uint64_t commands_queued = 0;
   double last_progress_wall = 0;
   bool progress_printed = false;
 
@@ -423,13 +432,27 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
       if ((k - std::lround(pending_t / dt)) * dt > kBoardBudget_s) flight->reportOverrun();
       pending_step = -1;
     }
+    if (actuation_delay_s > 0 && commands.count != commands_queued) {  // sent at this step
+      command_queue.emplace_back(t + actuation_delay_s, commands.last);
+      commands_queued = commands.count;
+    }
     if (k % rate_div == 0) {
       hal::GyroSample<S> g;
       g.stamp_s = static_cast<S>(t);
       g.rate_rad_s = vio.gyro(x).cast<S>();
       g.valid = true;
       gyro.latest = g;
-      flight->rateTick(static_cast<S>(t), static_cast<S>(rate_dt));
+      if (actuation_delay_s > 0) {
+        while (!command_queue.empty() && command_queue.front().first <= t + 1e-9) {
+          delayed_command = command_queue.front().second;
+          command_queue.pop_front();
+        }
+        motors.last = flight->rateLoop().update(delayed_command, g.rate_rad_s, static_cast<S>(rate_dt));
+        motors.last.stamp_s = static_cast<S>(t);
+        ++motors.count;
+      } else {
+        flight->rateTick(static_cast<S>(t), static_cast<S>(rate_dt));
+      }
       std::array<double, 4> th{};
       for (int i = 0; i < 4; ++i) th[i] = static_cast<double>(motors.last.thrust_n[i]);
       if (motors.count > 0) world.setMotorCommands(th);

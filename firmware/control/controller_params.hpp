@@ -56,9 +56,25 @@ struct ControllerParams {
 
   S gravity_m_s2 = S(9.81);  // the hover thrust (m/s^2) of the mass-normalised model
 
-  // Latency compensation: the estimate is predicted forward over this time with the model and
-  // the planned inputs before it is embedded (s). 0 = off.
+  // Latency compensation, latency_mode 0 (constant): the estimate is predicted forward over this
+  // time with the model and the last command held before it is embedded, and node 0 stands for
+  // the tick's time plus this (s). 0 = off. Must be 0 with latency_mode 1.
   S latency_compensation_s = S(0.0);
+  // How the estimate is brought to the time the command acts (latency_prediction.hpp):
+  //   0 = constant: latency_compensation_s as above, whatever the estimate's age (default: the
+  //       behaviour every shipped flight was tuned with);
+  //   1 = from the time of validity: the estimate (stamp_s = its time of validity, controller
+  //       clock) is predicted from its stamp to t_now + actuation_delay_s, the time the tick's
+  //       command takes effect, with the commands in effect over that interval (each sent one
+  //       acts actuation_delay_s after its tick); the horizon is clamped to
+  //       [0, estimate_stale_timeout_s + actuation_delay_s]; node 0 stands for t_now +
+  //       actuation_delay_s, in feedback and in prepare alike.
+  int latency_mode = 0;
+  // latency_mode 1: from the tick's time t_now (the time given to feedback) to the moment its
+  // command acts on the vehicle (s): the feedback's compute, the link to the flight controller
+  // and its own delay, all of it. Configured, not measured: the firmware reads no clock, and
+  // prepare() must place node 0 before the next feedback has run.
+  S actuation_delay_s = S(0.0);
   // When no usable point of interest arrives, the last usable one (a world point: it stays where
   // it was when the features left the image) keeps the perception terms for this long after its
   // stamp, so the controller can bring it back into view (s). 0 = drop the terms at once.
@@ -135,6 +151,8 @@ inline constexpr ValueRange kControllerRanges[] = {
     PAMPC_RANGE_FLAG("perception_weight_unit"),     // 0 normalised, 1 pixel
     PAMPC_RANGE_ABOVE("gravity_m_s2", 0),           // and below max_thrust / 1.05
     PAMPC_RANGE_AT_LEAST("latency_compensation_s", 0),  // s; and <= dt_s
+    PAMPC_RANGE_FLAG("latency_mode"),               // 0 constant, 1 from the time of validity
+    PAMPC_RANGE_CLOSED("actuation_delay_s", 0, 0.1),  // s
     PAMPC_RANGE_CLOSED("poi_hold_s", 0, 10),        // s
     PAMPC_RANGE_LEFT_OPEN("poi_stale_timeout_s", 0, 10),  // s
     PAMPC_RANGE_LEFT_OPEN("estimate_stale_timeout_s", 0, 1),  // s
@@ -170,7 +188,8 @@ inline const ValueRange* findControllerRange(const char* name) {
 // integrator_substeps, gravity_m_s2, disturbance_observer (0 / 1), warm_start_time_shift (0 / 1),
 // disturbance_time_constant_s,
 // disturbance_max_m_s2, disturbance_max_rate_m_s3,
-// latency_compensation_s, poi_hold_s, poi_stale_timeout_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
+// latency_compensation_s, latency_mode (0 constant / 1 from the time of validity),
+// actuation_delay_s, poi_hold_s, poi_stale_timeout_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
 // estimate_quaternion_norm_tolerance, init_max_iterations, init_tolerance,
 // hover_hold.attitude_gain_1_s, hover_hold.velocity_gain_1_s,
 // hover_hold.max_tilt_rad, hover_hold.max_bodyrate_rad_s; components p_B_C.x|y|z and
@@ -197,6 +216,7 @@ S* scalarSlot(ControllerParams<S>& p, const char* name) {
       {"control_period_s", &p.control_period_s},
       {"gravity_m_s2", &p.gravity_m_s2},
       {"latency_compensation_s", &p.latency_compensation_s},
+      {"actuation_delay_s", &p.actuation_delay_s},
       {"poi_hold_s", &p.poi_hold_s},
       {"poi_stale_timeout_s", &p.poi_stale_timeout_s},
       {"estimate_stale_timeout_s", &p.estimate_stale_timeout_s},
@@ -252,6 +272,10 @@ Status setParameter(ControllerParams<S>& p, const char* name, double value) {
     p.perception_weight_unit = static_cast<int>(value);
     return Status::kOk;
   }
+  if (std::strcmp(name, "latency_mode") == 0) {
+    p.latency_mode = static_cast<int>(value);
+    return Status::kOk;
+  }
   if (std::strcmp(name, "integrator_substeps") == 0) {
     p.integrator_substeps = static_cast<int>(value);
     return Status::kOk;
@@ -292,6 +316,10 @@ bool getParameter(const ControllerParams<S>& p, const char* name, double* value)
   }
   if (std::strcmp(name, "perception_weight_unit") == 0) {
     *value = static_cast<double>(p.perception_weight_unit);
+    return true;
+  }
+  if (std::strcmp(name, "latency_mode") == 0) {
+    *value = static_cast<double>(p.latency_mode);
     return true;
   }
   if (std::strcmp(name, "integrator_substeps") == 0) {
@@ -372,7 +400,7 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
                        c.cx_px, c.cy_px, c.fov_margin_px, c.fov_band_px, c.fov_reach_deg, b.min_thrust, b.max_thrust, b.max_bodyrate_xy,
                        b.max_bodyrate_z, b.max_velocity, b.velocity_slack_weight, c.fx, c.fy,
                        c.min_depth_m, p.horizon_s, p.dt_s, p.control_period_s, p.gravity_m_s2,
-                       p.latency_compensation_s, p.poi_hold_s, p.poi_stale_timeout_s, p.estimate_stale_timeout_s,
+                       p.latency_compensation_s, p.actuation_delay_s, p.poi_hold_s, p.poi_stale_timeout_s, p.estimate_stale_timeout_s,
                        p.shifted_solution_max_age_s, p.estimate_quaternion_norm_tolerance,
                        p.init_tolerance, p.disturbance.time_constant_s, p.disturbance.max_accel_m_s2,
                        p.disturbance.max_rate_m_s3, h.attitude_gain_1_s,
@@ -442,6 +470,11 @@ Status validate(const ControllerParams<S>& p, int n_max, const char** reason) {
   }
   if (p.latency_compensation_s > p.dt_s) {
     *why = "latency_compensation_s must lie in [0, dt_s]";
+    return Status::kInvalidArgument;
+  }
+  if (p.latency_mode == 1 && p.latency_compensation_s != S(0)) {
+    // the two would not add up: mode 1 measures the estimate's age instead of assuming one
+    *why = "latency_compensation_s must be 0 with latency_mode 1 (the prediction runs from the estimate's stamp)";
     return Status::kInvalidArgument;
   }
   if (p.shifted_solution_max_age_s > p.horizon_s) {

@@ -7,13 +7,21 @@
 //   ctrl.prepare(t_now);                                   // linearise for the next tick
 //
 // feedback(): checks the estimate (finite, valid, fresh, |q| ~ 1), brings its quaternion into
-//   the hemisphere of the solver's node 0, optionally predicts it forward over
-//   latency_compensation_s with the model and the last command, and solves the prepared QP.
-//   The point of interest given here enters the QP prepared right after (RTI: one tick later).
+//   the hemisphere of the solver's node 0, predicts it to the time node 0 stands for (below),
+//   and solves the prepared QP. The point of interest given here enters the QP prepared right
+//   after (RTI: one tick later).
 // prepare(t): shifts the solution by round(control_period_s / dt_s) nodes (0 at 100 Hz with
 //   dt = 0.1 s: the last solution is already the best warm start), samples the references and
-//   the point(s) of interest at the next tick's node times t + control_period_s
-//   (+ latency_compensation_s) + i dt, and linearises.
+//   the point(s) of interest at the next tick's node times t + control_period_s + offset + i dt,
+//   and linearises.
+// Latency (latency_prediction.hpp), the offset of node 0 from the tick's time:
+//   latency_mode 0: offset = latency_compensation_s; the estimate is predicted over that time
+//     with the last command held, whatever its age (0 = no prediction; the default).
+//   latency_mode 1: offset = actuation_delay_s (node 0 = the time the tick's command takes
+//     effect); the estimate is predicted from its stamp to t_now + actuation_delay_s with the
+//     commands in effect over that interval (a command acts actuation_delay_s after its tick).
+//     prepare() needs no guess of the next estimate's age: node 0's time depends on the tick's
+//     time and the configured delay only; the age enters the prediction in feedback.
 //
 // Fallback (bits of FallbackReason in the command, counted in ControllerCounters):
 //   solver failure, estimate non-finite / invalid / stale, a non-finite reference (refused, but
@@ -166,8 +174,15 @@ class PampcController {
   // The tick's points (poi_memory.hpp), counted when perception is on.
   void storePoi(const Poi& points, S stamp_s, S t_now_s);
 
-  // References and points of interest at the node times t0 + latency + i dt.
+  // References and points of interest at the node times t0 + nodeOffset() + i dt.
   void updateNodes(S t_tick_s);
+  // The time node 0 stands for after the tick's time (latency_mode 0: latency_compensation_s;
+  // 1: actuation_delay_s, the time the tick's command takes effect).
+  S nodeOffset() const {
+    return params_.latency_mode == 1 ? params_.actuation_delay_s : params_.latency_compensation_s;
+  }
+  // The estimate x (stamped stamp_s) brought to the time node 0 stands for (the file comment).
+  void compensateLatency(State& x, S stamp_s, S t_now_s) const;
   // Every node's reference: a hover at x's position and attitude (the fallback of initialise()).
   void holdPoseAtEveryNode(const State& x);
 
@@ -246,6 +261,10 @@ class PampcController {
 
   S last_thrust_ = S(9.81);  // the last command (latency prediction)
   Vec3<S> last_rates_ = Vec3<S>::Zero();
+  // The commands sent, each with the time it takes effect (t_now + actuation_delay_s): the
+  // inputs of latency_mode 1's prediction. 16 ticks cover 0.16 s at 100 Hz; the prediction
+  // holds the oldest one before that.
+  CommandHistory<S, 16> sent_;
   DisturbanceTracking<S> disturbance_;       // offset-free tracking
   std::uint8_t estimate_reset_counter_ = 0;  // reset_counter of the last usable estimate
 
@@ -332,6 +351,10 @@ Status PampcController<S, N_MAX, K_MAX>::initialise(const StateEstimate<S>& est)
   needs_reinit_ = false;
   last_thrust_ = hoverInput()[0];
   last_rates_.setZero();
+  // The history starts with the hover input the initialisation assumes, in effect from as far
+  // back as a prediction may reach (the history holds the oldest command before its first entry)
+  sent_.clear();
+  (void)sent_.push(t0 - (params_.estimate_stale_timeout_s + params_.actuation_delay_s), hoverInput());
   return Status::kOk;
 }
 
@@ -387,7 +410,27 @@ RateCommand<S> PampcController<S, N_MAX, K_MAX>::feedbackPoints(const StateEstim
   countCommand(counters_, cmd.source, reasons, edge);
   last_thrust_ = cmd.thrust_m_s2;
   last_rates_ = cmd.bodyrate_rad_s;
+  if (std::isfinite(t_now_s)) {
+    Input u;
+    u << last_thrust_, last_rates_;
+    (void)sent_.push(t_now_s + params_.actuation_delay_s, u);  // finite: the output edge saw to it
+  }
   return cmd;
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::compensateLatency(State& x, S stamp_s, S t_now_s) const {
+  if (params_.latency_mode != 1) {
+    if (params_.latency_compensation_s > S(0)) predictForward(x, params_.latency_compensation_s);
+    return;
+  }
+  const S t_effect_s = t_now_s + params_.actuation_delay_s;
+  const S h = latencyPredictionHorizon(t_now_s, stamp_s, params_.actuation_delay_s,
+                                       params_.estimate_stale_timeout_s + params_.actuation_delay_s);
+  if (!(h > S(0))) return;
+  Input held;
+  held << last_thrust_, last_rates_;
+  (void)predictWithCommandHistory(ocp_.model(), sent_, held, t_effect_s - h, t_effect_s, x);
 }
 
 template <typename S, int N_MAX, int K_MAX>
@@ -399,7 +442,7 @@ bool PampcController<S, N_MAX, K_MAX>::flyPampc(const StateEstimate<S>& est, Sta
   x_hat.template segment<4>(sx::kQuat) = quat::alignHemisphere<S>(
       x_hat.template segment<4>(sx::kQuat), solver_.state(0).template segment<4>(sx::kQuat));
   observeDisturbance(x_hat, est.stamp_s);
-  if (params_.latency_compensation_s > S(0)) predictForward(x_hat, params_.latency_compensation_s);
+  compensateLatency(x_hat, est.stamp_s, t_now_s);
   if (inject_failure_) {
     solver_status = Status::kNonFiniteResult;
     cmd.status_layer = StatusLayer::kController;
@@ -464,7 +507,7 @@ template <typename S, int N_MAX, int K_MAX>
 void PampcController<S, N_MAX, K_MAX>::updateNodes(S t_tick_s) {
   const int n = ::pampc::horizonNodes(params_);
   const S dt = params_.dt_s;
-  const S t0 = t_tick_s + params_.latency_compensation_s;
+  const S t0 = t_tick_s + nodeOffset();
   const bool have_solution = solver_.isInitialised() && solver_.horizonNodes() >= n;
   for (int i = 0; i <= n; ++i) {
     const S t_i = t0 + S(i) * dt;

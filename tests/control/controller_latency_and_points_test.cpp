@@ -1,4 +1,5 @@
-// PampcController features with no other test: latency compensation (latency_compensation_s)
+// PampcController features with no other test: latency compensation (latency_compensation_s;
+// latency_mode 1, from the time of validity)
 // and K weighted points of interest (feedbackPoints with K_MAX = 2), on the model.
 #include <gtest/gtest.h>
 
@@ -6,6 +7,7 @@
 #include <cstdio>
 #include <deque>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "firmware/control/pampc_controller.hpp"
@@ -192,6 +194,109 @@ TEST(PampcControllerLatency, CompensationReducesTrackingErrorWhenThePlantActs30m
     EXPECT_LT(f->final_error_m, 0.1);
   }
   EXPECT_LT(rmsToShiftedIdeal(on, ideal, 3), rmsToShiftedIdeal(off, ideal, 3));
+}
+
+// latency_mode 1 (from the time of validity), actuation delay 20 ms, estimates 30 ms old: the
+// command equals the command of a second controller fed the estimate predicted by the test to
+// the time the command takes effect (stamped there: nothing left to predict), with the commands
+// in effect over the 50 ms (each of the first controller's commands acts 20 ms after its tick;
+// before the first, the hover input of the initialisation). The node times are the same in
+// both (t + actuation_delay_s), so the equality pins the prediction: its interval and inputs.
+TEST(PampcControllerLatency, FromTheTimeOfValidityCommandEqualsTheCommandForTheStatePredictedWithTheCommandsInEffect) {
+  const S age_s = 0.03, delay_s = 0.02;
+  ControllerParams<S> p;
+  p.perception_enabled = false;
+  p.disturbance_observer = false;  // fed different estimates by construction
+  p.latency_mode = 1;
+  p.actuation_delay_s = delay_s;
+  auto a = std::make_unique<Controller1>();
+  auto b = std::make_unique<Controller1>();
+  const char* why = nullptr;
+  ASSERT_EQ(a->configure(p, &why), Status::kOk) << why;
+  ASSERT_EQ(b->configure(p, &why), Status::kOk) << why;
+  test::ModelPlant<S> plant(Vec3<S>(0, 0, 1));
+  plant.x.segment<3>(sx::kVel) = Vec3<S>(1, 0, 0);
+  const Vec3<S> goal(2, 0, 1);
+  a->setHoverReference(goal, 0, false);
+  b->setHoverReference(goal, 0, false);
+  S t = 5;
+  ASSERT_EQ(a->initialise(plant.estimate(t)), Status::kOk);
+  ASSERT_EQ(b->initialise(plant.estimate(t)), Status::kOk);
+  RateCommand<S> hover;
+  hover.thrust_m_s2 = p.gravity_m_s2;
+  std::vector<std::pair<S, RateCommand<S>>> sent;  // (takes effect at, command)
+  const auto inEffect = [&](S tau) {
+    RateCommand<S> c = hover;
+    for (const auto& e : sent)
+      if (e.first <= tau + 1e-12) c = e.second;
+    return c;
+  };
+  PoiMeasurement<S> no_poi;
+  double max_diff = 0, max_rate = 0;
+  for (int k = 0; k < 20; ++k) {
+    StateEstimate<S> est = plant.estimate(t);
+    est.stamp_s = t - age_s;  // the controller only sees the stamp: the equality is algebraic
+    StateEstimate<S> ahead = est;
+    // 1 ms pieces: every command's effect time is on the grid
+    for (int m = 0; m < 50; ++m) {
+      const S tau = est.stamp_s + 0.001 * m;
+      ahead.x = predictIndependently(ahead.x, inEffect(tau + 0.0005), 0.001);
+    }
+    ahead.stamp_s = t + delay_s;
+    const RateCommand<S> ca = a->feedback(est, no_poi, t);
+    const RateCommand<S> cb = b->feedback(ahead, no_poi, t);
+    ASSERT_EQ(ca.source, CommandSource::kPampc);
+    ASSERT_EQ(cb.source, CommandSource::kPampc);
+    max_diff = std::fmax(max_diff, std::fabs(ca.thrust_m_s2 - cb.thrust_m_s2));
+    max_diff = std::fmax(max_diff, (ca.bodyrate_rad_s - cb.bodyrate_rad_s).cwiseAbs().maxCoeff());
+    max_rate = std::fmax(max_rate, ca.bodyrate_rad_s.cwiseAbs().maxCoeff());
+    EXPECT_TRUE(isUsable(a->prepare(t)));
+    EXPECT_TRUE(isUsable(b->prepare(t)));
+    sent.emplace_back(t + delay_s, ca);
+    plant.step(ca, 0.01);
+    t += 0.01;
+  }
+  std::printf("[ figures  ] time of validity, 30 ms age + 20 ms delay: max |command difference| "
+              "%.2e over 20 ticks (max |body rate| %.3f rad/s)\n", max_diff, max_rate);
+  EXPECT_GT(max_rate, 0.05);
+  EXPECT_LT(max_diff, 1e-5);
+}
+
+// Stamps the prediction cannot use: one at or after the time the command takes effect predicts
+// nothing (the command equals that for the same estimate stamped at the effect time); a NaN
+// stamp is a non-finite estimate (the gate's answer: fallback, no solve).
+TEST(PampcControllerLatency, FromTheTimeOfValidityAFutureStampPredictsNothingAndANanStampFallsBack) {
+  ControllerParams<S> p;
+  p.perception_enabled = false;
+  p.disturbance_observer = false;
+  p.latency_mode = 1;
+  p.actuation_delay_s = 0.02;
+  const char* why = nullptr;
+  test::ModelPlant<S> plant(Vec3<S>(0, 0, 1));
+  plant.x.segment<3>(sx::kVel) = Vec3<S>(1, 0, 0);
+  const S t = 5;
+  PoiMeasurement<S> no_poi;
+  RateCommand<S> c[2];
+  const S stamps[2] = {t + 0.04, t + 0.02};  // within the stale timeout (0.05) of the gate
+  for (int i = 0; i < 2; ++i) {
+    auto ctrl = std::make_unique<Controller1>();
+    ASSERT_EQ(ctrl->configure(p, &why), Status::kOk) << why;
+    ctrl->setHoverReference(Vec3<S>(2, 0, 1), 0, false);
+    ASSERT_EQ(ctrl->initialise(plant.estimate(t)), Status::kOk);
+    StateEstimate<S> est = plant.estimate(t);
+    est.stamp_s = stamps[i];
+    c[i] = ctrl->feedback(est, no_poi, t);
+    ASSERT_EQ(c[i].source, CommandSource::kPampc);
+    if (i == 0) {  // and then a NaN stamp
+      est.stamp_s = std::nan("");
+      const RateCommand<S> n = ctrl->feedback(est, no_poi, t + 0.01);
+      EXPECT_NE(n.source, CommandSource::kPampc);
+      EXPECT_NE(n.fallback_reasons & kFallbackEstimateNonFinite, 0);
+      EXPECT_TRUE(std::isfinite(n.thrust_m_s2) && n.bodyrate_rad_s.allFinite());
+    }
+  }
+  EXPECT_EQ(c[0].thrust_m_s2, c[1].thrust_m_s2);
+  EXPECT_EQ(c[0].bodyrate_rad_s, c[1].bodyrate_rad_s);
 }
 
 // --- 2. K = 2 weighted points of interest -------------------------------------------------

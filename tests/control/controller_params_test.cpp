@@ -275,6 +275,56 @@ TYPED_TEST(ControllerParamsTest, RefusesBadTimingAndFallbackSettings) {
   }
 }
 
+// latency_mode and actuation_delay_s: by name, their ranges, and the one relation.
+TYPED_TEST(ControllerParamsTest, LatencyModeAndActuationDelayAreCheckedAndNamedWhenRefused) {
+  using S = TypeParam;
+  {
+    ControllerParams<S> p;
+    EXPECT_EQ(p.latency_mode, 0);  // constant compensation (off): the shipped behaviour
+    EXPECT_EQ(p.actuation_delay_s, S(0));
+    ASSERT_EQ(setParameter(p, "latency_mode", 1.0), Status::kOk);
+    ASSERT_EQ(setParameter(p, "actuation_delay_s", 0.02), Status::kOk);
+    double v = -1;
+    ASSERT_TRUE(getParameter(p, "latency_mode", &v));
+    EXPECT_EQ(v, 1.0);
+    ASSERT_TRUE(getParameter(p, "actuation_delay_s", &v));
+    EXPECT_NEAR(v, 0.02, 1e-7);
+    const char* why = nullptr;
+    EXPECT_EQ(validate(p, &why), Status::kOk) << why;
+    p.actuation_delay_s = S(0.1);  // the bound itself is in range
+    EXPECT_EQ(validate(p, &why), Status::kOk) << why;
+  }
+  {  // a switch: the setter refuses anything but 0 / 1, validate() too
+    ControllerParams<S> p;
+    EXPECT_EQ(setParameter(p, "latency_mode", 2.0), Status::kInvalidArgument);
+    EXPECT_EQ(setParameter(p, "latency_mode", 0.5), Status::kInvalidArgument);
+    EXPECT_EQ(p.latency_mode, 0);
+    p.latency_mode = 2;
+    expectRefused(p, Status::kInvalidArgument, "latency_mode must be 0 or 1");
+    p.latency_mode = -1;
+    expectRefused(p, Status::kInvalidArgument, "latency_mode");
+  }
+  {
+    ControllerParams<S> p;
+    p.actuation_delay_s = S(-0.001);
+    expectRefused(p, Status::kInvalidArgument, "actuation_delay_s must lie in [0, 0.1]");
+    p.actuation_delay_s = S(0.11);
+    expectRefused(p, Status::kInvalidArgument, "actuation_delay_s must lie in [0, 0.1]");
+    p.actuation_delay_s = std::numeric_limits<S>::quiet_NaN();
+    expectRefused(p, Status::kNonFiniteInput, "NaN");
+    EXPECT_EQ(setParameter(p, "actuation_delay_s", std::nan("")), Status::kNonFiniteInput);
+  }
+  {  // mode 1 measures the age: a constant on top would be counted twice
+    ControllerParams<S> p;
+    p.latency_mode = 1;
+    p.latency_compensation_s = S(0.02);
+    expectRefused(p, Status::kInvalidArgument, "latency_compensation_s must be 0 with latency_mode 1");
+    p.latency_mode = 0;  // mode 0 flies it
+    const char* why = nullptr;
+    EXPECT_EQ(validate(p, &why), Status::kOk) << why;
+  }
+}
+
 TYPED_TEST(ControllerParamsTest, SetsEveryDesignNameAndReadsItBack) {
   using S = TypeParam;
   ControllerParams<S> p;

@@ -324,6 +324,99 @@ TYPED_TEST(ControllerPolicies, PredictionWithTheInputHeldIsExactForAFreeFallAndA
   EXPECT_EQ(x, before);  // a prediction that is not finite is not taken
 }
 
+// latency_mode 1's horizon: from the stamp to the time the command takes effect, clamped.
+TYPED_TEST(ControllerPolicies, LatencyHorizonRunsFromTheStampToTheEffectAndHasADefinedAnswerForBadStamps) {
+  using S = TypeParam;
+  const S t = S(10), d = S(0.02), bound = S(0.07);  // bound: stale timeout 0.05 + delay
+  const S tol = S(1e-5);
+  EXPECT_NEAR(latencyPredictionHorizon(t, S(9.97), d, bound), S(0.05), tol);  // 30 ms old + 20 ms
+  EXPECT_NEAR(latencyPredictionHorizon(t, t, d, bound), d, tol);              // fresh: the delay only
+  EXPECT_NEAR(latencyPredictionHorizon(t, S(9.97), S(0), bound), S(0.03), tol);  // no delay: the age
+  // a stamp in the future: past the time the command takes effect predicts nothing; between
+  // t_now and that time, the rest of the way
+  EXPECT_EQ(latencyPredictionHorizon(t, S(11), d, bound), S(0));
+  EXPECT_EQ(latencyPredictionHorizon(t, t + d, d, bound), S(0));
+  EXPECT_NEAR(latencyPredictionHorizon(t, S(10.005), d, bound), S(0.015), tol);
+  // too old: no further than the bound
+  EXPECT_EQ(latencyPredictionHorizon(t, S(9), d, bound), bound);
+  EXPECT_EQ(latencyPredictionHorizon(t, -std::numeric_limits<S>::infinity(), d, bound), S(0));
+  // not finite: nothing
+  EXPECT_EQ(latencyPredictionHorizon(t, nan<S>(), d, bound), S(0));
+  EXPECT_EQ(latencyPredictionHorizon(t, std::numeric_limits<S>::infinity(), d, bound), S(0));
+  EXPECT_EQ(latencyPredictionHorizon(nan<S>(), S(9.97), d, bound), S(0));
+  EXPECT_EQ(latencyPredictionHorizon(t, S(9.97), nan<S>(), bound), S(0));
+  EXPECT_EQ(latencyPredictionHorizon(t, S(9.97), d, nan<S>()), S(0));
+  EXPECT_EQ(latencyPredictionHorizon(t, S(9.97), d, S(-1)), S(0));
+}
+
+TYPED_TEST(ControllerPolicies, CommandHistoryKnowsWhichCommandActsWhenAndDropsTheOldest) {
+  using S = TypeParam;
+  using U = Vec<S, kNu>;
+  const U fallback = U::Constant(S(-1));
+  CommandHistory<S, 4> h;
+  S next = S(0);
+  EXPECT_EQ(h.inputAt(S(1), fallback, &next), fallback);  // empty: the fallback
+  EXPECT_TRUE(std::isinf(next));
+  for (int i = 0; i < 6; ++i) EXPECT_TRUE(h.push(S(1) + S(0.01) * S(i), U::Constant(S(i))));
+  ASSERT_EQ(h.size(), 4);  // 0 and 1 dropped: 2..5 at 1.02 ... 1.05
+  EXPECT_NEAR(h.time(0), S(1.02), S(1e-6));
+  EXPECT_EQ(h.inputAt(S(1.0), fallback, &next), U::Constant(S(2)));  // before the oldest: the oldest
+  EXPECT_NEAR(next, S(1.03), S(1e-6));
+  EXPECT_EQ(h.inputAt(S(1.035), fallback, &next), U::Constant(S(3)));
+  EXPECT_NEAR(next, S(1.04), S(1e-6));
+  EXPECT_EQ(h.inputAt(S(1.04), fallback, &next), U::Constant(S(4)));  // takes effect at its time
+  EXPECT_EQ(h.inputAt(S(2), fallback, &next), U::Constant(S(5)));
+  EXPECT_TRUE(std::isinf(next));
+  // refused: earlier than the newest, non-finite time or input; the history is unchanged
+  EXPECT_FALSE(h.push(S(1.0), U::Zero()));
+  EXPECT_FALSE(h.push(nan<S>(), U::Zero()));
+  U bad = U::Zero();
+  bad[su::kThrust] = nan<S>();
+  EXPECT_FALSE(h.push(S(3), bad));
+  EXPECT_EQ(h.size(), 4);
+  EXPECT_EQ(h.inputAt(S(5), fallback, nullptr), U::Constant(S(5)));
+  h.clear();
+  EXPECT_EQ(h.size(), 0);
+}
+
+// The prediction over the commands in effect is the prediction with each held over its piece.
+TYPED_TEST(ControllerPolicies, PredictionOverTheCommandHistoryHoldsEachCommandOverItsInterval) {
+  using S = TypeParam;
+  const QuadrotorDynamics<S> model;
+  Vec<S, kNu> hover, climb, off;
+  hover << model.gravity_m_s2, S(0), S(0), S(0);
+  climb << model.gravity_m_s2 + S(2), S(0.3), S(0), S(0);
+  off << S(0), S(0), S(0), S(0);
+  CommandHistory<S, 8> h;
+  ASSERT_TRUE(h.push(S(4.99), hover));
+  ASSERT_TRUE(h.push(S(5.00), climb));
+  ASSERT_TRUE(h.push(S(5.02), off));
+  Vec<S, kNx> x = levelEstimateAt(S(0)).x;
+  x[sx::kVel] = S(1);
+  // from 4.995 to 5.035: hover 5 ms, climb 20 ms, off 15 ms
+  Vec<S, kNx> expected = x;
+  ASSERT_TRUE(predictWithInputHeld(model, hover, S(0.005), expected));
+  ASSERT_TRUE(predictWithInputHeld(model, climb, S(0.02), expected));
+  ASSERT_TRUE(predictWithInputHeld(model, off, S(0.015), expected));
+  Vec<S, kNx> got = x;
+  ASSERT_TRUE(predictWithCommandHistory(model, h, hover, S(4.995), S(5.035), got));
+  EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), S(1e-5));
+  EXPECT_GT((got - x).cwiseAbs().maxCoeff(), S(1e-3));
+  // empty history: the fallback held
+  const CommandHistory<S, 8> empty;
+  Vec<S, kNx> held = x, ref = x;
+  ASSERT_TRUE(predictWithCommandHistory(model, empty, climb, S(1), S(1.03), held));
+  ASSERT_TRUE(predictWithInputHeld(model, climb, S(0.03), ref));
+  EXPECT_LT((held - ref).cwiseAbs().maxCoeff(), S(1e-6));
+  // a zero interval moves nothing; a backwards or non-finite one is refused and moves nothing
+  Vec<S, kNx> y = x;
+  EXPECT_TRUE(predictWithCommandHistory(model, h, hover, S(5), S(5), y));
+  EXPECT_EQ(y, x);
+  EXPECT_FALSE(predictWithCommandHistory(model, h, hover, S(5.01), S(5), y));
+  EXPECT_FALSE(predictWithCommandHistory(model, h, hover, nan<S>(), S(5), y));
+  EXPECT_EQ(y, x);
+}
+
 // ---- disturbance_tracking.hpp ----
 
 TYPED_TEST(ControllerPolicies, DisturbanceTrackingLearnsWhatThePredictionMissesAndResetsOnAJump) {

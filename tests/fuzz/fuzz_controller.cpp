@@ -58,7 +58,8 @@ const char* const kKeys[] = {"Q_pos_xy",        "Q_perception",   "Q_field_of_vi
                              "fx",              "fov_margin_px",  "dt_s",
                              "horizon_s",       "latency_compensation_s",
                              "estimate_stale_timeout_s", "disturbance_max_m_s2",
-                             "terminal_state_scale",     "velocity_slack_weight"};
+                             "terminal_state_scale",     "velocity_slack_weight",
+                             "latency_mode",             "actuation_delay_s"};
 
 S g_t_s = S(0);  // controller time, carried across inputs like the controller's state
 

@@ -52,6 +52,19 @@ if(PAMPC_SIL_CLOSED_LOOP)
   target_compile_definitions(sil_fault_campaign_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(sil_fault_campaign_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
 endif()
+if(PAMPC_SIL_CLOSED_LOOP)
+  # Latency compensation from the time of validity against none and the constant one, 30 ms of
+  # estimate latency and 20 ms of actuation delay (issue 12; docs/latency.md): a few seconds.
+  add_executable(sil_latency_test latency_test.cpp)
+  target_link_libraries(sil_latency_test PRIVATE pampc_sil_runner GTest::gtest_main)
+  target_compile_definitions(sil_latency_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(sil_latency_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 300)
+  add_executable(sil_latency_float_test latency_test.cpp)
+  target_link_libraries(sil_latency_float_test PRIVATE pampc_sil_runner_float GTest::gtest_main)
+  target_compile_definitions(sil_latency_float_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(sil_latency_float_test DISCOVERY_MODE PRE_TEST TEST_PREFIX "Float."
+                       PROPERTIES TIMEOUT 300)
+endif()
 if(PAMPC_SIL_CLOSED_LOOP AND PAMPC_SIL_EVIDENCE_SUITES)
   # the same claims with the firmware in float, the board's scalar
   add_executable(sil_perception_float_test perception_test.cpp)
