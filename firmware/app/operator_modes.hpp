@@ -24,6 +24,7 @@
 // first usable estimate and "lost" ends when the estimate is usable again.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -57,7 +58,9 @@ struct OperatorConfig {
   S touchdown_time_s = S(0.5);        // ... for this long, with the commanded thrust below
   S touchdown_thrust_ratio = S(0.7);  // this share of the hover thrust (the MPC pushes down)
   S arrive_tolerance_m = S(0.1);      // a move has arrived within this distance after its end
-  S goal_max_distance_m = S(10.0);    // a goal farther from the vehicle is refused
+  S goal_max_distance_m = S(10.0);    // a goal farther from the vehicle is refused (and a
+                                      // waypoint farther from the one before it)
+  S circle_max_accel_m_s2 = S(6.0);   // a circle with speed^2 / radius above this is refused
   S estimate_max_age_s = S(0.1);      // an estimate older than this is not usable
   S estimate_loss_s = S(0.2);         // engaged without a usable estimate this long: lost
   S poi_max_age_s = S(0.2);           // a point of interest older than this is not usable
@@ -81,6 +84,7 @@ inline constexpr ValueRange kOperatorRanges[] = {
     PAMPC_RANGE_CLOSED("touchdown_thrust_ratio", 0.1, 0.95),
     PAMPC_RANGE_CLOSED("arrive_tolerance_m", 0.01, 1),
     PAMPC_RANGE_CLOSED("goal_max_distance_m", 0.1, 100),
+    PAMPC_RANGE_CLOSED("circle_max_accel_m_s2", 0.5, 15),
     PAMPC_RANGE_CLOSED("estimate_max_age_s", 0.005, 1),
     PAMPC_RANGE_CLOSED("estimate_loss_s", 0, 5),
     PAMPC_RANGE_CLOSED("poi_max_age_s", 0.005, 5),
@@ -99,6 +103,7 @@ S* operatorSlot(OperatorConfig<S>& c, const char* key) {
       {"touchdown_margin_m", &c.touchdown_margin_m},   {"touchdown_time_s", &c.touchdown_time_s},
       {"touchdown_thrust_ratio", &c.touchdown_thrust_ratio},
       {"arrive_tolerance_m", &c.arrive_tolerance_m},   {"goal_max_distance_m", &c.goal_max_distance_m},
+      {"circle_max_accel_m_s2", &c.circle_max_accel_m_s2},
       {"estimate_max_age_s", &c.estimate_max_age_s},   {"estimate_loss_s", &c.estimate_loss_s},
       {"poi_max_age_s", &c.poi_max_age_s},             {"poi_loss_hold_s", &c.poi_loss_hold_s},         {"ground_loss_timeout_s", &c.ground_loss_timeout_s},
   };
@@ -147,7 +152,7 @@ enum class ReferenceKind : std::uint8_t { kHover = 0, kMove };
 template <typename S>
 class OperatorModes {
  public:
-  static constexpr int kMoveSamples = 128;
+  static constexpr int kMoveSamples = 256;
 
   Status configure(const OperatorConfig<S>& c, const char** why) {
     const Status s = validate(c, why);
@@ -208,7 +213,8 @@ class OperatorModes {
     const char* unused = nullptr;
     const char** reason = why ? why : &unused;
     const bool engaged_mode = mode_ == OperatorMode::kHold || mode_ == OperatorMode::kTakeoff ||
-                              mode_ == OperatorMode::kGoal || mode_ == OperatorMode::kLand;
+                              mode_ == OperatorMode::kGoal || mode_ == OperatorMode::kLand ||
+                              mode_ == OperatorMode::kTrajectory;
     if (!engaged_mode) {
       *reason = "refused: not engaged (PX4 armed and in offboard, with a usable estimate)";
       return Status::kInvalidArgument;
@@ -266,6 +272,19 @@ class OperatorModes {
         holdAt(in.position_m, referenceYawAt(in.t_s));
         enter(OperatorMode::kHold, "hold requested");
         return Status::kOk;
+      case OperatorRequestKind::kCircle:
+      case OperatorRequestKind::kWaypoints: {
+        if (mode_ != OperatorMode::kHold && mode_ != OperatorMode::kGoal && mode_ != OperatorMode::kTrajectory) {
+          *reason = "trajectory refused: only from hold, goal or trajectory";
+          return Status::kInvalidArgument;
+        }
+        const Status st = r.kind == OperatorRequestKind::kCircle ? startCircle(r, in, reason)
+                                                                 : startWaypoints(r, in, reason);
+        if (st != Status::kOk) return st;
+        if (mode_ != OperatorMode::kGoal && mode_ != OperatorMode::kTrajectory) poi_seen_s_ = in.t_s;
+        enter(OperatorMode::kTrajectory, r.kind == OperatorRequestKind::kCircle ? "circle" : "waypoints");
+        return Status::kOk;
+      }
       case OperatorRequestKind::kNone:
         break;
     }
@@ -323,13 +342,16 @@ class OperatorModes {
     switch (mode_) {
       case OperatorMode::kTakeoff:
       case OperatorMode::kGoal:
-        if (mode_ == OperatorMode::kGoal && config_.poi_loss_hold_s > S(0) &&
+      case OperatorMode::kTrajectory:
+        if (mode_ != OperatorMode::kTakeoff && config_.poi_loss_hold_s > S(0) &&
             in.t_s - poi_seen_s_ >= config_.poi_loss_hold_s) {
           holdAt(in.position_m, referenceYawAt(in.t_s));
           enter(OperatorMode::kHold, "point of interest lost: holding where it is");
         } else if (in.t_s >= move_end_s_ && (in.position_m - move_target_m_).norm() <= config_.arrive_tolerance_m) {
           holdAt(move_target_m_, move_target_yaw_);
-          enter(OperatorMode::kHold, mode_ == OperatorMode::kTakeoff ? "takeoff height reached" : "goal reached");
+          enter(OperatorMode::kHold, mode_ == OperatorMode::kTakeoff ? "takeoff height reached"
+                                     : mode_ == OperatorMode::kGoal  ? "goal reached"
+                                                                     : "trajectory flown");
         }
         break;
       case OperatorMode::kLand: {
@@ -360,7 +382,7 @@ class OperatorModes {
         return;
       }
     }
-    if (mode_ == OperatorMode::kTakeoff || mode_ == OperatorMode::kGoal) {
+    if (mode_ == OperatorMode::kTakeoff || mode_ == OperatorMode::kGoal || mode_ == OperatorMode::kTrajectory) {
       holdAt(in.position_m, referenceYawAt(in.t_s));
       enter(OperatorMode::kHold, "ground link lost: holding where it is");
     }
@@ -388,6 +410,115 @@ class OperatorModes {
     kind_ = ReferenceKind::kMove;
     ++generation_;
     return true;
+  }
+
+  // A circle: a move from the reference in force to the point east of the centre, then laps
+  // counter-clockwise at a smooth trapezoidal speed along the arc, ending at rest where it began.
+  Status startCircle(const OperatorRequest<S>& r, const OperatorTickInputs<S>& in, const char** reason) {
+    if (!r.position_m.allFinite() || !std::isfinite(r.radius_m) || !std::isfinite(r.laps) || !std::isfinite(r.speed_m_s)) {
+      *reason = "circle refused: not finite";
+      return Status::kNonFiniteInput;
+    }
+    if (!(r.radius_m >= S(0.2) && r.radius_m <= S(20)) || !(r.laps > S(0) && r.laps <= S(20)) ||
+        !(r.speed_m_s > S(0) && r.speed_m_s <= S(5))) {
+      *reason = "circle refused: radius must lie in [0.2, 20] m, laps in (0, 20], speed in (0, 5] m/s";
+      return Status::kInvalidArgument;
+    }
+    if (r.speed_m_s * r.speed_m_s / r.radius_m > config_.circle_max_accel_m_s2) {
+      *reason = "circle refused: speed^2 / radius above circle_max_accel_m_s2";
+      return Status::kInvalidArgument;
+    }
+    const Vec3<S> start = r.position_m + Vec3<S>(r.radius_m, S(0), S(0));
+    if ((start - in.position_m).norm() > config_.goal_max_distance_m) {
+      *reason = "circle refused: its start is farther from the vehicle than goal_max_distance_m";
+      return Status::kInvalidArgument;
+    }
+    const S pi = S(3.14159265358979323846);
+    const S yaw_at_start = r.heading == CircleHeading::kFaceCentre ? pi : pi / S(2);  // at theta = 0
+    const int n_in = writeRestToRest(referencePositionAt(in.t_s), referenceYawAt(in.t_s), start, yaw_at_start,
+                                     in.t_s, config_.move, S(0.05), samples_, kMoveSamples / 4);
+    if (n_in < 2) return moveRefused(reason);
+    // keep the heading continuous: the move ended at yaw_at_start + a multiple of 2 pi
+    const S yaw0 = samples_[n_in - 1].yaw_rad - yaw_at_start;
+    const S arc = S(2) * pi * r.laps * r.radius_m;
+    const SmoothTrapezoid<S> profile(r.speed_m_s / arc, config_.move.accel_m_s2 / arc);
+    const S t0 = samples_[n_in - 1].t_s;
+    const S total = profile.duration();
+    const int room = kMoveSamples - n_in + 1;  // the circle's sample 0 is the move's last
+    const S spacing = std::fmax(S(0.05), total / S(room - 1));
+    const int n = std::min(room, 2 + static_cast<int>(total / spacing));
+    for (int i = 0; i < n; ++i) {
+      const S t = (i == n - 1) ? std::fmax(total, S(i) * spacing) : S(i) * spacing;
+      const Progress<S> pr = profile.at(t);
+      const S theta = pr.sigma * S(2) * pi * r.laps;
+      const S w = pr.rate * S(2) * pi * r.laps;    // rad/s
+      const S alpha = pr.accel * S(2) * pi * r.laps;  // rad/s^2
+      const Vec3<S> radial(std::cos(theta), std::sin(theta), S(0)), tangent(-std::sin(theta), std::cos(theta), S(0));
+      TrajectorySample<S>& s = samples_[n_in - 1 + i];
+      s = TrajectorySample<S>{};
+      s.t_s = t0 + t;
+      s.position_m = r.position_m + r.radius_m * radial;
+      s.velocity_m_s = r.radius_m * w * tangent;
+      s.acceleration_m_s2 = r.radius_m * alpha * tangent - r.radius_m * w * w * radial;
+      s.yaw_rad = yaw0 + yaw_at_start + theta;
+    }
+    sample_count_ = n_in - 1 + n;
+    move_end_s_ = samples_[sample_count_ - 1].t_s;
+    move_target_m_ = samples_[sample_count_ - 1].position_m;
+    move_target_yaw_ = samples_[sample_count_ - 1].yaw_rad;
+    kind_ = ReferenceKind::kMove;
+    ++generation_;
+    return Status::kOk;
+  }
+
+  // Waypoints: rest-to-rest moves in order, one trajectory (each move's first sample is the
+  // last one's end).
+  Status startWaypoints(const OperatorRequest<S>& r, const OperatorTickInputs<S>& in, const char** reason) {
+    const int count = r.waypoint_count;
+    if (count < 1 || count > OperatorRequest<S>::kMaxWaypoints) {
+      *reason = "waypoints refused: 1 to 8 waypoints";
+      return Status::kInvalidArgument;
+    }
+    if (!std::isfinite(r.speed_m_s) || !(r.speed_m_s > S(0) && r.speed_m_s <= S(5))) {
+      *reason = "waypoints refused: speed must lie in (0, 5] m/s";
+      return std::isfinite(r.speed_m_s) ? Status::kInvalidArgument : Status::kNonFiniteInput;
+    }
+    Vec3<S> from = in.position_m;
+    for (int i = 0; i < count; ++i) {
+      if (!r.waypoint_m[i].allFinite() || (r.waypoint_use_yaw[i] && !std::isfinite(r.waypoint_yaw_rad[i]))) {
+        *reason = "waypoints refused: not finite";
+        return Status::kNonFiniteInput;
+      }
+      if ((r.waypoint_m[i] - from).norm() > config_.goal_max_distance_m) {
+        *reason = "waypoints refused: a waypoint farther from the one before than goal_max_distance_m";
+        return Status::kInvalidArgument;
+      }
+      from = r.waypoint_m[i];
+    }
+    MoveLimits<S> lim = config_.move;
+    lim.speed_m_s = r.speed_m_s;
+    Vec3<S> p = referencePositionAt(in.t_s);
+    S yaw = referenceYawAt(in.t_s);
+    S t = in.t_s;
+    int used = 0;  // samples written; the next move starts on the last one
+    for (int i = 0; i < count; ++i) {
+      const int offset = used == 0 ? 0 : used - 1;
+      const S yaw_i = r.waypoint_use_yaw[i] ? r.waypoint_yaw_rad[i] : yaw;
+      const int n = writeRestToRest(p, yaw, r.waypoint_m[i], yaw_i, t, lim, S(0.05), samples_ + offset,
+                                    kMoveSamples - offset);
+      if (n < 2) return moveRefused(reason);
+      used = offset + n;
+      p = samples_[used - 1].position_m;
+      yaw = samples_[used - 1].yaw_rad;
+      t = samples_[used - 1].t_s;
+    }
+    sample_count_ = used;
+    move_end_s_ = t;
+    move_target_m_ = p;
+    move_target_yaw_ = yaw;
+    kind_ = ReferenceKind::kMove;
+    ++generation_;
+    return Status::kOk;
   }
 
   Status moveRefused(const char** reason) {

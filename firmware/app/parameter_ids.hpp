@@ -48,7 +48,8 @@ inline constexpr ParamId kParamIds[] = {
     // timing and policies
     {"horizon_s", "horizon_s", false}, {"dt_s", "dt_s", false}, {"control_period_s", "control_period_s", false},
     {"gravity_m_s2", "gravity_m_s2", false}, {"integrator_substeps", "rk4_substeps", false},
-    {"latency_compensation_s", "latency_comp_s", true}, {"poi_hold_s", "poi_hold_s", true},
+    {"latency_compensation_s", "latency_comp_s", true}, {"latency_mode", "latency_mode", true},
+    {"actuation_delay_s", "actuation_delay", true}, {"poi_hold_s", "poi_hold_s", true},
     {"poi_stale_timeout_s", "poi_stale_s", true}, {"estimate_stale_timeout_s", "est_stale_s", true},
     {"shifted_solution_max_age_s", "replay_max_age_s", true},
     {"estimate_quaternion_norm_tolerance", "est_q_norm_tol", true},

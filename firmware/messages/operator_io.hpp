@@ -22,6 +22,7 @@ enum class OperatorMode : std::uint8_t {
   kLanded,       // touched down: idle, nothing streamed, until PX4 disarms or leaves offboard
   kLost,         // the estimate was lost while engaged: idle, nothing streamed (PX4's failsafe
                  // takes over), latched until PX4 leaves offboard
+  kTrajectory,   // flying a circle or waypoints (a sampled trajectory), then hold at its end
 };
 
 constexpr const char* operatorModeName(OperatorMode m) {
@@ -34,24 +35,38 @@ constexpr const char* operatorModeName(OperatorMode m) {
     case OperatorMode::kLand: return "land";
     case OperatorMode::kLanded: return "landed";
     case OperatorMode::kLost: return "lost";
+    case OperatorMode::kTrajectory: return "trajectory";
   }
   return "?";
 }
 
 constexpr bool operatorModeStreams(OperatorMode m) {
   return m == OperatorMode::kReady || m == OperatorMode::kHold || m == OperatorMode::kTakeoff ||
-         m == OperatorMode::kGoal || m == OperatorMode::kLand;
+         m == OperatorMode::kGoal || m == OperatorMode::kLand || m == OperatorMode::kTrajectory;
 }
 
-enum class OperatorRequestKind : std::uint8_t { kNone = 0, kTakeoff, kLand, kHold, kGoal };
+enum class OperatorRequestKind : std::uint8_t { kNone = 0, kTakeoff, kLand, kHold, kGoal, kCircle, kWaypoints };
+
+enum class CircleHeading : std::uint8_t { kFaceCentre = 0, kAlongPath };
 
 template <typename S>
 struct OperatorRequest {
+  static constexpr int kMaxWaypoints = 8;
   OperatorRequestKind kind = OperatorRequestKind::kNone;
-  Vec3<S> position_m = Vec3<S>::Zero();  // kGoal: world ENU
+  Vec3<S> position_m = Vec3<S>::Zero();  // kGoal: world ENU; kCircle: the centre
   S yaw_rad = S(0);                      // kGoal, when use_yaw: ENU yaw
   bool use_yaw = false;                  // false: keep the heading in force
   std::uint16_t link_command = 0;        // the link's id of the request (MAVLink command), echoed
+  // kCircle: counter-clockwise seen from above, from and back to the point east of the centre
+  S radius_m = S(0);
+  S laps = S(0);
+  S speed_m_s = S(0);                    // kCircle / kWaypoints: top speed
+  CircleHeading heading = CircleHeading::kFaceCentre;
+  // kWaypoints: flown in order as rest-to-rest moves
+  int waypoint_count = 0;
+  Vec3<S> waypoint_m[kMaxWaypoints] = {};  // world ENU
+  S waypoint_yaw_rad[kMaxWaypoints] = {};  // ENU yaw, when waypoint_use_yaw
+  bool waypoint_use_yaw[kMaxWaypoints] = {};
 };
 
 // The flight controller's mode as its link reports it (PX4's HEARTBEAT).

@@ -123,7 +123,9 @@ TEST(SilCamera, TheFarSideOfABoxIsHiddenByItsNearSide) {
   // the top face for less than the 2 cm occlusion tolerance
   for (const auto& t : f.tracked) {
     const Eigen::Vector3d& p = cam.features()[t.id].p_w;
-    if (p.x() > 2.3 - 1e-9) EXPECT_GT(p.z(), 0.6 - 0.01);
+    if (p.x() > 2.3 - 1e-9) {
+      EXPECT_GT(p.z(), 0.6 - 0.01);
+    }
   }
   EXPECT_TRUE(f.has_centroid);
   EXPECT_LT(f.centroid_w.x(), 2.0);  // seen from the front: the centroid is on the near side
