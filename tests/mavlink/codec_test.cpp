@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "hal/linux/mavlink/frame.hpp"
@@ -1005,6 +1006,265 @@ TEST(MavlinkParser, FindsTelemetryFramesAmongTheOthersInOneStream) {
   const std::uint32_t ids[] = {0, 44101, 44100, 44101, 253};
   for (std::size_t i = 0; i < 5; ++i) EXPECT_EQ(frames[i].msgid, ids[i]);
   EXPECT_EQ(frames[1].wire_length, 197u);
+}
+
+// ---- PAMPC_TRAJECTORY (44102), ours (pampc.xml). CRC_EXTRA 102 and 145 bytes as
+// mavlink-mappings-gen computes them from pampc.xml (MavlinkCrosscheck.AgainstNodeMavlink);
+// offsets by the MAVLink wire order (as the generator's: the float arrays and floats in XML
+// order, then the uint8s).
+
+TEST(MavlinkCrcExtra, PampcTrajectoryHasItsCrcExtraAndLengths) {
+  const MessageInfo* info = findMessage(44102);
+  ASSERT_NE(info, nullptr);
+  EXPECT_EQ(info->crc_extra, 102);
+  EXPECT_EQ(info->min_length, 145);  // no extensions
+  EXPECT_EQ(info->max_length, 145);
+  EXPECT_EQ(kPampcTrajectoryDef.crcExtra(), 102);
+  EXPECT_EQ(kPampcTrajectoryDef.id, 44102u);
+  EXPECT_STREQ(kPampcTrajectoryDef.name, "PAMPC_TRAJECTORY");
+  // The four float[8] enter CRC_EXTRA with their length byte; names and order enter too.
+  MessageDef<12> changed = kPampcTrajectoryDef;
+  changed.fields[3].count = 7;  // heading[7]
+  EXPECT_NE(changed.crcExtra(), 102);
+  changed = kPampcTrajectoryDef;
+  changed.fields[3].name = "yaw";  // heading renamed
+  EXPECT_NE(changed.crcExtra(), 102);
+  changed = kPampcTrajectoryDef;
+  std::swap(changed.fields[9], changed.fields[10]);  // count before kind
+  EXPECT_NE(changed.crcExtra(), 102);
+}
+
+TEST(MavlinkFrame, PampcTrajectoryFieldsSitAtTheirOffsets) {
+  struct Expected { const char* name; std::size_t offset; };
+  const Expected expected[] = {
+      {"x", 0}, {"y", 32}, {"z", 64}, {"heading", 96}, {"speed", 128}, {"radius", 132},
+      {"laps", 136}, {"target_system", 140}, {"target_component", 141}, {"kind", 142},
+      {"count", 143}, {"yaw_mode", 144}};
+  static_assert(sizeof expected / sizeof expected[0] == kPampcTrajectoryDef.kFieldCount, "");
+  for (std::size_t i = 0; i < kPampcTrajectoryDef.kFieldCount; ++i) {
+    SCOPED_TRACE(expected[i].name);
+    EXPECT_STREQ(kPampcTrajectoryDef.fields[i].name, expected[i].name);
+    EXPECT_EQ(kPampcTrajectoryDef.offset(i), expected[i].offset);
+  }
+
+  // pack puts every field there: a distinct bit pattern per float element and per byte.
+  PampcTrajectory m;
+  float* arrays[] = {m.x, m.y, m.z, m.heading};
+  const std::size_t array_offsets[] = {0, 32, 64, 96};
+  auto elementBits = [](std::uint32_t a, std::uint32_t i) { return 0x40000000u | (a << 16) | (i << 8) | 0xA5u; };
+  for (std::uint32_t a = 0; a < 4; ++a) {
+    for (std::uint32_t i = 0; i < kTrajectoryPoints; ++i) arrays[a][i] = bitsFloat(elementBits(a, i));
+  }
+  m.speed = bitsFloat(0x3F000011u);
+  m.radius = bitsFloat(0x40000022u);
+  m.laps = bitsFloat(0x41000033u);
+  m.target_system = 0x61; m.target_component = 0x72; m.kind = 0x83; m.count = 0x94;
+  m.yaw_mode = 0xA5;
+  std::uint8_t p[kMaxPayload]{};
+  ASSERT_EQ(pack(m, p), 145u);
+  for (std::uint32_t a = 0; a < 4; ++a) {
+    for (std::uint32_t i = 0; i < kTrajectoryPoints; ++i) {
+      EXPECT_EQ(le(p, array_offsets[a] + 4 * i, 4), elementBits(a, i)) << "array " << a << " [" << i << "]";
+    }
+  }
+  EXPECT_EQ(le(p, 128, 4), 0x3F000011u);
+  EXPECT_EQ(le(p, 132, 4), 0x40000022u);
+  EXPECT_EQ(le(p, 136, 4), 0x41000033u);
+  EXPECT_EQ(p[140], 0x61); EXPECT_EQ(p[141], 0x72); EXPECT_EQ(p[142], 0x83);
+  EXPECT_EQ(p[143], 0x94); EXPECT_EQ(p[144], 0xA5);
+  for (std::size_t i = 145; i < kMaxPayload; ++i) ASSERT_EQ(p[i], 0) << "pack wrote past 145 at " << i;
+
+  // unpack reads them from there.
+  PampcTrajectory back;
+  unpack(p, back);
+  for (int i = 0; i < kTrajectoryPoints; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(floatBits(back.x[i]), floatBits(m.x[i]));
+    EXPECT_EQ(floatBits(back.y[i]), floatBits(m.y[i]));
+    EXPECT_EQ(floatBits(back.z[i]), floatBits(m.z[i]));
+    EXPECT_EQ(floatBits(back.heading[i]), floatBits(m.heading[i]));
+  }
+  EXPECT_EQ(floatBits(back.speed), 0x3F000011u);
+  EXPECT_EQ(floatBits(back.radius), 0x40000022u);
+  EXPECT_EQ(floatBits(back.laps), 0x41000033u);
+  EXPECT_EQ(back.target_system, 0x61); EXPECT_EQ(back.target_component, 0x72);
+  EXPECT_EQ(back.kind, 0x83); EXPECT_EQ(back.count, 0x94); EXPECT_EQ(back.yaw_mode, 0xA5);
+}
+
+TEST(MavlinkFrame, PampcTrajectoryRoundTripsThroughTheParserWithNanBitsKept) {
+  // Eight waypoints, a distinct value everywhere; "keep the heading" (NaN) at some of them, with
+  // different bits (quiet, negative, with a payload; quiet only: a signalling NaN may be quieted
+  // by a float copy on some ABIs).
+  PampcTrajectory sent;
+  for (int i = 0; i < kTrajectoryPoints; ++i) {
+    sent.x[i] = 0.5f + float(i);
+    sent.y[i] = -0.25f - float(i);
+    sent.z[i] = -1.0625f - 0.0625f * float(i);
+    sent.heading[i] = 0.125f + 0.25f * float(i);
+  }
+  const std::uint32_t nans[] = {0x7FC00000u, 0xFFC00000u, 0x7FC0BEEFu};
+  sent.heading[0] = bitsFloat(nans[0]);
+  sent.heading[3] = bitsFloat(nans[1]);
+  sent.heading[7] = bitsFloat(nans[2]);
+  sent.speed = 0.75f;
+  sent.radius = 0.0f;
+  sent.laps = 0.0f;
+  sent.target_system = 1;
+  sent.target_component = 191;
+  sent.kind = kTrajectoryKindWaypoints;
+  sent.count = 8;
+  sent.yaw_mode = 1;  // the last byte non-zero: no truncation
+
+  Encoder enc(255, 190);
+  const auto bytes = encodeOne(enc, sent);
+  ASSERT_EQ(bytes.size(), kHeaderLength + 145 + kChecksumLength);
+  EXPECT_EQ(bytes[1], 145u);
+  EXPECT_EQ(bytes[7] | (bytes[8] << 8) | (bytes[9] << 16), 44102);
+  EXPECT_EQ(le(bytes.data(), kHeaderLength + 96 + 4 * 0, 4), nans[0]);
+  EXPECT_EQ(le(bytes.data(), kHeaderLength + 96 + 4 * 3, 4), nans[1]);
+  EXPECT_EQ(le(bytes.data(), kHeaderLength + 96 + 4 * 7, 4), nans[2]);
+
+  Parser parser;
+  const auto frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].msgid, 44102u);
+  EXPECT_EQ(frames[0].wire_length, 145u);
+  EXPECT_EQ(frames[0].sysid, 255u);
+  EXPECT_EQ(frames[0].compid, 190u);
+  PampcTrajectory got;
+  ASSERT_TRUE(decode(frames[0], got));
+  for (int i = 0; i < kTrajectoryPoints; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(floatBits(got.x[i]), floatBits(sent.x[i]));
+    EXPECT_EQ(floatBits(got.y[i]), floatBits(sent.y[i]));
+    EXPECT_EQ(floatBits(got.z[i]), floatBits(sent.z[i]));
+    EXPECT_EQ(floatBits(got.heading[i]), floatBits(sent.heading[i]));
+  }
+  EXPECT_TRUE(std::isnan(got.heading[0]) && std::isnan(got.heading[3]) && std::isnan(got.heading[7]));
+  EXPECT_EQ(floatBits(got.heading[3]), 0xFFC00000u);  // the sign of the NaN too
+  EXPECT_EQ(floatBits(got.heading[7]), 0x7FC0BEEFu);  // and its payload
+  EXPECT_EQ(got.heading[1], 0.375f);
+  EXPECT_EQ(got.x[7], 7.5f);
+  EXPECT_EQ(got.z[7], -1.5f);
+  EXPECT_EQ(got.speed, 0.75f);
+  EXPECT_EQ(got.radius, 0.0f);
+  EXPECT_EQ(got.laps, 0.0f);
+  EXPECT_EQ(got.target_system, 1);
+  EXPECT_EQ(got.target_component, 191);
+  EXPECT_EQ(got.kind, kTrajectoryKindWaypoints);
+  EXPECT_EQ(got.count, 8);
+  EXPECT_EQ(got.yaw_mode, 1);
+  // Not another message of the same bytes.
+  PampcTelemetry other;
+  EXPECT_FALSE(decode(frames[0], other));
+  EXPECT_EQ(parser.stats().crc_errors, 0u);
+}
+
+TEST(MavlinkFrame, PampcTrajectoryTruncatesTrailingZerosAndIsRestored) {
+  Encoder enc(255, 190);
+  Parser parser;
+  // Waypoints: yaw_mode (a circle's only) 0 -> the last byte goes (144).
+  PampcTrajectory waypoints;
+  for (int i = 0; i < kTrajectoryPoints; ++i) {
+    waypoints.x[i] = 1.0f + float(i);
+    waypoints.heading[i] = std::nanf("");
+  }
+  waypoints.speed = 0.5f;
+  waypoints.kind = kTrajectoryKindWaypoints;
+  waypoints.count = 8;
+  waypoints.yaw_mode = 0;
+  auto bytes = encodeOne(enc, waypoints);
+  EXPECT_EQ(bytes[1], 144u);
+  auto frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].wire_length, 144u);
+  PampcTrajectory got;
+  got.yaw_mode = 9;
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.count, 8);
+  EXPECT_EQ(got.yaw_mode, 0);
+  EXPECT_TRUE(std::isnan(got.heading[0]) && std::isnan(got.heading[7]));
+  EXPECT_EQ(got.x[7], 8.0f);
+
+  // A circle facing the centre: count and yaw_mode 0 -> the payload ends with kind (143).
+  PampcTrajectory circle;
+  circle.x[0] = -0.5f; circle.y[0] = 0.75f; circle.z[0] = -1.75f;
+  circle.speed = 0.875f; circle.radius = 1.125f; circle.laps = 1.0f;
+  circle.kind = kTrajectoryKindCircle;
+  bytes = encodeOne(enc, circle);
+  EXPECT_EQ(bytes[1], 143u);
+  frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  got.count = 5; got.yaw_mode = 9;
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.kind, kTrajectoryKindCircle);
+  EXPECT_EQ(got.count, 0);
+  EXPECT_EQ(got.yaw_mode, 0);
+  EXPECT_EQ(got.laps, 1.0f);
+  EXPECT_EQ(got.x[0], -0.5f);
+  EXPECT_EQ(got.x[1], 0.0f);  // the waypoints decoded before are overwritten, NaN headings too
+  EXPECT_EQ(floatBits(got.heading[0]), 0u);
+
+  // A default message (to 1 / 191, kind 0): the payload ends with target_component (142).
+  bytes = encodeOne(enc, PampcTrajectory{});
+  EXPECT_EQ(bytes[1], 142u);
+  frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  got.kind = 7;
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.target_system, 1);
+  EXPECT_EQ(got.target_component, 191);
+  EXPECT_EQ(got.kind, 0);
+  EXPECT_EQ(got.speed, 0.0f);
+
+  // Everything zero after x[0] = 1 (0x3F800000, its last byte non-zero): 4 bytes on the wire,
+  // 141 zero bytes restored.
+  PampcTrajectory first;
+  first.x[0] = 1.0f;
+  first.target_system = 0;
+  first.target_component = 0;
+  bytes = encodeOne(enc, first);
+  EXPECT_EQ(bytes[1], 4u);
+  frames = parseAll(parser, bytes);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].wire_length, 4u);
+  got = waypoints;
+  ASSERT_TRUE(decode(frames[0], got));
+  EXPECT_EQ(got.x[0], 1.0f);
+  for (int i = 1; i < kTrajectoryPoints; ++i) EXPECT_EQ(got.x[i], 0.0f) << i;
+  for (int i = 0; i < kTrajectoryPoints; ++i) EXPECT_EQ(floatBits(got.heading[i]), 0u) << i;
+  EXPECT_EQ(got.speed, 0.0f);
+  EXPECT_EQ(got.target_system, 0);
+  EXPECT_EQ(got.target_component, 0);
+  EXPECT_EQ(got.kind, 0);
+  EXPECT_EQ(got.count, 0);
+  EXPECT_EQ(parser.stats().crc_errors, 0u);
+}
+
+TEST(MavlinkParser, FindsTrajectoryFramesAmongTheOthersInOneStream) {
+  Encoder enc(255, 190);
+  std::vector<std::uint8_t> stream;
+  auto add = [&](const std::vector<std::uint8_t>& f) { stream.insert(stream.end(), f.begin(), f.end()); };
+  PampcTrajectory circle;
+  circle.kind = kTrajectoryKindCircle;
+  circle.yaw_mode = 1;
+  add(encodeOne(enc, Heartbeat{}));
+  add(encodeOne(enc, circle));
+  stream.push_back(0xFD);  // a false start byte
+  add(encodeOne(enc, PampcTelemetry{}));
+  add(encodeOne(enc, PampcTrajectory{}));
+  add(encodeOne(enc, CommandLong{}));
+  Parser parser;
+  const auto frames = parseAll(parser, stream);
+  ASSERT_EQ(frames.size(), 5u);
+  const std::uint32_t ids[] = {0, 44102, 44101, 44102, 76};
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_EQ(frames[i].msgid, ids[i]);
+  EXPECT_EQ(frames[1].wire_length, 145u);
+  EXPECT_EQ(frames[3].wire_length, 142u);
+  PampcTrajectory got;
+  ASSERT_TRUE(decode(frames[1], got));
+  EXPECT_EQ(got.kind, kTrajectoryKindCircle);
+  EXPECT_EQ(got.yaw_mode, 1);
 }
 
 TEST(MavlinkParser, EncodingAndParsingAllocateNothing) {

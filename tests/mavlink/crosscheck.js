@@ -1,6 +1,7 @@
 // Cross-check of our MAVLink v2 codec against an independent implementation: node-mavlink with
 // the message classes of mavlink-mappings (generated from the official XML), and, for our own
-// messages (every message of hal/linux/mavlink/pampc.xml: PAMPC_POI, PAMPC_TELEMETRY), classes
+// messages (every message of hal/linux/mavlink/pampc.xml: PAMPC_POI, PAMPC_TELEMETRY,
+// PAMPC_TRAJECTORY), classes
 // built from that XML with mavlink-mappings-gen's parser (which also computes their CRC_EXTRA).
 //   (a) our encoder's bytes (written by mavlink_crosscheck_tool) -> node-mavlink decodes ->
 //       every field equals the reference value below;
@@ -98,6 +99,31 @@ const ref = [
     plan_dt: 0.0625, feedback_us: 250.5, prepare_us: 0, total_us: 1500,
     fallback_reasons: 0, qp_iterations: 0, operator_mode: 0, source: 0, solver_status: 0,
     solver_layer: 0, plan_points: 0,
+  }],
+  // PAMPC_TRAJECTORY (ours, pampc.xml). A circle flown along the path: centre in x[0], y[0], z[0],
+  // count 0 (a zero inside the payload stays), yaw_mode 1 (the last byte): all 145 bytes go out ...
+  [44102, {
+    x: [3.75, 0, 0, 0, 0, 0, 0, 0], y: [-1.5, 0, 0, 0, 0, 0, 0, 0], z: [-2.5, 0, 0, 0, 0, 0, 0, 0],
+    heading: Array(8).fill(0),
+    speed: 1.5, radius: 2.25, laps: 2.5,
+    target_system: 1, target_component: 191, kind: 1, count: 0, yaw_mode: 1,
+  }],
+  // ... eight waypoints, a distinct value in every array element, the heading kept (NaN) at
+  // waypoint 3; yaw_mode 0 (a circle's only) truncates away: 144 bytes ...
+  [44102, {
+    x: [0.5, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5, 7.5],
+    y: [-0.25, -1.25, -2.25, -3.25, -4.25, -5.25, -6.25, -7.25],
+    z: [-1.0625, -1.125, -1.1875, -1.25, -1.3125, -1.375, -1.4375, -1.5625],
+    heading: [0.125, 0.375, 0.625, NaN, -0.875, 1.625, -2.375, 3.125],
+    speed: 0.75, radius: 0, laps: 0,
+    target_system: 1, target_component: 191, kind: 2, count: 8, yaw_mode: 0,
+  }],
+  // ... and a circle facing the centre (yaw_mode 0, count 0): the payload ends with kind, 143 bytes.
+  [44102, {
+    x: [-0.5, 0, 0, 0, 0, 0, 0, 0], y: [0.75, 0, 0, 0, 0, 0, 0, 0], z: [-1.75, 0, 0, 0, 0, 0, 0, 0],
+    heading: Array(8).fill(0),
+    speed: 0.875, radius: 1.125, laps: 1,
+    target_system: 1, target_component: 191, kind: 1, count: 0, yaw_mode: 0,
   }],
 ];
 const refIds = ref.map(([id]) => id);

@@ -213,6 +213,45 @@ PampcTelemetry refTelemetryNoPlan() {
   return m;
 }
 
+// PAMPC_TRAJECTORY (ours, pampc.xml); values as in crosscheck.js. A circle flown along the path
+// (yaw_mode 1, the last byte, non-zero: all 145 bytes go out; count 0 inside stays) ...
+PampcTrajectory refTrajectoryCircle() {
+  PampcTrajectory m;
+  m.x[0] = 3.75f; m.y[0] = -1.5f; m.z[0] = -2.5f;
+  m.speed = 1.5f; m.radius = 2.25f; m.laps = 2.5f;
+  m.target_system = 1; m.target_component = 191;
+  m.kind = kTrajectoryKindCircle; m.count = 0; m.yaw_mode = 1;
+  return m;
+}
+
+// ... eight waypoints with a distinct value in every array element and one NaN heading (keep the
+// heading at waypoint 3); yaw_mode 0 (a circle's only): the payload truncates to 144 bytes ...
+PampcTrajectory refTrajectoryWaypoints() {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  PampcTrajectory m;
+  const float x[] = {0.5f, 1.5f, 2.5f, 3.5f, 4.5f, 5.5f, 6.5f, 7.5f};
+  const float y[] = {-0.25f, -1.25f, -2.25f, -3.25f, -4.25f, -5.25f, -6.25f, -7.25f};
+  const float z[] = {-1.0625f, -1.125f, -1.1875f, -1.25f, -1.3125f, -1.375f, -1.4375f, -1.5625f};
+  const float h[] = {0.125f, 0.375f, 0.625f, nan, -0.875f, 1.625f, -2.375f, 3.125f};
+  for (int i = 0; i < kTrajectoryPoints; ++i) {
+    m.x[i] = x[i]; m.y[i] = y[i]; m.z[i] = z[i]; m.heading[i] = h[i];
+  }
+  m.speed = 0.75f; m.radius = 0.0f; m.laps = 0.0f;
+  m.target_system = 1; m.target_component = 191;
+  m.kind = kTrajectoryKindWaypoints; m.count = 8; m.yaw_mode = 0;
+  return m;
+}
+
+// ... and a circle facing the centre (yaw_mode 0, count 0: the payload ends with kind, 143 bytes).
+PampcTrajectory refTrajectoryCircleFacing() {
+  PampcTrajectory m;
+  m.x[0] = -0.5f; m.y[0] = 0.75f; m.z[0] = -1.75f;
+  m.speed = 0.875f; m.radius = 1.125f; m.laps = 1.0f;
+  m.target_system = 1; m.target_component = 191;
+  m.kind = kTrajectoryKindCircle; m.count = 0; m.yaw_mode = 0;
+  return m;
+}
+
 // A float as JSON: NaN (which JSON lacks) as the string "NaN"; the script compares it NaN-aware.
 void printFloat(float v) {
   if (std::isnan(v)) {
@@ -253,6 +292,7 @@ void print(const Frame& f) {
   Heartbeat hb; Odometry od; SetAttitudeTarget sp; PampcPoi poi;
   SetPositionTargetLocalNed pt; CommandLong cl; CommandAck ack; StatusText st;
   ParamRequestRead rr; ParamRequestList rl; ParamValue pv; ParamSet ps; PampcTelemetry tm;
+  PampcTrajectory tj;
   if (decode(f, hb)) {
     std::printf("\"custom_mode\":%" PRIu32 ",\"type\":%u,\"autopilot\":%u,\"base_mode\":%u,"
                 "\"system_status\":%u,\"mavlink_version\":%u",
@@ -345,6 +385,22 @@ void print(const Frame& f) {
                 "\"solver_status\":%u,\"solver_layer\":%u,\"plan_points\":%u",
                 tm.fallback_reasons, tm.qp_iterations, tm.operator_mode, tm.source, tm.solver_status,
                 tm.solver_layer, tm.plan_points);
+  } else if (decode(f, tj)) {
+    const struct { const char* name; const float* v; } arrays[] = {
+        {"x", tj.x}, {"y", tj.y}, {"z", tj.z}, {"heading", tj.heading}};
+    for (std::size_t i = 0; i < sizeof arrays / sizeof arrays[0]; ++i) {
+      std::printf("%s\"%s\":", i ? "," : "", arrays[i].name);
+      printFloats(arrays[i].v, kTrajectoryPoints);
+    }
+    const struct { const char* name; float v; } scalars[] = {
+        {"speed", tj.speed}, {"radius", tj.radius}, {"laps", tj.laps}};
+    for (const auto& s : scalars) {
+      std::printf(",\"%s\":", s.name);
+      printFloat(s.v);
+    }
+    std::printf(",\"target_system\":%u,\"target_component\":%u,\"kind\":%u,\"count\":%u,"
+                "\"yaw_mode\":%u",
+                tj.target_system, tj.target_component, tj.kind, tj.count, tj.yaw_mode);
   }
   std::printf("}}\n");
 }
@@ -396,6 +452,9 @@ int main(int argc, char** argv) {
     add(enc.encode(refParamSet(), buf, sizeof buf));
     add(enc.encode(refTelemetryFull(), buf, sizeof buf));
     add(enc.encode(refTelemetryNoPlan(), buf, sizeof buf));
+    add(enc.encode(refTrajectoryCircle(), buf, sizeof buf));
+    add(enc.encode(refTrajectoryWaypoints(), buf, sizeof buf));
+    add(enc.encode(refTrajectoryCircleFacing(), buf, sizeof buf));
     std::FILE* f = std::fopen(argv[2], "wb");
     if (!f || std::fwrite(out.data(), 1, out.size(), f) != out.size()) return 1;
     std::fclose(f);

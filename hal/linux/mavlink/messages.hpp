@@ -13,9 +13,9 @@
 // (HEARTBEAT 50, SET_ATTITUDE_TARGET 49, ODOMETRY 91, SET_POSITION_TARGET_LOCAL_NED 143,
 // COMMAND_LONG 152, COMMAND_ACK 143, STATUSTEXT 83, PARAM_REQUEST_READ 214, PARAM_REQUEST_LIST
 // 159, PARAM_VALUE 220, PARAM_SET 168), so a reordered or misspelt field fails
-// the build. The project's own PAMPC_POI and PAMPC_TELEMETRY messages have no official constant;
-// their CRC_EXTRA is checked at test time against node's mavlink-mappings-gen run on
-// hal/linux/mavlink/pampc.xml (and pinned here by the values it gave, 204 and 129).
+// the build. The project's own PAMPC_POI, PAMPC_TELEMETRY and PAMPC_TRAJECTORY messages have no
+// official constant; their CRC_EXTRA is checked at test time against node's mavlink-mappings-gen
+// run on hal/linux/mavlink/pampc.xml (and pinned here by the values it gave, 204, 129 and 102).
 //
 // Heap-free, exception-free: pack/unpack write to / read from caller-owned buffers.
 #pragma once
@@ -529,7 +529,8 @@ static_assert(kOdometryDef.minLength() == 230 && kOdometryDef.maxLength() == 233
 static_assert(kPampcPoiDef.maxLength() == 36, "PAMPC_POI length");
 // PAMPC_TELEMETRY: 129, as mavlink-mappings-gen computes it from pampc.xml (the cross-check).
 static_assert(kPampcTelemetryDef.crcExtra() == 129, "PAMPC_TELEMETRY field table (see pampc.xml)");
-// PAMPC_TRAJECTORY: 102 computed from the table (cross-checked against mavlink-mappings-gen).
+// PAMPC_TRAJECTORY: 102 and 145 bytes, as mavlink-mappings-gen computes them from pampc.xml (the
+// cross-check).
 static_assert(kPampcTrajectoryDef.crcExtra() == 102, "PAMPC_TRAJECTORY field table (see pampc.xml)");
 static_assert(kPampcTrajectoryDef.maxLength() == 145 && kPampcTrajectoryDef.minLength() == 145, "PAMPC_TRAJECTORY length");
 static_assert(kPampcTelemetryDef.maxLength() == 197 && kPampcTelemetryDef.minLength() == 197, "PAMPC_TELEMETRY length");
