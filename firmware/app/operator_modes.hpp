@@ -190,6 +190,7 @@ class OperatorModes {
       case OperatorMode::kTakeoff:
       case OperatorMode::kGoal:
       case OperatorMode::kLand:
+      case OperatorMode::kTrajectory:
         updateEngaged(in);
         break;
       case OperatorMode::kLanded:

@@ -64,9 +64,13 @@ struct OperatorRequest {
   CircleHeading heading = CircleHeading::kFaceCentre;
   // kWaypoints: flown in order as rest-to-rest moves
   int waypoint_count = 0;
-  Vec3<S> waypoint_m[kMaxWaypoints] = {};  // world ENU
+  Vec3<S> waypoint_m[kMaxWaypoints];       // world ENU (zero until set)
   S waypoint_yaw_rad[kMaxWaypoints] = {};  // ENU yaw, when waypoint_use_yaw
   bool waypoint_use_yaw[kMaxWaypoints] = {};
+
+  OperatorRequest() {
+    for (Vec3<S>& w : waypoint_m) w.setZero();  // Eigen leaves a fixed-size vector uninitialised
+  }
 };
 
 // The flight controller's mode as its link reports it (PX4's HEARTBEAT).

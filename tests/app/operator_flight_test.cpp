@@ -227,6 +227,59 @@ TEST(OperatorFlight, EstimateLossStopsTheStreamAndTheAppDoesNotTakeOverAgainBehi
   estimateLossIsLatched<float>();
 }
 
+template <typename S>
+void circleAndWaypoints() {
+  auto rig = std::make_unique<OperatorRig<S>>(Vec3<S>(S(0), S(0), S(1)));
+  rig->setPx4(true, true);
+  rig->runFor(1.0);
+  ASSERT_EQ(rig->app.operatorModes().mode(), OperatorMode::kHold);
+  OperatorRequest<S> c;
+  c.kind = OperatorRequestKind::kCircle;
+  c.position_m = Vec3<S>(S(-1), S(0), S(1));  // the start, 1 m east of the centre, is where it holds
+  c.radius_m = S(1);
+  c.laps = S(1);
+  c.speed_m_s = S(1);
+  rig->link.push(c);
+  rig->period();
+  ASSERT_EQ(rig->app.operatorModes().mode(), OperatorMode::kTrajectory);
+  double max_radial = 0, max_height = 0, max_angle = 0;
+  for (int i = 0; i < 2000 && rig->app.operatorModes().mode() == OperatorMode::kTrajectory; ++i) {
+    rig->period();
+    const Vec3<S> d = rig->position() - c.position_m;
+    max_radial = std::fmax(max_radial, std::fabs(double(d.template head<2>().norm()) - 1.0));
+    max_height = std::fmax(max_height, std::fabs(double(d[2])));
+    max_angle = std::fmax(max_angle, std::fabs(std::atan2(double(d[1]), double(d[0]))));
+  }
+  ASSERT_EQ(rig->app.operatorModes().mode(), OperatorMode::kHold) << "the circle was flown";
+  EXPECT_GT(max_angle, 3.0) << "all the way round";
+  EXPECT_LT(max_radial, 0.1);
+  EXPECT_LT(max_height, 0.1);
+  rig->runFor(1.0);
+  EXPECT_LT((rig->position() - Vec3<S>(S(0), S(0), S(1))).norm(), S(0.05));
+
+  OperatorRequest<S> w;
+  w.kind = OperatorRequestKind::kWaypoints;
+  w.speed_m_s = S(1);
+  w.waypoint_count = 3;
+  w.waypoint_m[0] = Vec3<S>(S(1), S(0), S(1.5));
+  w.waypoint_m[1] = Vec3<S>(S(1), S(1), S(1.5));
+  w.waypoint_m[2] = Vec3<S>(S(0), S(1), S(1));
+  rig->link.push(w);
+  double closest[3] = {1e9, 1e9, 1e9};
+  for (int i = 0; i < 3000; ++i) {
+    rig->period();
+    for (int k = 0; k < 3; ++k) closest[k] = std::fmin(closest[k], double((rig->position() - w.waypoint_m[k]).norm()));
+    if (i > 10 && rig->app.operatorModes().mode() == OperatorMode::kHold) break;
+  }
+  ASSERT_EQ(rig->app.operatorModes().mode(), OperatorMode::kHold) << "the waypoints were flown";
+  for (int k = 0; k < 3; ++k) EXPECT_LT(closest[k], 0.05) << "waypoint " << k;
+  std::printf("[ info ] circle: radial error max %.3f m, height %.3f m; waypoints passed within %.3f, %.3f, %.3f m\n",
+              max_radial, max_height, closest[0], closest[1], closest[2]);
+}
+
+TEST(OperatorFlight, ACircleAndWaypointsAreFlownInDouble) { circleAndWaypoints<double>(); }
+TEST(OperatorFlight, ACircleAndWaypointsAreFlownInFloat) { circleAndWaypoints<float>(); }
+
 TEST(OperatorFlight, ARefusedGoalIsAnsweredWithItsReasonAndTheFlightIsUnchanged) {
   auto rig = std::make_unique<OperatorRig<double>>(Vec3<double>(0, 0, 1));
   rig->setPx4(true, true);

@@ -297,6 +297,119 @@ TEST(OperatorModes, GroundLinkLossLandsWhenConfiguredSo) {
   EXPECT_STREQ(m.lastTransitionReason(), "ground link lost: landing");
 }
 
+TEST(OperatorModes, ACircleIsAMoveToItsStartThenLapsAtTheRadiusFacingTheCentreEndingAtRest) {
+  Modes m;
+  engage(m);  // holds (1, 2, 3)
+  OperatorRequest<double> r;
+  r.kind = OperatorRequestKind::kCircle;
+  r.position_m = Vec3<double>(1, 2, 3);  // around where it holds: start 1.5 m east
+  r.radius_m = 1.5;
+  r.laps = 2;
+  r.speed_m_s = 2.0;
+  const char* why = nullptr;
+  ASSERT_EQ(m.request(r, flying(2.0), &why), Status::kOk) << why;
+  EXPECT_EQ(m.mode(), OperatorMode::kTrajectory);
+  EXPECT_STREQ(m.lastTransitionReason(), "circle");
+  const TrajectorySample<double>* s = m.moveSamples();
+  const int n = m.moveSampleCount();
+  ASSERT_GT(n, 50);
+  ASSERT_LE(n, Modes::kMoveSamples);
+  EXPECT_EQ(s[0].position_m, Vec3<double>(1, 2, 3));
+  const Vec3<double> start(2.5, 2, 3);
+  EXPECT_LT((s[n - 1].position_m - start).norm(), 1e-9);
+  EXPECT_LT(s[n - 1].velocity_m_s.norm(), 1e-9);
+  // once at the start: on the circle, facing the centre, never faster than the speed
+  int on_circle = 0;
+  double v_max = 0, turned = 0;
+  for (int i = 1; i < n; ++i) {
+    EXPECT_GT(s[i].t_s, s[i - 1].t_s);
+    const Vec3<double> d = s[i].position_m - r.position_m;
+    if (std::fabs(d.norm() - 1.5) < 1e-9 && s[i].t_s > s[0].t_s + 0.5) {
+      ++on_circle;
+      const double to_centre = std::atan2(-d[1], -d[0]);
+      EXPECT_NEAR(std::remainder(s[i].yaw_rad - to_centre, 2 * M_PI), 0, 1e-9) << i;
+      turned += std::fabs(s[i].yaw_rad - s[i - 1].yaw_rad);
+      // centripetal acceleration in the reference
+      const double v = s[i].velocity_m_s.norm();
+      v_max = std::fmax(v_max, v);
+    }
+    EXPECT_LT(std::fabs(s[i].yaw_rad - s[i - 1].yaw_rad), 0.5) << "the heading is continuous at " << i;
+  }
+  EXPECT_GT(on_circle, 40);
+  EXPECT_LE(v_max, 2.0 * (1 + 1e-9));
+  EXPECT_NEAR(turned, 2 * 2 * M_PI, 0.3);  // two laps of heading
+  // flown: hold at the start once there after the end
+  EXPECT_FALSE(m.update(flying(s[n - 1].t_s - 0.1, start)));
+  EXPECT_TRUE(m.update(flying(s[n - 1].t_s + 0.01, start)));
+  EXPECT_EQ(m.mode(), OperatorMode::kHold);
+  EXPECT_STREQ(m.lastTransitionReason(), "trajectory flown");
+}
+
+TEST(OperatorModes, CirclesAndWaypointsOutsideTheirLimitsAreRefusedNamingWhy) {
+  Modes m;
+  engage(m);
+  const char* why = nullptr;
+  OperatorRequest<double> c;
+  c.kind = OperatorRequestKind::kCircle;
+  c.position_m = Vec3<double>(1, 2, 3);
+  c.radius_m = 1.0;
+  c.laps = 1;
+  c.speed_m_s = 3.0;  // 9 m/s^2 centripetal
+  EXPECT_EQ(m.request(c, flying(2.0), &why), Status::kInvalidArgument);
+  EXPECT_STREQ(why, "circle refused: speed^2 / radius above circle_max_accel_m_s2");
+  c.speed_m_s = 1.0;
+  c.radius_m = 0.1;
+  EXPECT_EQ(m.request(c, flying(2.0), &why), Status::kInvalidArgument);
+  c.radius_m = NAN;
+  EXPECT_EQ(m.request(c, flying(2.0), &why), Status::kNonFiniteInput);
+  c.radius_m = 1.0;
+  c.position_m = Vec3<double>(30, 2, 3);
+  EXPECT_EQ(m.request(c, flying(2.0), &why), Status::kInvalidArgument);
+  EXPECT_STREQ(why, "circle refused: its start is farther from the vehicle than goal_max_distance_m");
+  OperatorRequest<double> w;
+  w.kind = OperatorRequestKind::kWaypoints;
+  w.speed_m_s = 1.0;
+  w.waypoint_count = 0;
+  EXPECT_EQ(m.request(w, flying(2.0), &why), Status::kInvalidArgument);
+  w.waypoint_count = 2;
+  w.waypoint_m[0] = Vec3<double>(2, 2, 3);
+  w.waypoint_m[1] = Vec3<double>(14, 2, 3);  // 12 m from the one before
+  EXPECT_EQ(m.request(w, flying(2.0), &why), Status::kInvalidArgument);
+  EXPECT_STREQ(why, "waypoints refused: a waypoint farther from the one before than goal_max_distance_m");
+  EXPECT_EQ(m.mode(), OperatorMode::kHold);
+}
+
+TEST(OperatorModes, WaypointsAreFlownInOrderStoppingAtEach) {
+  Modes m;
+  engage(m);
+  OperatorRequest<double> w;
+  w.kind = OperatorRequestKind::kWaypoints;
+  w.speed_m_s = 1.0;
+  w.waypoint_count = 3;
+  w.waypoint_m[0] = Vec3<double>(2, 2, 3);
+  w.waypoint_m[1] = Vec3<double>(2, 3, 3.5);
+  w.waypoint_m[2] = Vec3<double>(1, 3, 3);
+  w.waypoint_use_yaw[1] = true;
+  w.waypoint_yaw_rad[1] = 1.2;
+  const char* why = nullptr;
+  ASSERT_EQ(m.request(w, flying(2.0), &why), Status::kOk) << why;
+  const TrajectorySample<double>* s = m.moveSamples();
+  const int n = m.moveSampleCount();
+  int next = 0;
+  for (int i = 1; i < n; ++i) {
+    EXPECT_GT(s[i].t_s, s[i - 1].t_s) << i;
+    if (next < 3 && (s[i].position_m - w.waypoint_m[next]).norm() < 1e-9) {
+      EXPECT_LT(s[i].velocity_m_s.norm(), 1e-9) << "at rest at waypoint " << next;
+      if (next == 1) {
+        EXPECT_NEAR(s[i].yaw_rad, 1.2, 1e-9);
+      }
+      ++next;
+    }
+  }
+  EXPECT_EQ(next, 3) << "every waypoint, in order";
+  EXPECT_NEAR(s[n - 1].yaw_rad, 1.2, 1e-9) << "the last one keeps the heading in force";
+}
+
 TEST(OperatorModes, ConfigurationOutsideItsRangesIsRefusedNamingTheKey) {
   Modes m;
   OperatorConfig<double> c;

@@ -2,11 +2,13 @@
 // loopback flight (tests/mavlink/loopback_test.cpp): system 255, component 190 (a GCS).
 //   node gcs_script.js NPM_PREFIX PORT
 // Sends a HEARTBEAT every second and, counted from its start, MAV_CMD_NAV_TAKEOFF at 2 s, a
-// SET_POSITION_TARGET_LOCAL_NED goal at 7 s (PX4's NED: north 0.6, east 1.6, down -1.5 m,
-// heading 90 deg: the firmware's ENU (1.6, 0.6, 1.5), yaw 0) and MAV_CMD_NAV_LAND at 12 s, all
+// SET_POSITION_TARGET_LOCAL_NED goal at 6 s (PX4's NED: north 0.6, east 1.6, down -1.5 m,
+// heading 0 (north): the firmware's ENU (1.6, 0.6, 1.5), yaw 90 deg, the circle's direction at its start), a PAMPC_TRAJECTORY circle at 12 s
+// (centre NED (0.6, 1.0, -1.5), radius 0.6 m, 1 lap at 0.6 m/s heading along the path: it starts
+// at the goal) and MAV_CMD_NAV_LAND at 20 s, all
 // to the board (system 1, component 191); the parameter protocol: PARAM_REQUEST_LIST at 3 s,
 // PARAM_SET max_bodyrate_xy = 0.15 (changes the flight) and max_thrust = 1 (refused: below
-// min_thrust) at 6 s. Collects COMMAND_ACK results, PARAM_VALUE and STATUSTEXT (chunks joined by
+// min_thrust) at 5.5 s. Collects COMMAND_ACK results, PARAM_VALUE and STATUSTEXT (chunks joined by
 // id). On SIGTERM prints key=value lines and exits 0.
 'use strict';
 const dgram = require('dgram');
@@ -14,12 +16,34 @@ const path = require('path');
 
 const [prefix, portArg] = process.argv.slice(2);
 const mav = require(path.join(prefix, 'node_modules', 'node-mavlink'));
-const { common, minimal, MavLinkProtocolV2 } = mav;
+const { common, minimal, MavLinkProtocolV2, MavLinkData, MavLinkPacketField } = mav;
 const port = Number(portArg);
 if (!(port > 0)) {
   console.error('usage: node gcs_script.js NPM_PREFIX PORT');
   process.exit(2);
 }
+
+// PAMPC_TRAJECTORY (44102, hal/linux/mavlink/pampc.xml) written out by hand from the XML in
+// MAVLink's wire order (the cross-check holds our codec's table to mavlink-mappings-gen's).
+class Trajectory extends MavLinkData {}
+Trajectory.MSG_ID = 44102;
+Trajectory.MSG_NAME = 'PAMPC_TRAJECTORY';
+Trajectory.PAYLOAD_LENGTH = 145;
+Trajectory.MAGIC_NUMBER = 102;
+Trajectory.FIELDS = [
+  new MavLinkPacketField('x', 'x', 0, false, 4, 'float[]', 'm', 8),
+  new MavLinkPacketField('y', 'y', 32, false, 4, 'float[]', 'm', 8),
+  new MavLinkPacketField('z', 'z', 64, false, 4, 'float[]', 'm', 8),
+  new MavLinkPacketField('heading', 'heading', 96, false, 4, 'float[]', 'rad', 8),
+  new MavLinkPacketField('speed', 'speed', 128, false, 4, 'float', 'm/s'),
+  new MavLinkPacketField('radius', 'radius', 132, false, 4, 'float', 'm'),
+  new MavLinkPacketField('laps', 'laps', 136, false, 4, 'float', ''),
+  new MavLinkPacketField('target_system', 'target_system', 140, false, 1, 'uint8_t', ''),
+  new MavLinkPacketField('target_component', 'target_component', 141, false, 1, 'uint8_t', ''),
+  new MavLinkPacketField('kind', 'kind', 142, false, 1, 'uint8_t', ''),
+  new MavLinkPacketField('count', 'count', 143, false, 1, 'uint8_t', ''),
+  new MavLinkPacketField('yaw_mode', 'yaw_mode', 144, false, 1, 'uint8_t', ''),
+];
 
 function message(clazz, values) {
   const msg = new clazz();
@@ -90,7 +114,7 @@ parser.on('data', (p) => {
 sock.on('message', (msg) => splitter.write(msg));
 
 const t0 = Date.now();
-const done = { takeoff: false, goal: false, land: false, list: false, set: false };
+const done = { takeoff: false, goal: false, circle: false, land: false, list: false, set: false };
 function paramSet(id, value) {
   send(common.ParamSet, { param_value: value, target_system: 1, target_component: 191, param_id: id, param_type: 9 });
 }
@@ -102,20 +126,28 @@ sock.bind(0, '127.0.0.1', () => {
   setInterval(() => {
     const t = (Date.now() - t0) / 1000;
     if (!done.takeoff && t >= 2) { done.takeoff = true; command(22); }
-    if (!done.goal && t >= 7) {
+    if (!done.goal && t >= 6) {
       done.goal = true;
       send(common.SetPositionTargetLocalNed, {
         time_boot_ms: 0, x: 0.6, y: 1.6, z: -1.5, vx: 0, vy: 0, vz: 0, afx: 0, afy: 0, afz: 0,
-        yaw: Math.PI / 2, yaw_rate: 0, type_mask: 2552, target_system: 1, target_component: 191,
+        yaw: 0, yaw_rate: 0, type_mask: 2552, target_system: 1, target_component: 191,
         coordinate_frame: 1,
       });
     }
-    if (!done.land && t >= 12) { done.land = true; command(21); }
+    if (!done.circle && t >= 12) {
+      done.circle = true;
+      send(Trajectory, {
+        x: [0.6, 0, 0, 0, 0, 0, 0, 0], y: [1.0, 0, 0, 0, 0, 0, 0, 0], z: [-1.5, 0, 0, 0, 0, 0, 0, 0],
+        heading: [0, 0, 0, 0, 0, 0, 0, 0], speed: 0.6, radius: 0.6, laps: 1,
+        target_system: 1, target_component: 191, kind: 1, count: 0, yaw_mode: 1,
+      });
+    }
+    if (!done.land && t >= 20) { done.land = true; command(21); }
     if (!done.list && t >= 3) {
       done.list = true;
       send(common.ParamRequestList, { target_system: 1, target_component: 191 });
     }
-    if (!done.set && t >= 6) {
+    if (!done.set && t >= 5.5) {
       done.set = true;
       paramSet('max_bodyrate_xy', 0.15);
       paramSet('max_thrust', 1.0);

@@ -347,12 +347,14 @@ TEST_F(MavlinkLoopback, AFloodFromAnIndependentClientChangesNeitherTheEstimateNo
 // ---- the operator modes over MAVLink (issue 13) -------------------------------------------
 // The board's app with its operator modes against the fake vehicle playing PX4's modes (it
 // starts disarmed on the ground; the "pilot" arms and switches to Offboard at 1 s), and a ground
-// station that sends a take-off at 2 s, a goal at 7 s and a landing at 12 s (23 s in all): our own codec in
+// station that sends a take-off at 2 s, a goal at 6 s, a circle around a point 0.6 m west of
+// the goal at 12 s (0.6 m/s, heading along the path) and a landing at 20 s (29 s in all): our own codec in
 // this process, or node-mavlink (tests/mavlink/gcs_script.js) in another.
 
-constexpr int kOperatorTicks = 2300;
+constexpr int kOperatorTicks = 2900;
 const Vec3<double> kGroundStart(0.6, -0.4, 0.0);  // ENU
 const Vec3<double> kGoalEnu(1.6, 0.6, 1.5);       // the script's goal: NED (0.6, 1.6, -1.5)
+const Vec3<double> kCircleCentreEnu(1.0, 0.6, 1.5);  // NED (0.6, 1.0, -1.5); radius 0.6 m: starts at the goal
 
 // A ground station on our codec: HEARTBEAT at 1 Hz, the script's requests, and what comes back.
 class OurGroundStation {
@@ -371,22 +373,34 @@ class OurGroundStation {
   void tick(int tick) {  // 100 Hz
     if (tick % 100 == 0) send(mavlink::Heartbeat{});
     if (tick == 200) send(command(mavlink::kMavCmdNavTakeoff));
-    if (tick == 700) {
+    if (tick == 600) {
       mavlink::HoverGoal<double> g;
       g.position_enu_m = kGoalEnu;
-      g.yaw_enu_rad = 0.0;
+      g.yaw_enu_rad = 1.57079632679489661923;  // facing north: the circle's direction at its start
       g.hold_heading = true;
       mavlink::SetPositionTargetLocalNed t;
       (void)mavlink::hoverGoalToPositionTarget(g, 0, 1, 191, t);
       send(t);
     }
-    if (tick == 1200) send(command(mavlink::kMavCmdNavLand));
+    if (tick == 1200) {
+      mavlink::PampcTrajectory c;
+      c.kind = mavlink::kTrajectoryKindCircle;
+      c.x[0] = 0.6f;
+      c.y[0] = 1.0f;
+      c.z[0] = -1.5f;
+      c.radius = 0.6f;
+      c.laps = 1.0f;
+      c.speed = 0.6f;
+      c.yaw_mode = 1;  // along the path
+      send(c);
+    }
+    if (tick == 2000) send(command(mavlink::kMavCmdNavLand));
     if (tick == 300) {
       mavlink::ParamRequestList l;
       l.target_component = 191;
       send(l);
     }
-    if (tick == 600) {  // a set that changes the flight, and one that is refused
+    if (tick == 550) {  // a set that changes the flight, and one that is refused
       send(paramSet("max_bodyrate_xy", 0.15f));
       send(paramSet("max_thrust", 1.0f));
     }
@@ -487,8 +501,11 @@ pid_t startNodeGroundStation(std::uint16_t port, const std::string& out_path) {
 struct OperatorFlight {
   std::string failure;
   Vec3<double> p_engaged = Vec3<double>::Constant(NAN);   // at 1.9 s (engaged at ~1 s)
-  Vec3<double> p_took_off = Vec3<double>::Constant(NAN);  // at 6.9 s
+  Vec3<double> p_took_off = Vec3<double>::Constant(NAN);  // at 5.9 s
   Vec3<double> p_at_goal = Vec3<double>::Constant(NAN);   // at 11.9 s
+  Vec3<double> p_after_circle = Vec3<double>::Constant(NAN);  // at 19.9 s
+  OperatorMode mode_after_circle = OperatorMode::kStandby;
+  double circle_max_radial_m = 0, circle_max_angle_rad = 0;  // while in the trajectory mode
   Vec3<double> p_end = Vec3<double>::Constant(NAN);       // the fake vehicle's truth at the end
   OperatorMode mode_at_engage = OperatorMode::kStandby, mode_at_takeoff = OperatorMode::kStandby,
                mode_at_goal = OperatorMode::kStandby, mode_end = OperatorMode::kStandby;
@@ -568,9 +585,15 @@ OperatorFlight flyOperatorLoopback(bool node_gcs) {
       std::printf("t=%.2f mode=%s p=(%.3f %.3f %.3f) src=%d\n", tick * 0.01, operatorModeName(m), p[0], p[1],
                   p[2], int(app->lastCommand().source));
     if (tick == 190) { f.p_engaged = p; f.mode_at_engage = m; }
-    if (tick == 690) { f.p_took_off = p; f.mode_at_takeoff = m; }
+    if (tick == 590) { f.p_took_off = p; f.mode_at_takeoff = m; }
     if (tick == 1190) { f.p_at_goal = p; f.mode_at_goal = m; }
-    if (tick >= 700 && tick < 1190) {
+    if (tick == 1990) { f.p_after_circle = p; f.mode_after_circle = m; }
+    if (m == OperatorMode::kTrajectory) {
+      const Vec3<double> d = p - kCircleCentreEnu;
+      f.circle_max_radial_m = std::fmax(f.circle_max_radial_m, std::fabs(d.head<2>().norm() - 0.6));
+      f.circle_max_angle_rad = std::fmax(f.circle_max_angle_rad, std::fabs(std::atan2(d[1], d[0])));
+    }
+    if (tick >= 600 && tick < 1190) {
       const Vec3<S>& w = app->lastCommand().bodyrate_rad_s;
       f.max_rate_xy_in_goal = std::fmax(f.max_rate_xy_in_goal, std::fmax(std::fabs(double(w[0])), std::fabs(double(w[1]))));
     }
@@ -605,10 +628,10 @@ OperatorFlight flyOperatorLoopback(bool node_gcs) {
     return f;
   }
   f.p_end = vec3(f.vehicle["position_m"]);
-  std::printf("operator loopback (%s ground station): engaged at (%.3f %.3f %.3f), took off to (%.3f %.3f %.3f), "
+  std::printf("operator loopback (%s ground station): circle radial error max %.3f m; engaged at (%.3f %.3f %.3f), took off to (%.3f %.3f %.3f), "
               "goal (%.3f %.3f %.3f), end (%.3f %.3f %.3f) in %s; %u requests, %u refused, %u mode changes; "
               "%u parameter sets, %u refused; max roll/pitch rate in the goal %.3f rad/s; ground station saw: %s\n",
-              node_gcs ? "node-mavlink" : "our codec", f.p_engaged[0], f.p_engaged[1], f.p_engaged[2],
+              node_gcs ? "node-mavlink" : "our codec", f.circle_max_radial_m, f.p_engaged[0], f.p_engaged[1], f.p_engaged[2],
               f.p_took_off[0], f.p_took_off[1], f.p_took_off[2], f.p_at_goal[0], f.p_at_goal[1], f.p_at_goal[2],
               f.p_end[0], f.p_end[1], f.p_end[2], operatorModeName(f.mode_end), f.requests, f.refusals,
               f.transitions, f.param_sets, f.param_refusals, f.max_rate_xy_in_goal, f.gcs["status_texts"].c_str());
@@ -625,14 +648,19 @@ void expectOperatorFlight(const OperatorFlight& f) {
   EXPECT_LT((f.p_took_off - (kGroundStart + Vec3<double>(0, 0, 1))).norm(), 0.05);
   EXPECT_EQ(f.mode_at_goal, OperatorMode::kHold);
   EXPECT_LT((f.p_at_goal - kGoalEnu).norm(), 0.05);
+  // the circle: all the way round within 10 cm of its radius, then hold where it began
+  EXPECT_GT(f.circle_max_angle_rad, 3.0);
+  EXPECT_LT(f.circle_max_radial_m, 0.1);
+  EXPECT_EQ(f.mode_after_circle, OperatorMode::kHold);
+  EXPECT_LT((f.p_after_circle - kGoalEnu).norm(), 0.05);
   // the landing touched down below the goal, the stream stopped, PX4 left offboard and disarmed
   EXPECT_LT(std::fabs(f.p_end[2]), 1e-6);
   EXPECT_LT((f.p_end.head<2>() - kGoalEnu.head<2>()).norm(), 0.1);
   EXPECT_EQ(f.vehicle.at("armed"), "0");
-  EXPECT_GE(std::stod(f.vehicle.at("t_disarmed_s")), 12.0);
+  EXPECT_GE(std::stod(f.vehicle.at("t_disarmed_s")), 20.0);
   EXPECT_TRUE(f.mode_end == OperatorMode::kReady || f.mode_end == OperatorMode::kLanded)
       << operatorModeName(f.mode_end);
-  EXPECT_EQ(f.requests, 3u);
+  EXPECT_EQ(f.requests, 4u);
   EXPECT_EQ(f.refusals, 0u);
   // the parameter protocol: the whole list, a set that changed the flight (the goal flown
   // with roll / pitch rates at the new 0.15 rad/s, where it commanded 0.21 rad/s without the
@@ -645,7 +673,7 @@ void expectOperatorFlight(const OperatorFlight& f) {
   EXPECT_EQ(f.param_sets, 1u);
   EXPECT_EQ(f.param_refusals, 1u);
   EXPECT_GT(f.max_rate_xy_in_goal, 0.05) << "the goal was flown";
-  // telemetry at 10 Hz from the first heartbeat of the ground station on (23 s), with the plan
+  // telemetry at 10 Hz from the first heartbeat of the ground station on (29 s), with the plan
   // once the controller runs
   ASSERT_EQ(f.gcs.count("telemetry"), 1u);
   EXPECT_GE(std::stoi(f.gcs.at("telemetry")), 200);
@@ -660,6 +688,7 @@ void expectOperatorFlight(const OperatorFlight& f) {
   for (const char* want : {"pampc: ready -> hold: engaged: PX4 armed and in offboard; holding the pose",
                            "pampc: hold -> takeoff: takeoff", "pampc: takeoff -> hold: takeoff height reached",
                            "pampc: hold -> goal: goal", "pampc: goal -> hold: goal reached",
+                           "pampc: hold -> trajectory: circle", "pampc: trajectory -> hold: trajectory flown",
                            "pampc: hold -> land: land", "pampc: land -> landed: touchdown: idle, setpoints stopped",
                            "pampc: parameter max_thrust refused: "})
     EXPECT_NE(t.find(want), std::string::npos) << "missing: " << want << "\nin: " << t;

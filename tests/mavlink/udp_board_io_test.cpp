@@ -694,6 +694,56 @@ TEST(UdpBoardIoOperator, AFullQueueRefusesTemporarilyAndABadGoalIsRefusedAtTheEd
   EXPECT_EQ(texts[0] + texts[1], "pampc: goal refused: only LOCAL_NED position (+ yaw) setpoints are flown");
 }
 
+TEST(UdpBoardIoOperator, TrajectoriesOfTheGroundStationBecomeCircleAndWaypointRequestsInEnu) {
+  ManualClock clock;
+  UdpBoardIo<double> io(clock);
+  ASSERT_EQ(io.open(operatorParams()), Status::kOk);
+  Peer gcs(255, 190);
+  PampcTrajectory circle;
+  circle.kind = kTrajectoryKindCircle;
+  circle.x[0] = 1.0f;   // north
+  circle.y[0] = 2.0f;   // east
+  circle.z[0] = -1.5f;  // 1.5 m up
+  circle.radius = 1.2f;
+  circle.laps = 2.0f;
+  circle.speed = 1.5f;
+  circle.yaw_mode = 1;
+  gcs.send(circle, io.boundPort());
+  PampcTrajectory wp;
+  wp.kind = kTrajectoryKindWaypoints;
+  wp.count = 2;
+  wp.x[0] = 3.0f;
+  wp.y[0] = 4.0f;
+  wp.z[0] = -2.0f;
+  wp.heading[0] = 0.0f;  // north: ENU yaw +90 deg
+  wp.x[1] = 5.0f;
+  wp.heading[1] = NAN;   // keep
+  wp.speed = 0.8f;
+  gcs.send(wp, io.boundPort());
+  PampcTrajectory bad = wp;
+  bad.kind = 7;
+  gcs.send(bad, io.boundPort());
+  settle();
+  OperatorRequest<double> r;
+  ASSERT_TRUE(io.nextRequest(r));
+  EXPECT_EQ(r.kind, OperatorRequestKind::kCircle);
+  EXPECT_NEAR((r.position_m - Vec3<double>(2, 1, 1.5)).norm(), 0, 1e-6);
+  EXPECT_NEAR(r.radius_m, 1.2, 1e-6);
+  EXPECT_NEAR(r.laps, 2.0, 1e-6);
+  EXPECT_NEAR(r.speed_m_s, 1.5, 1e-6);
+  EXPECT_EQ(r.heading, CircleHeading::kAlongPath);
+  ASSERT_TRUE(io.nextRequest(r));
+  EXPECT_EQ(r.kind, OperatorRequestKind::kWaypoints);
+  ASSERT_EQ(r.waypoint_count, 2);
+  EXPECT_NEAR((r.waypoint_m[0] - Vec3<double>(4, 3, 2)).norm(), 0, 1e-6);
+  EXPECT_TRUE(r.waypoint_use_yaw[0]);
+  EXPECT_NEAR(r.waypoint_yaw_rad[0], M_PI / 2, 1e-6);
+  EXPECT_NEAR((r.waypoint_m[1] - Vec3<double>(0, 5, 0)).norm(), 0, 1e-6);
+  EXPECT_FALSE(r.waypoint_use_yaw[1]);
+  EXPECT_FALSE(io.nextRequest(r)) << "kind 7 is refused at the edge";
+  EXPECT_EQ(io.counters().requests_rejected, 1u);
+}
+
 TEST(UdpBoardIoOperator, ParameterRequestsOfTheGroundStationAreQueuedAndAnsweredAsParamValue) {
   ManualClock clock;
   UdpBoardIo<double> io(clock);

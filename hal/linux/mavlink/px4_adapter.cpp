@@ -71,6 +71,11 @@ S Px4ThrustMap<S>::toMassNormalised(S thrust_normalised) const {
 
 namespace frames {
 template <typename S>
+S headingToYawEnu(S heading_rad) {
+  return headingNedToYawEnu(heading_rad);
+}
+
+template <typename S>
 Vec3<S> nedToEnu(const Vec3<S>& v) {
   return Vec3<S>(v[1], v[0], -v[2]);
 }
@@ -294,6 +299,7 @@ Status hoverGoalToPositionTarget(const HoverGoal<S>& goal, std::uint32_t time_bo
 #define PAMPC_MAVLINK_INSTANTIATE(S)                                                            \
   template struct Px4ThrustMap<S>;                                                               \
   template Vec3<S> frames::nedToEnu<S>(const Vec3<S>&);                                          \
+  template S frames::headingToYawEnu<S>(S);                                                       \
   template Vec3<S> frames::frdToFlu<S>(const Vec3<S>&);                                          \
   template Vec4<S> frames::attitudeNedFrdToEnuFlu<S>(const Vec4<S>&);                            \
   template Vec4<S> frames::attitudeEnuFluToNedFrd<S>(const Vec4<S>&);                            \

@@ -53,6 +53,8 @@ struct Px4ThrustMap {
 
 namespace frames {
 template <typename S> Vec3<S> nedToEnu(const Vec3<S>& v);   // = enuToNed
+// PX4's heading (rad, clockwise from north) -> our yaw (counter-clockwise from east), (-pi, pi]
+template <typename S> S headingToYawEnu(S heading_rad);
 template <typename S> Vec3<S> frdToFlu(const Vec3<S>& v);   // = fluToFrd
 template <typename S> Vec4<S> attitudeNedFrdToEnuFlu(const Vec4<S>& q_ned_frd);
 template <typename S> Vec4<S> attitudeEnuFluToNedFrd(const Vec4<S>& q_enu_flu);

@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <sys/socket.h>
@@ -188,7 +189,38 @@ void UdpBoardIo<S>::handleGroundFrame(const Frame& frame, const sockaddr_in& fro
   ParamRequestList list;
   ParamRequestRead read;
   ParamSet set;
-  if (decode(frame, list)) {
+  PampcTrajectory traj;
+  if (decode(frame, traj)) {
+    if (!for_us(traj.target_system, traj.target_component)) {
+      ++counters_.gcs_frames_not_for_us;
+      return;
+    }
+    gcs_ = from;
+    have_gcs_ = true;
+    OperatorRequest<S> r;
+    r.link_command = 0;  // not a command: refusals go as STATUSTEXT
+    r.speed_m_s = static_cast<S>(traj.speed);
+    if (traj.kind == kTrajectoryKindCircle) {
+      r.kind = OperatorRequestKind::kCircle;
+      r.position_m = frames::nedToEnu(Vec3<S>(S(traj.x[0]), S(traj.y[0]), S(traj.z[0])));
+      r.radius_m = static_cast<S>(traj.radius);
+      r.laps = static_cast<S>(traj.laps);
+      r.heading = traj.yaw_mode == 1 ? CircleHeading::kAlongPath : CircleHeading::kFaceCentre;
+    } else if (traj.kind == kTrajectoryKindWaypoints && traj.count >= 1 && traj.count <= kTrajectoryPoints) {
+      r.kind = OperatorRequestKind::kWaypoints;
+      r.waypoint_count = traj.count;
+      for (int i = 0; i < traj.count; ++i) {
+        r.waypoint_m[i] = frames::nedToEnu(Vec3<S>(S(traj.x[i]), S(traj.y[i]), S(traj.z[i])));
+        r.waypoint_use_yaw[i] = std::isfinite(traj.heading[i]);
+        r.waypoint_yaw_rad[i] = r.waypoint_use_yaw[i] ? frames::headingToYawEnu(static_cast<S>(traj.heading[i])) : S(0);
+      }
+    } else {
+      ++counters_.requests_rejected;
+      sendStatusText(kMavSeverityWarning, "pampc: trajectory refused: kind 1 (circle) or 2 (1 to 8 waypoints)");
+      return;
+    }
+    if (!queueRequest(r)) sendStatusText(kMavSeverityWarning, "pampc: trajectory refused: request queue full");
+  } else if (decode(frame, list)) {
     if (!for_us(list.target_system, list.target_component)) {
       ++counters_.gcs_frames_not_for_us;
       return;

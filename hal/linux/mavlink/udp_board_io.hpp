@@ -40,7 +40,8 @@
 //        from the ground station (gcs_system, when not 0; frames addressed to our sysid and to
 //        our compid or 0): HEARTBEAT (the ground link), COMMAND_LONG MAV_CMD_NAV_TAKEOFF /
 //        NAV_LAND / NAV_LOITER_UNLIM (hold), SET_POSITION_TARGET_LOCAL_NED (a hover goal:
-//        position + yaw, or position with yaw ignored, LOCAL_NED; converted to ENU here).
+//        position + yaw, or position with yaw ignored, LOCAL_NED; converted to ENU here),
+//        PAMPC_TRAJECTORY (a circle or waypoints, pampc.xml; converted to ENU here).
 //        Requests wait in a queue of kRequestQueue for the next control tick.
 //   out: COMMAND_ACK to the ground station for each COMMAND_LONG (ACCEPTED, DENIED with the
 //        reason in a STATUSTEXT, UNSUPPORTED for another command, TEMPORARILY_REJECTED when the
