@@ -2,7 +2,7 @@
 //
 //   pampc-board [--params FILE] [--set NAME=VALUE ...] [--hover-ned N,E,D,HEADING_DEG]
 //               [--hover-north M] [--hover-east M] [--hover-down M] [--hover-heading-deg DEG]
-//               [--hover-thrust F] [--check-params]
+//               [--hover-thrust F] [--check-params] [--list-params]
 //               [--duration-s S] [--rate-hz HZ] [--priority P] [--cpu N] [--no-mlock]
 //               [--log FILE|-|none] [--telemetry-log FILE|none]
 //               [--io standin|mavlink] [--udp-bind HOST:PORT] [--udp-peer HOST:PORT]
@@ -42,6 +42,7 @@
 
 #include "firmware/app/controller_parameter_store.hpp"
 #include "firmware/app/flight_app_types.hpp"
+#include "firmware/app/parameter_ids.hpp"
 #include "hal/interfaces/ring_log_sink.hpp"
 #include "hal/linux/board_params.hpp"
 #include "hal/linux/log_drain.hpp"
@@ -123,11 +124,12 @@ struct Options {
   unsigned hover_given = 0;
   double hover_thrust = -1.0;  // < 0: not given
   bool check_only = false;
+  bool list_params = false;  // --list-params: the MAVLink parameter table (Markdown), then exit
 };
 
 void usage() {
   std::fprintf(stderr,
-               "usage: pampc-board [--params FILE] [--set NAME=VALUE ...] [--check-params]\n"
+               "usage: pampc-board [--params FILE] [--set NAME=VALUE ...] [--check-params] [--list-params]\n"
                "                   [--hover-ned N,E,D,HEADING_DEG | --hover-north M --hover-east M\n"
                "                    --hover-down M [--hover-heading-deg DEG]] (PX4 local NED, heading\n"
                "                    clockwise from north) [--hover-thrust F (PX4 MPC_THR_HOVER)]\n"
@@ -183,6 +185,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.params_path = argv[++i];
     } else if (std::strcmp(a, "--check-params") == 0) {
       o.check_only = true;
+    } else if (std::strcmp(a, "--list-params") == 0) {
+      o.list_params = true;
     } else if (std::strcmp(a, "--hover") == 0 || std::strcmp(a, "--hover-x") == 0 ||
                std::strcmp(a, "--hover-y") == 0 || std::strcmp(a, "--hover-z") == 0 ||
                std::strcmp(a, "--hover-yaw-deg") == 0) {
@@ -304,6 +308,16 @@ int main(int argc, char** argv) {
                 "%s%s (%d keys), %zu --set; hover reference %s; PX4 hover thrust %.3f",
                 opt.params_path ? "file " : "", opt.params_path ? opt.params_path : "defaults",
                 file_keys, opt.sets.size(), hover_text, settings.hover_thrust_normalised);
+  if (opt.list_params) {  // the parameter protocol's table, with the values this set would fly
+    std::printf("| param_index | MAVLink param_id | parameter file name | value | set in flight |\n|---|---|---|---|---|\n");
+    for (int i = 0; i < app::kParamCount; ++i) {
+      double v = 0.0;
+      (void)g_params.get(app::kParamIds[i].name, &v);
+      std::printf("| %d | `%s` | `%s` | %.9g | %s |\n", i, app::kParamIds[i].mav_id, app::kParamIds[i].name, v,
+                  app::kParamIds[i].in_flight ? "yes" : "no (shapes the solver)");
+    }
+    return 0;
+  }
   if (opt.check_only) {
     std::fprintf(stderr, "pampc-board: parameters OK: %s\n", params_text);
     return 0;
