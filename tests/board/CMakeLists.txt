@@ -40,8 +40,17 @@ if(NOT CMAKE_CROSSCOMPILING)
     # 600 ticks (up to 36 ms a tick), fell back to hover-hold and the vehicle fell (CI at
     # 59cfc9a). Under ASan/UBSan the board's code paths are the fuzz targets' and the udp
     # suite's; the flight is the release builds' test.
+    # The binary with its operator modes, a node-mavlink ground station (the mavlink suite's npm
+    # fixture) and the fake vehicle playing PX4's modes: 29 s of real time.
+    add_test(NAME PampcBoard.OperatorModesFlyANodeMavlinkGroundStationsScript
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/board_operator_node.sh $<TARGET_FILE:pampc-board>
+                     $<TARGET_FILE:mavlink_fake_vehicle> ${PROJECT_SOURCE_DIR}/tests/mavlink/gcs_script.js
+                     ${CMAKE_BINARY_DIR}/npm)
+    set_tests_properties(PampcBoard.OperatorModesFlyANodeMavlinkGroundStationsScript
+                         PROPERTIES TIMEOUT 90 RUN_SERIAL TRUE FIXTURES_REQUIRED mavlink_npm)
     if(PAMPC_SANITIZE)
       set_tests_properties(PampcBoard.FliesToTheParameterFilesHoverSetpointWithItsPx4HoverThrust
+                                   PampcBoard.OperatorModesFlyANodeMavlinkGroundStationsScript
                            PROPERTIES DISABLED TRUE)
     endif()
   endif()

@@ -694,6 +694,129 @@ void expectOperatorFlight(const OperatorFlight& f) {
     EXPECT_NE(t.find(want), std::string::npos) << "missing: " << want << "\nin: " << t;
 }
 
+// The operator modes' answers to losses over the link, with a clock: the ground station goes
+// silent at 3 s (configured answer: land, 1 s after the link's 1.5 s heartbeat timeout), then
+// the estimator dies during the descent at 7 s (the modes stop the stream after
+// estimate_max_age_s + estimate_loss_s = 0.3 s; PX4 leaves offboard COM_OF_LOSS_T = 0.5 s after
+// the last setpoint; the modes then stand by). 10 s.
+struct LossFlight {
+  std::string failure;
+  double t_gcs_silent = 3.0, t_land = -1, t_kill = -1, t_lost = -1, t_standby = -1;
+  double z_at_land = NAN, z_before_kill = NAN;
+  OperatorMode mode_end = OperatorMode::kStandby;
+  std::map<std::string, std::string> vehicle;
+};
+
+LossFlight flyOperatorLosses() {
+  LossFlight f;
+  rt::MonotonicClock clock;
+  auto io = std::make_unique<mavlink::UdpBoardIo<S>>(clock);
+  mavlink::UdpLinkParams<S> link;
+  link.bind_address = "127.0.0.1";
+  link.bind_port = 0;
+  link.thrust_map.hover_thrust_normalised = S(0.5);
+  link.gcs_system = 255;
+  link.ground_heartbeat_timeout_s = 1.5;
+  if (io->open(link) != Status::kOk) {
+    f.failure = "cannot open the UDP link";
+    return f;
+  }
+  app::FlightAppHal<S> hal;
+  hal.clock = &clock;
+  hal.estimates = io.get();
+  hal.pois = io.get();
+  hal.commands = io.get();
+  hal.operator_link = io.get();
+  auto app = std::make_unique<app::FlightApp<S>>(hal);
+  app::OperatorConfig<S> modes;
+  modes.ground_loss_timeout_s = S(1.0);
+  modes.ground_loss_answer = app::GroundLossAnswer::kLand;
+  const char* why = nullptr;
+  if (app->configure(ControllerParams<S>(), &why) != Status::kOk ||
+      app->configureOperatorModes(modes, &why) != Status::kOk) {
+    f.failure = std::string("refused: ") + (why ? why : "?");
+    return f;
+  }
+  const std::string report = ::testing::TempDir() + "fake_vehicle_losses_" + std::to_string(::getpid()) + ".txt";
+  std::remove(report.c_str());
+  const std::string port = std::to_string(io->boundPort());
+  const char* argv[] = {PAMPC_FAKE_VEHICLE, "--app-port", port.c_str(), "--report", report.c_str(),
+                        "--start", "0.6,-0.4,1", "--poi", "none", "--hover-thrust", "0.5",
+                        "--loss-timeout-s", "0.5", "--duration-s", "30", "--px4-modes", "1",
+                        "--engage-at-s", "1.0", "--ground", "1", nullptr};
+  pid_t pid = -1;
+  if (posix_spawn(&pid, PAMPC_FAKE_VEHICLE, nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
+    f.failure = "cannot start " PAMPC_FAKE_VEHICLE;
+    return f;
+  }
+  OurGroundStation gcs(io->boundPort());
+  rt::LoopConfig cfg;
+  cfg.period_ns = 10000000;
+  cfg.max_ticks = 1000;
+  rt::RealTimeLoop loop(clock, cfg);
+  double t0 = -1;
+  (void)loop.run([&](const rt::TickContext& ctx) {
+    if (ctx.previous_overran) app->reportOverrun();
+    const double now = clock.now_s();
+    if (t0 < 0) t0 = now;
+    const double t = now - t0;
+    app->controlTick(static_cast<S>(now));
+    const int tick = static_cast<int>(ctx.index);
+    if (tick < 300 && tick % 100 == 0) gcs.tick(0);  // heartbeats until 3 s, then silence
+    const OperatorMode m = app->operatorModes().mode();
+    const StateEstimate<S> e = io->latestEstimate();
+    if (f.t_land < 0 && m == OperatorMode::kLand) {
+      f.t_land = t;
+      f.z_at_land = double(e.x[2]);
+    }
+    if (tick == 690) f.z_before_kill = double(e.x[2]);
+    if (tick == 700) {
+      ::kill(pid, SIGUSR1);
+      f.t_kill = t;
+    }
+    if (f.t_kill >= 0 && f.t_lost < 0 && m == OperatorMode::kLost) f.t_lost = t;
+    if (f.t_lost >= 0 && f.t_standby < 0 && m == OperatorMode::kStandby) f.t_standby = t;
+  });
+  f.mode_end = app->operatorModes().mode();
+  ::kill(pid, SIGTERM);
+  int wstatus = 0;
+  if (::waitpid(pid, &wstatus, 0) != pid || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0) {
+    f.failure = "the fake vehicle process failed";
+    return f;
+  }
+  f.vehicle = readReport(report);
+  if (f.vehicle.empty()) f.failure = "no report from the fake vehicle";
+  std::printf("operator losses: ground station silent at %.2f s, landing at %.2f s (z %.3f, %.3f at 6.9 s); "
+              "estimator dead at %.2f s, lost %.3f s later, standby %.3f s later\n",
+              f.t_gcs_silent, f.t_land, f.z_at_land, f.z_before_kill, f.t_kill, f.t_lost - f.t_kill,
+              f.t_standby - f.t_kill);
+  return f;
+}
+
+TEST_F(MavlinkLoopback, OperatorModesAnswerTheGroundLinkAndTheEstimatorLossWithinTheirDeadlines) {
+  const LossFlight f = flyOperatorLosses();
+  ASSERT_TRUE(f.failure.empty()) << f.failure;
+  // the last heartbeat at 2 s (1 Hz from 0): silent from then; 1.5 s (link) + 1 s (modes)
+  ASSERT_GE(f.t_land, 0.0) << "no landing after the ground link was lost";
+  EXPECT_GE(f.t_land, 2.0 + 1.5 + 1.0 - 0.02);
+  EXPECT_LE(f.t_land, 2.0 + 1.5 + 1.0 + 0.1);
+  EXPECT_LT(f.z_before_kill, f.z_at_land - 0.2) << "it was descending";
+  // the estimator's loss: silent after 0.3 s (0.1 s age + 0.2 s), within a few ticks
+  ASSERT_GE(f.t_lost, 0.0);
+  EXPECT_GE(f.t_lost - f.t_kill, 0.28);
+  EXPECT_LE(f.t_lost - f.t_kill, 0.40);
+  // seen from PX4: the last setpoint within that, offboard lost COM_OF_LOSS_T after it
+  const double t_last_sp = std::stod(f.vehicle.at("t_last_setpoint_s"));
+  const double t_dead = std::stod(f.vehicle.at("t_estimator_dead_s"));
+  const double t_lost_fc = std::stod(f.vehicle.at("t_offboard_lost_s"));
+  EXPECT_LE(t_last_sp - t_dead, 0.42);
+  EXPECT_NEAR(t_lost_fc - t_last_sp, 0.5, 0.02);
+  // and once PX4 left offboard (and no estimate): standby, not a take-over
+  ASSERT_GE(f.t_standby, 0.0);
+  EXPECT_LE(f.t_standby - f.t_kill, 0.42 + 0.5 + 0.6);  // + PX4's next 2 Hz HEARTBEAT
+  EXPECT_EQ(f.mode_end, OperatorMode::kStandby);
+}
+
 TEST_F(MavlinkLoopback, OperatorModesEngageTakeOffFlyAGoalAndLandForAGroundStationOnOurCodec) {
   expectOperatorFlight(flyOperatorLoopback(false));
 }
