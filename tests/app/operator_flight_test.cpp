@@ -16,6 +16,7 @@
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "firmware/model/quaternion.hpp"
 #include "tests/app/fake_hal.hpp"
+#include "tests/support/allocation_counter.hpp"
 
 namespace {
 
@@ -141,9 +142,13 @@ void takeoffGoalLand() {
   EXPECT_LT((rig->position() - ground).norm(), S(0.05)) << "engage holds the pose";
 
   rig->request(OperatorRequestKind::kTakeoff);
-  rig->period();
-  ASSERT_EQ(rig->app.operatorModes().mode(), OperatorMode::kTakeoff);
-  ASSERT_TRUE(rig->runUntil(OperatorMode::kHold, 8.0)) << "took off";
+  {
+    AllocationScope scope;  // a request, a move planned, its flight: nothing allocated
+    rig->period();
+    ASSERT_EQ(rig->app.operatorModes().mode(), OperatorMode::kTakeoff);
+    ASSERT_TRUE(rig->runUntil(OperatorMode::kHold, 8.0)) << "took off";
+    EXPECT_EQ(scope.allocations(), 0u);
+  }
   rig->runFor(1.0);
   const Vec3<S> top = ground + Vec3<S>(S(0), S(0), S(1));
   EXPECT_LT((rig->position() - top).norm(), S(0.05));

@@ -13,6 +13,7 @@
 #include "firmware/app/parameter_ids.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "tests/app/fake_hal.hpp"
+#include "tests/support/allocation_counter.hpp"
 
 namespace {
 
@@ -117,7 +118,11 @@ TEST(ParameterProtocol, ASetInFlightIsAppliedWholeAndEchoed) {
   auto rig = std::make_unique<ParamRig>();
   for (int i = 0; i < 50; ++i) rig->period();
   rig->link.push(hal::ParamRequestKind::kSet, "Q_perc_vel", 3.5);
-  rig->period();
+  {
+    AllocationScope scope;  // a set in flight (configure() on the complete set) allocates nothing
+    rig->period();
+    EXPECT_EQ(scope.allocations(), 0u);
+  }
   ASSERT_EQ(rig->link.values, 1);
   EXPECT_STREQ(rig->lastValue().id, "Q_perc_vel");
   EXPECT_EQ(rig->lastValue().value, 3.5);

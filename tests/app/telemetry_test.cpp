@@ -11,6 +11,7 @@
 #include "firmware/app/flight_app_types.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
 #include "tests/app/fake_hal.hpp"
+#include "tests/support/allocation_counter.hpp"
 
 namespace {
 
@@ -69,7 +70,12 @@ struct TelemetryRig {
 template <typename S>
 void telemetryOfThePlan() {
   auto rig = std::make_unique<TelemetryRig<S>>(10);
-  for (int i = 0; i < 31; ++i) rig->period();  // ticks 0, 10, 20, 30 are telemetry ticks
+  rig->period();  // the initialisation tick
+  {
+    AllocationScope scope;  // the telemetry ticks allocate nothing
+    for (int i = 1; i < 31; ++i) rig->period();  // ticks 0, 10, 20, 30 are telemetry ticks
+    EXPECT_EQ(scope.allocations(), 0u);
+  }
   EXPECT_EQ(rig->telemetry.count, 4u);
   const hal::TelemetryRecord<S>& r = rig->telemetry.last;
   EXPECT_EQ(r.tick_index, 30u);
