@@ -98,6 +98,7 @@ struct FlightAppCounters {
   std::uint32_t operator_refusals = 0;     // ... of them refused
   std::uint32_t param_sets = 0;            // parameter sets applied over the link
   std::uint32_t param_refusals = 0;        // parameter requests refused
+  std::uint32_t time_rebases = 0;          // app time re-based (app_time_base.hpp)
 };
 
 namespace detail {
@@ -177,6 +178,27 @@ class FlightAppT {
     return s;
   }
   bool operatorModesOn() const { return modes_on_; }
+
+  // Whether the app's time may be re-based now (app_time_base.hpp): nothing is streamed (the
+  // operator modes in standby, ready, landed or lost), or, with the modes off, the controller
+  // has not started. A re-base then re-initialises the controller from the next estimate.
+  bool timeRebaseSafe() const {
+    if (!modes_on_) return !initialised_;
+    const OperatorMode m = modes_.mode();
+    return m == OperatorMode::kStandby || m == OperatorMode::kReady || m == OperatorMode::kLanded ||
+           m == OperatorMode::kLost;
+  }
+  // The app's time moved back by shift_s (between ticks): the stored times follow, and the
+  // controller starts afresh at the next valid estimate (its node times, warm start and
+  // observer are in the old time).
+  void rebaseTime(S shift_s) {
+    last_command_.stamp_s -= shift_s;
+    last_estimate_.stamp_s -= shift_s;
+    telemetry_.t_s -= shift_s;
+    modes_.shiftTime(shift_s);
+    initialised_ = false;
+    ++counters_.time_rebases;
+  }
   const OperatorModes<S>& operatorModes() const { return modes_; }
 
   // One control tick (100 Hz) at tick time t_now_s (HAL time base): read inputs -> (operator

@@ -295,6 +295,17 @@ class OperatorModes {
 
   OperatorMode mode() const { return mode_; }
   bool streams() const { return operatorModeStreams(mode_); }
+  // The app's time was re-based by shift_s (app_time_base.hpp): every stored time moves with it,
+  // and the move in force is re-applied (its sample times changed).
+  void shiftTime(S shift_s) {
+    estimate_seen_s_ -= shift_s;
+    poi_seen_s_ -= shift_s;
+    ground_seen_s_ -= shift_s;
+    move_end_s_ -= shift_s;
+    if (touchdown_since_s_ >= S(0)) touchdown_since_s_ -= shift_s;
+    for (int i = 0; i < sample_count_; ++i) samples_[i].t_s -= shift_s;
+    if (kind_ == ReferenceKind::kMove) ++generation_;
+  }
   // True when the last update() engaged (ready -> hold): the app re-initialises the controller
   // then, so that nothing it learnt from commands nobody flew (the observer) carries over.
   bool justEngaged() const { return previous_ == OperatorMode::kReady && mode_ == OperatorMode::kHold; }

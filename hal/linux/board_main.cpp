@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "firmware/app/controller_parameter_store.hpp"
+#include "firmware/app/app_time_base.hpp"
 #include "firmware/app/flight_app_types.hpp"
 #include "firmware/app/parameter_ids.hpp"
 #include "hal/interfaces/ring_log_sink.hpp"
@@ -87,6 +88,11 @@ constexpr std::uint32_t kTelemetryRecords = 128;  // ~13 s at 10 Hz before drops
 hal::rt::BoardTelemetry<Scalar, kTelemetryRecords> g_telemetry;
 app::ControllerParameterStore<Scalar> g_params;  // the controller's parameters (staged set)
 app::FlightApp<Scalar>* g_app = nullptr;  // built in main() once --io is known (static storage)
+// The app's time: HAL seconds since an epoch that is moved to "now" every 10 min while nothing is
+// flown (firmware/app/app_time_base.hpp), so the float app keeps its resolution on a board that
+// runs for days.
+app::AppTimeBase g_time(600.0);
+bool g_link_stamps = false;  // the MAVLink link stamps estimates: it follows the epoch
 
 enum class IoKind { kStandIn, kMavlink };
 
@@ -349,6 +355,7 @@ int main(int argc, char** argv) {
     io.commands = &g_udp;
     io.operator_link = &g_udp;
     io.param_link = &g_udp;
+    g_link_stamps = true;
     g_telemetry.setLink(&g_udp);
     char peer[80] = "the flight controller's (system 1, component 1) address";
     if (opt.peer_host[0] != '\0')
@@ -436,7 +443,14 @@ int main(int argc, char** argv) {
 
   const rt::LoopStats stats = loop.run([](const rt::TickContext& ctx) {
     if (ctx.previous_overran) g_app->reportOverrun();
-    g_app->controlTick(static_cast<Scalar>(g_clock.now_s()));
+    const double now_s = g_clock.now_s();
+    if (g_time.due(now_s) && g_app->timeRebaseSafe()) {
+      g_app->rebaseTime(static_cast<Scalar>(g_time.rebase(now_s)));
+#if PAMPC_BOARD_HAS_MAVLINK
+      if (g_link_stamps) g_udp.setStampEpoch(g_time.epoch());
+#endif
+    }
+    g_app->controlTick(g_time.seconds<Scalar>(now_s));
   });
   rt::removeStopSignals();
   drain.stop();
@@ -466,9 +480,10 @@ int main(int argc, char** argv) {
                c.commands_replaced, cc.pampc_ticks, cc.shifted_solution_ticks, cc.hover_hold_ticks);
   if (g_app->operatorModesOn())
     std::fprintf(stderr,
-                 "pampc-board: operator modes: %u changes, %u requests (%u refused), ended in %s\n",
+                 "pampc-board: operator modes: %u changes, %u requests (%u refused), ended in %s; "
+                 "app time re-based %u times\n",
                  c.operator_transitions, c.operator_requests, c.operator_refusals,
-                 operatorModeName(g_app->operatorModes().mode()));
+                 operatorModeName(g_app->operatorModes().mode()), c.time_rebases);
 #if PAMPC_BOARD_HAS_MAVLINK
   if (opt.io == IoKind::kMavlink) {
     const mavlink::UdpLinkCounters& u = g_udp.counters();

@@ -53,5 +53,5 @@ p="$(value position_m "$dir/vehicle.txt")"
 echo "$p" | awk -F, '{ d = sqrt(($1 - 1.6)^2 + ($2 - 0.6)^2); print "vehicle ends " d " m from under the goal at height " $3; exit !(d < 0.1 && $3 < 0.01) }' ||
   fail "the vehicle did not land under the goal ($p)"
 [ "$(value armed "$dir/vehicle.txt")" = 0 ] || fail "PX4 still armed"
-grep -q "operator modes: [0-9]* changes, 4 requests (0 refused), ended in ready" "$dir/board.err" || fail "board summary"
+grep -q "operator modes: [0-9]* changes, 4 requests (0 refused), ended in ready; app time re-based 0 times" "$dir/board.err" || fail "board summary"
 echo ok

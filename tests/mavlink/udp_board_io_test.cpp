@@ -111,6 +111,26 @@ TEST(UdpBoardIo, DeliversOdometryAsAnEnuEstimateStampedOnTheHalClock) {
   EXPECT_EQ(io.counters().odometry_in, 1u);
 }
 
+TEST(UdpBoardIo, StampsFollowTheAppTimeEpochAndAStoredStampMovesWithIt) {
+  ManualClock clock;
+  clock.t_ns = 172800LL * 1000000000LL;  // 48 h of uptime
+  UdpBoardIo<float> io(clock);
+  UdpLinkParams<float> p;
+  p.bind_address = "127.0.0.1";
+  p.bind_port = 0;
+  ASSERT_EQ(io.open(p), Status::kOk);
+  io.setStampEpoch(172800.0 - 1.0);  // the app's epoch 1 s ago
+  Peer peer;
+  peer.send(hoverOdometry(), io.boundPort());
+  settle();
+  StateEstimate<float> est = io.latestEstimate();
+  ASSERT_TRUE(est.valid);
+  EXPECT_EQ(est.stamp_s, 1.0f) << "app time, not float(172800)";
+  io.setStampEpoch(172800.0);  // re-based to now: the stored stamp moves with it
+  est = io.latestEstimate();
+  EXPECT_EQ(est.stamp_s, 0.0f);
+}
+
 TEST(UdpBoardIo, SendsSetpointsOnlyWhenTheLoopCommandsAndHeartbeatsAtOneHertz) {
   ManualClock clock;
   UdpBoardIo<double> io(clock);

@@ -144,7 +144,7 @@ void UdpBoardIo<S>::handleFrame(const Frame& frame, const sockaddr_in& from) {
   }
   if (decode(frame, odo)) {
     StateEstimate<S> est;
-    if (odometryToEstimate(odo, static_cast<S>(now_s), est) == Status::kOk) {
+    if (odometryToEstimate(odo, static_cast<S>(now_s - stamp_epoch_s_), est) == Status::kOk) {
       estimate_ = est;
       estimate_rx_s_ = now_s;
       if (est.valid) valid_estimate_rx_s_ = now_s;
@@ -154,7 +154,7 @@ void UdpBoardIo<S>::handleFrame(const Frame& frame, const sockaddr_in& from) {
     }
   } else if (decode(frame, poi)) {
     PoiMeasurement<S> m;
-    if (poiToMeasurement(poi, static_cast<S>(now_s), m) == Status::kOk) {
+    if (poiToMeasurement(poi, static_cast<S>(now_s - stamp_epoch_s_), m) == Status::kOk) {
       poi_ = m;
       poi_rx_s_ = now_s;
       ++counters_.poi_in;
@@ -483,6 +483,14 @@ PoiMeasurement<S> UdpBoardIo<S>::latestPoi() {
   PoiMeasurement<S> poi = poi_;
   if (poi_rx_s_ < 0.0 || clock_.now_s() - poi_rx_s_ > params_.estimate_timeout_s) poi.valid = false;
   return poi;
+}
+
+template <typename S>
+void UdpBoardIo<S>::setStampEpoch(double epoch_s) {
+  const S shift = static_cast<S>(epoch_s - stamp_epoch_s_);
+  estimate_.stamp_s -= shift;
+  poi_.stamp_s -= shift;
+  stamp_epoch_s_ = epoch_s;
 }
 
 template <typename S>

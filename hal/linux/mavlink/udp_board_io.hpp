@@ -188,6 +188,10 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   // before a ground station was heard.
   void pushTelemetry(const hal::TelemetryRecord<S>& record) override;
 
+  // The app time's epoch on the HAL clock (app_time_base.hpp): stamps are HAL seconds minus it.
+  // A new epoch moves the stamps already stored with it. 0 (the default): HAL seconds.
+  void setStampEpoch(double epoch_s);
+
   // True while setpoints go out (a valid estimate within command_timeout_s).
   bool commanding() const;
   const UdpLinkCounters& counters() const { return counters_; }
@@ -223,6 +227,7 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   double valid_estimate_rx_s_ = -1.0;  // ... of the last one that was valid
   PoiMeasurement<S> poi_{};
   double poi_rx_s_ = -1.0;
+  double stamp_epoch_s_ = 0.0;
   double last_heartbeat_s_ = -1e300;
   UdpLinkCounters counters_{};
   Px4VehicleMode vehicle_mode_{};
