@@ -52,9 +52,10 @@ if(PAMPC_SIL_CLOSED_LOOP)
   target_compile_definitions(sil_fault_campaign_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(sil_fault_campaign_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
 endif()
-if(PAMPC_SIL_CLOSED_LOOP)
+if(PAMPC_SIL_CLOSED_LOOP AND PAMPC_SIL_EVIDENCE_SUITES)
   # Latency compensation from the time of validity against none and the constant one, 30 ms of
-  # estimate latency and 20 ms of actuation delay (issue 12; docs/latency.md): a few seconds.
+  # estimate latency and 20 ms of actuation delay (issue 12; docs/latency.md): a few seconds, but
+  # 133 s each under the sanitizers (CI of 0d0f497), where the controller tests cover its paths.
   add_executable(sil_latency_test latency_test.cpp)
   target_link_libraries(sil_latency_test PRIVATE pampc_sil_runner GTest::gtest_main)
   target_compile_definitions(sil_latency_test PRIVATE PAMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
