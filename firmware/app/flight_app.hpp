@@ -409,11 +409,7 @@ class FlightAppT {
     in.poi_usable = poi.valid && poi.position_w.allFinite() && std::isfinite(poi.stamp_s) &&
                     std::fabs(t_now_s - poi.stamp_s) <= c.poi_max_age_s;
     hal::OperatorLink<S>* link = hal_.operator_link;
-    if (link != nullptr) {
-      const VehicleModeReport report = link->vehicleMode();
-      in.vehicle = report;
-      in.ground_link_alive = report.ground_link_alive;
-    }
+    if (link != nullptr) in.vehicle = link->vehicleMode();
     if (modes_.update(in)) {
       announceMode(link);
       // Engaged: start the controller afresh from this pose (its observer learnt from commands

@@ -142,8 +142,7 @@ struct OperatorTickInputs {
   S vertical_speed_m_s = S(0);
   S thrust_ratio = S(1);  // the last command's thrust / the hover thrust
   bool poi_usable = false;
-  VehicleModeReport vehicle{};
-  bool ground_link_alive = true;
+  VehicleModeReport vehicle{};  // PX4's mode, and whether the ground station is heard
 };
 
 // The reference the modes want flown: a hover point, or a move (samples()).
@@ -330,7 +329,7 @@ class OperatorModes {
   void trackLosses(const OperatorTickInputs<S>& in) {
     if (in.estimate_usable) estimate_seen_s_ = in.t_s;
     if (in.poi_usable || mode_ != OperatorMode::kGoal) poi_seen_s_ = in.t_s;
-    if (in.ground_link_alive) ground_seen_s_ = in.t_s;
+    if (in.vehicle.ground_link_alive) ground_seen_s_ = in.t_s;
   }
 
   void updateEngaged(const OperatorTickInputs<S>& in) {
@@ -350,7 +349,7 @@ class OperatorModes {
       answerGroundLoss(in);
       return;
     }
-    if (in.ground_link_alive) ground_loss_answered_ = false;
+    if (in.vehicle.ground_link_alive) ground_loss_answered_ = false;
     switch (mode_) {
       case OperatorMode::kTakeoff:
       case OperatorMode::kGoal:
@@ -539,19 +538,22 @@ class OperatorModes {
   }
 
   // The reference position / heading in force at t (a move's samples interpolated linearly).
-  Vec3<S> referencePositionAt(S t) const {
-    if (kind_ == ReferenceKind::kHover || sample_count_ < 1) return hold_m_;
+  // The last sample at or before t (0 before the first).
+  int sampleAt(S t) const {
     int i = 0;
     while (i + 1 < sample_count_ && samples_[i + 1].t_s <= t) ++i;
+    return i;
+  }
+  Vec3<S> referencePositionAt(S t) const {
+    if (kind_ == ReferenceKind::kHover || sample_count_ < 1) return hold_m_;
+    const int i = sampleAt(t);
     if (i + 1 >= sample_count_ || !(t > samples_[i].t_s)) return samples_[i].position_m;
     const S a = (t - samples_[i].t_s) / (samples_[i + 1].t_s - samples_[i].t_s);
     return samples_[i].position_m + a * (samples_[i + 1].position_m - samples_[i].position_m);
   }
   S referenceYawAt(S t) const {
     if (kind_ == ReferenceKind::kHover || sample_count_ < 1) return hold_yaw_rad_;
-    int i = 0;
-    while (i + 1 < sample_count_ && samples_[i + 1].t_s <= t) ++i;
-    return samples_[i].yaw_rad;
+    return samples_[sampleAt(t)].yaw_rad;
   }
 
   void enter(OperatorMode m, const char* reason) {

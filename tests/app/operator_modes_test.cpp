@@ -284,7 +284,7 @@ TEST(OperatorModes, GroundLinkLossLandsWhenConfiguredSo) {
   engage(m);
   In in = flying(2.0);
   m.update(in);  // heard at 2.0 s
-  in.ground_link_alive = false;
+  in.vehicle.ground_link_alive = false;
   in.t_s = 2.01;
   m.update(in);
   EXPECT_EQ(m.mode(), OperatorMode::kHold);

@@ -56,18 +56,7 @@ struct EncodingSink final : hal::TelemetrySink<S> {
   std::uint8_t frame[mavlink::kMaxFrameLength];
   std::size_t bytes = 0;
   void pushTelemetry(const hal::TelemetryRecord<S>& r) override {
-    mavlink::PampcTelemetry m;
-    m.tick = r.tick_index;
-    for (int k = 0; k < mavlink::kTelemetryPlanPoints; ++k) {
-      const Vec3<S> ned = mavlink::frames::nedToEnu(
-          Vec3<S>(r.plan_position_m[k][0], r.plan_position_m[k][1], r.plan_position_m[k][2]));
-      m.x[k] = static_cast<float>(ned[0]);
-      m.y[k] = static_cast<float>(ned[1]);
-      m.z[k] = static_cast<float>(ned[2]);
-      m.poi_u[k] = static_cast<float>(r.plan_poi_u_px[k]);
-      m.poi_v[k] = static_cast<float>(r.plan_poi_v_px[k]);
-    }
-    m.total_us = r.total_us;
+    const mavlink::PampcTelemetry m = mavlink::telemetryToMessage(r);
     bytes += encoder.encode(m, frame, sizeof frame);
   }
 };

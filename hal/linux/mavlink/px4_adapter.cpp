@@ -296,10 +296,39 @@ Status hoverGoalToPositionTarget(const HoverGoal<S>& goal, std::uint32_t time_bo
   return Status::kOk;
 }
 
+template <typename S>
+PampcTelemetry telemetryToMessage(const hal::TelemetryRecord<S>& r) {
+  PampcTelemetry m;
+  m.time_usec = r.t_s > S(0) ? static_cast<std::uint64_t>(static_cast<double>(r.t_s) * 1e6) : 0u;
+  m.tick = r.tick_index;
+  for (int k = 0; k < kTelemetryPlanPoints; ++k) {
+    const Vec3<S> enu(r.plan_position_m[k][0], r.plan_position_m[k][1], r.plan_position_m[k][2]);
+    const Vec3<S> ned = frames::nedToEnu(enu);  // its own inverse: ENU -> NED
+    m.x[k] = static_cast<float>(ned[0]);
+    m.y[k] = static_cast<float>(ned[1]);
+    m.z[k] = static_cast<float>(ned[2]);
+    m.poi_u[k] = static_cast<float>(r.plan_poi_u_px[k]);
+    m.poi_v[k] = static_cast<float>(r.plan_poi_v_px[k]);
+  }
+  m.plan_dt = static_cast<float>(r.plan_dt_s);
+  m.feedback_us = r.feedback_us;
+  m.prepare_us = r.prepare_us;
+  m.total_us = r.total_us;
+  m.fallback_reasons = r.fallback_reasons;
+  m.qp_iterations = r.qp_iterations;
+  m.operator_mode = r.operator_mode;
+  m.source = r.cmd_source;
+  m.solver_status = r.solver_status;
+  m.solver_layer = r.solver_layer;
+  m.plan_points = r.plan_points;
+  return m;
+}
+
 #define PAMPC_MAVLINK_INSTANTIATE(S)                                                            \
   template struct Px4ThrustMap<S>;                                                               \
   template Vec3<S> frames::nedToEnu<S>(const Vec3<S>&);                                          \
   template S frames::headingToYawEnu<S>(S);                                                       \
+  template PampcTelemetry telemetryToMessage<S>(const hal::TelemetryRecord<S>&);                  \
   template Vec3<S> frames::frdToFlu<S>(const Vec3<S>&);                                          \
   template Vec4<S> frames::attitudeNedFrdToEnuFlu<S>(const Vec4<S>&);                            \
   template Vec4<S> frames::attitudeEnuFluToNedFrd<S>(const Vec4<S>&);                            \

@@ -34,6 +34,7 @@
 
 #include "firmware/common/status.hpp"
 #include "firmware/messages/controller_io.hpp"
+#include "hal/interfaces/telemetry_sink.hpp"
 #include "hal/linux/mavlink/messages.hpp"
 
 namespace pampc {
@@ -160,6 +161,11 @@ template <typename S>
 Status hoverGoalToPositionTarget(const HoverGoal<S>& goal, std::uint32_t time_boot_ms,
                                  std::uint8_t target_system, std::uint8_t target_component,
                                  SetPositionTargetLocalNed& out);
+
+// The app's telemetry record -> PAMPC_TELEMETRY (plan positions ENU -> LOCAL_NED, board time in
+// us). The link sends it; the tick benchmark encodes it the same way.
+template <typename S>
+PampcTelemetry telemetryToMessage(const hal::TelemetryRecord<S>& record);
 
 }  // namespace mavlink
 }  // namespace pampc

@@ -181,8 +181,16 @@ void UdpBoardIo<S>::handleGroundFrame(const Frame& frame, const sockaddr_in& fro
     ++counters_.gcs_heartbeats_in;
     return;
   }
-  const auto for_us = [this](std::uint8_t system, std::uint8_t component) {
-    return system == params_.sysid && (component == params_.compid || component == 0);
+  // A request must be addressed to us (our compid or all); its sender is then the ground
+  // station's address, where the answers go.
+  const auto accept = [this, &from](std::uint8_t system, std::uint8_t component) {
+    if (system != params_.sysid || (component != params_.compid && component != 0)) {
+      ++counters_.gcs_frames_not_for_us;
+      return false;
+    }
+    gcs_ = from;
+    have_gcs_ = true;
+    return true;
   };
   CommandLong cmd;
   SetPositionTargetLocalNed target;
@@ -191,12 +199,7 @@ void UdpBoardIo<S>::handleGroundFrame(const Frame& frame, const sockaddr_in& fro
   ParamSet set;
   PampcTrajectory traj;
   if (decode(frame, traj)) {
-    if (!for_us(traj.target_system, traj.target_component)) {
-      ++counters_.gcs_frames_not_for_us;
-      return;
-    }
-    gcs_ = from;
-    have_gcs_ = true;
+    if (!accept(traj.target_system, traj.target_component)) return;
     OperatorRequest<S> r;
     r.link_command = 0;  // not a command: refusals go as STATUSTEXT
     r.speed_m_s = static_cast<S>(traj.speed);
@@ -221,34 +224,19 @@ void UdpBoardIo<S>::handleGroundFrame(const Frame& frame, const sockaddr_in& fro
     }
     if (!queueRequest(r)) sendStatusText(kMavSeverityWarning, "pampc: trajectory refused: request queue full");
   } else if (decode(frame, list)) {
-    if (!for_us(list.target_system, list.target_component)) {
-      ++counters_.gcs_frames_not_for_us;
-      return;
-    }
-    gcs_ = from;
-    have_gcs_ = true;
+    if (!accept(list.target_system, list.target_component)) return;
     hal::ParamRequest r;
     r.kind = hal::ParamRequestKind::kList;
     (void)queueParamRequest(r);
   } else if (decode(frame, read)) {
-    if (!for_us(read.target_system, read.target_component)) {
-      ++counters_.gcs_frames_not_for_us;
-      return;
-    }
-    gcs_ = from;
-    have_gcs_ = true;
+    if (!accept(read.target_system, read.target_component)) return;
     hal::ParamRequest r;
     r.kind = hal::ParamRequestKind::kRead;
     r.index = read.param_index;
     std::memcpy(r.id, read.param_id, paramIdLength(read.param_id));
     (void)queueParamRequest(r);
   } else if (decode(frame, set)) {
-    if (!for_us(set.target_system, set.target_component)) {
-      ++counters_.gcs_frames_not_for_us;
-      return;
-    }
-    gcs_ = from;
-    have_gcs_ = true;
+    if (!accept(set.target_system, set.target_component)) return;
     hal::ParamRequest r;
     r.kind = hal::ParamRequestKind::kSet;
     std::memcpy(r.id, set.param_id, paramIdLength(set.param_id));
@@ -260,12 +248,7 @@ void UdpBoardIo<S>::handleGroundFrame(const Frame& frame, const sockaddr_in& fro
     }
     (void)queueParamRequest(r);
   } else if (decode(frame, cmd)) {
-    if (!for_us(cmd.target_system, cmd.target_component)) {
-      ++counters_.gcs_frames_not_for_us;
-      return;
-    }
-    gcs_ = from;
-    have_gcs_ = true;
+    if (!accept(cmd.target_system, cmd.target_component)) return;
     OperatorRequest<S> r;
     r.link_command = cmd.command;
     switch (cmd.command) {
@@ -279,12 +262,7 @@ void UdpBoardIo<S>::handleGroundFrame(const Frame& frame, const sockaddr_in& fro
     }
     if (!queueRequest(r)) sendAck(cmd.command, kMavResultTemporarilyRejected);
   } else if (decode(frame, target)) {
-    if (!for_us(target.target_system, target.target_component)) {
-      ++counters_.gcs_frames_not_for_us;
-      return;
-    }
-    gcs_ = from;
-    have_gcs_ = true;
+    if (!accept(target.target_system, target.target_component)) return;
     HoverGoal<S> goal;
     const Status st = positionTargetToHoverGoal(target, goal);
     if (st != Status::kOk) {
@@ -363,29 +341,7 @@ void UdpBoardIo<S>::refuseParam(const char* id, const char* reason) {
 template <typename S>
 void UdpBoardIo<S>::pushTelemetry(const hal::TelemetryRecord<S>& r) {
   if (!have_gcs_) return;
-  PampcTelemetry m;
-  m.time_usec = r.t_s > S(0) ? static_cast<std::uint64_t>(static_cast<double>(r.t_s) * 1e6) : 0u;
-  m.tick = r.tick_index;
-  for (int k = 0; k < kTelemetryPlanPoints; ++k) {
-    const Vec3<S> enu(r.plan_position_m[k][0], r.plan_position_m[k][1], r.plan_position_m[k][2]);
-    const Vec3<S> ned = frames::nedToEnu(enu);  // its own inverse
-    m.x[k] = static_cast<float>(ned[0]);
-    m.y[k] = static_cast<float>(ned[1]);
-    m.z[k] = static_cast<float>(ned[2]);
-    m.poi_u[k] = static_cast<float>(r.plan_poi_u_px[k]);
-    m.poi_v[k] = static_cast<float>(r.plan_poi_v_px[k]);
-  }
-  m.plan_dt = static_cast<float>(r.plan_dt_s);
-  m.feedback_us = r.feedback_us;
-  m.prepare_us = r.prepare_us;
-  m.total_us = r.total_us;
-  m.fallback_reasons = r.fallback_reasons;
-  m.qp_iterations = r.qp_iterations;
-  m.operator_mode = r.operator_mode;
-  m.source = r.cmd_source;
-  m.solver_status = r.solver_status;
-  m.solver_layer = r.solver_layer;
-  m.plan_points = r.plan_points;
+  const PampcTelemetry m = telemetryToMessage(r);
   std::uint8_t out[kMaxFrameLength];
   if (sendFrameTo(gcs_, out, encoder_.encode(m, out, sizeof out))) ++counters_.telemetry_out;
 }
