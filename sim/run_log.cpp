@@ -108,7 +108,7 @@ void writeLogCsv(const std::string& path, const std::vector<TickRow>& rows) {
                "poi_image_speed_px_s,tracked_features,vio_drift_m,feedback_us,prepare_us,total_us,init_tick,"
                "motor0_n,motor1_n,motor2_n,motor3_n,cam_axis_x,cam_axis_y,cam_axis_z,"
                "poi_meas_stamp_s,poi_meas_x,poi_meas_y,poi_meas_z,poi_meas_vx,poi_meas_vy,poi_meas_vz,"
-               "poi_meas_valid,cmd_edge_flags,dist_ax,dist_ay,dist_az,landmarks_tracked,solver_layer,qp_iterations\n");
+               "poi_meas_valid,cmd_edge_flags,dist_ax,dist_ay,dist_az,landmarks_tracked,solver_layer,qp_iterations,dist_thrust_scale\n");
   for (const TickRow& r : rows) {
     const Eigen::Vector3d rpy = rollPitchYaw(r.q) * 180 / M_PI;
     std::fprintf(f, "%.4f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.3f,",
@@ -132,8 +132,9 @@ void writeLogCsv(const std::string& path, const std::vector<TickRow>& rows) {
     std::fprintf(f, "%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,", r.poi_meas_stamp_s, r.poi_meas_w_m.x(),
                  r.poi_meas_w_m.y(), r.poi_meas_w_m.z(), r.poi_meas_v_m_s.x(), r.poi_meas_v_m_s.y(),
                  r.poi_meas_v_m_s.z(), r.poi_meas_valid ? 1 : 0);
-    std::fprintf(f, "%d,%.4f,%.4f,%.4f,%d,%d,%d\n", r.cmd_edge_flags, r.disturbance_w_m_s2.x(), r.disturbance_w_m_s2.y(),
-                 r.disturbance_w_m_s2.z(), r.landmarks_tracked, r.solver_layer, r.qp_iterations);
+    std::fprintf(f, "%d,%.4f,%.4f,%.4f,%d,%d,%d,%.5f\n", r.cmd_edge_flags, r.disturbance_w_m_s2.x(),
+                 r.disturbance_w_m_s2.y(), r.disturbance_w_m_s2.z(), r.landmarks_tracked, r.solver_layer,
+                 r.qp_iterations, r.disturbance_thrust_scale);
   }
   std::fclose(f);
 }

@@ -57,6 +57,7 @@ struct TickRow {
   bool poi_meas_valid = false;
   int cmd_edge_flags = 0;                                         // OutputEdgeFlag bits
   Eigen::Vector3d disturbance_w_m_s2 = Eigen::Vector3d::Zero();  // the controller's observer
+  double disturbance_thrust_scale = 1.0;  // the observer's thrust scale (1: off or world-frame form)
   Eigen::Vector3d cam_axis_w = Eigen::Vector3d::UnitX();  // optical axis in world (true camera)
   int tracked_features = 0;
   int landmarks_tracked = 0;  // landmarks with at least one tracked feature

@@ -271,6 +271,7 @@ RunResult fly(const Scenario& sc, const RunOptions& opt) {
     row.poi_meas_valid = pois.latest.valid;
     row.cmd_edge_flags = cmd.edge_flags;
     row.disturbance_w_m_s2 = flight->controller().disturbanceAccelerationW().template cast<double>();
+    row.disturbance_thrust_scale = static_cast<double>(flight->controller().disturbanceThrustScale());
     row.poi_w_m = metric_poi;
     const CameraPose pose = camera.pose(x);
     row.cam_axis_w = pose.r_w_c.col(2);

@@ -95,6 +95,10 @@ struct ControllerParams {
   // On by default: 3x lower tracking RMSE on the nominal circles and holds the heavy, windy
   // vehicle (docs/offset-free.md).
   bool disturbance_observer = true;
+  // 1: the observer takes the vertical part of what the model misses as a thrust-scale error
+  // (mass, thrust map: it turns with the thrust axis) and the rest as a horizontal acceleration;
+  // 0: one world-frame acceleration for all of it (disturbance_observer.hpp).
+  bool disturbance_thrust_scale = false;
   DisturbanceObserverParams<S> disturbance;
 
   // Warm start of each preparation: 0 = shift the last solution by round(control_period_s /
@@ -159,6 +163,7 @@ inline constexpr ValueRange kControllerRanges[] = {
     PAMPC_RANGE_AT_LEAST("shifted_solution_max_age_s", 0),  // s; and <= horizon_s
     PAMPC_RANGE_LEFT_OPEN("estimate_quaternion_norm_tolerance", 0, 0.5),
     PAMPC_RANGE_FLAG("disturbance_observer"),
+    PAMPC_RANGE_FLAG("disturbance_thrust_scale"),
     PAMPC_RANGE_FLAG("warm_start_time_shift"),
     PAMPC_RANGE_INTEGER("init_max_iterations", 1, 1000),
     PAMPC_RANGE_ABOVE("init_tolerance", 0),
@@ -186,7 +191,7 @@ inline const ValueRange* findControllerRange(const char* name) {
 // heading_to_poi (0 / 1), perception_residual (0 image plane / 1 bearing),
 // perception_weight_unit (0 normalised / 1 pixel),
 // integrator_substeps, gravity_m_s2, disturbance_observer (0 / 1), warm_start_time_shift (0 / 1),
-// disturbance_time_constant_s,
+// disturbance_thrust_scale (0 / 1), disturbance_time_constant_s,
 // disturbance_max_m_s2, disturbance_max_rate_m_s3,
 // latency_compensation_s, latency_mode (0 constant / 1 from the time of validity),
 // actuation_delay_s, poi_hold_s, poi_stale_timeout_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
@@ -264,6 +269,10 @@ Status setParameter(ControllerParams<S>& p, const char* name, double value) {
     p.warm_start_time_shift = (value != 0.0);
     return Status::kOk;
   }
+  if (std::strcmp(name, "disturbance_thrust_scale") == 0) {
+    p.disturbance_thrust_scale = (value != 0.0);
+    return Status::kOk;
+  }
   if (std::strcmp(name, "perception_residual") == 0) {
     p.perception_residual = static_cast<int>(value);
     return Status::kOk;
@@ -308,6 +317,10 @@ bool getParameter(const ControllerParams<S>& p, const char* name, double* value)
   }
   if (std::strcmp(name, "warm_start_time_shift") == 0) {
     *value = p.warm_start_time_shift ? 1.0 : 0.0;
+    return true;
+  }
+  if (std::strcmp(name, "disturbance_thrust_scale") == 0) {
+    *value = p.disturbance_thrust_scale ? 1.0 : 0.0;
     return true;
   }
   if (std::strcmp(name, "perception_residual") == 0) {

@@ -17,6 +17,18 @@
 // default rate limit lies within that noise (its steps have a std of sqrt(2) sigma_v /
 // time_constant_s = 7 m/s^3): clipped steps do not cancel, and the spread becomes 0.059 m/s^2
 // (tests/control/disturbance_observer_test.cpp).
+//
+// Thrust scale (updateWithThrustScale, disturbance_thrust_scale = 1): a wrong mass or thrust map
+// is an error along the thrust axis, k c z_b, which turns with the vehicle (at 27 deg of tilt on
+// a 3 m/s circle, 20 % of mass puts 1 m/s^2 of it horizontally, rotating at 1.5 rad/s: a
+// world-frame d follows it late and the OCP holds it constant over a horizon in which it turns
+// by 3 rad). So the vertical part of the innovation is taken as a thrust-scale error and the rest
+// as a horizontal world-frame acceleration (wind, drag), the split solved exactly per update:
+//   e = dk c z_b + dd,  dd_z = 0   =>   dk = e_z / (c z_b,z),  dd_xy = e_xy - dk c z_b,xy
+// and both filtered with the same gain (the acceleration step is then gain e, as above, and the
+// rate limit scales both). k is limited to 1 +- max_accel_m_s2 / 9.81 (the same acceleration
+// bound at hover thrust; at least 0.1), |d| to max_accel_m_s2. PX4's hover-thrust estimator makes the same
+// choice: vertical acceleration errors are the thrust map's.
 #pragma once
 
 #include <cmath>
@@ -68,7 +80,10 @@ Status validate(const DisturbanceObserverParams<S>& p, const char** why) {
 template <typename S>
 class DisturbanceObserver {
  public:
-  void reset() { d_.setZero(); }
+  void reset() {
+    d_.setZero();
+    thrust_scale_ = S(1);
+  }
 
   // One innovation over dt_s (> 0) between two estimates. A non-finite or non-positive input
   // leaves d as it is and returns false.
@@ -89,10 +104,45 @@ class DisturbanceObserver {
     return true;
   }
 
+  // The thrust-scale form (file comment). thrust_accel_w_m_s2 = c z_b, the commanded thrust's
+  // acceleration in the world at nominal scale (the command held over dt, its axis at the start).
+  // Refused (false, nothing changes) for non-finite input, dt_s <= 0, or a thrust whose vertical
+  // part is below 1 m/s^2 (near free fall the split cannot tell a scale from a force).
+  bool updateWithThrustScale(const Vec3<S>& v_meas_m_s, const Vec3<S>& v_pred_m_s, S dt_s,
+                             const Vec3<S>& thrust_accel_w_m_s2,
+                             const DisturbanceObserverParams<S>& p) {
+    if (!(dt_s > S(0)) || !v_meas_m_s.allFinite() || !v_pred_m_s.allFinite() ||
+        !thrust_accel_w_m_s2.allFinite() || !(thrust_accel_w_m_s2[2] > S(1))) {
+      return false;
+    }
+    const Vec3<S> innovation = (v_meas_m_s - v_pred_m_s) / dt_s;
+    const S gain = std::fmin(dt_s / p.time_constant_s, S(1));
+    S step_scale = gain;  // the acceleration step gain * innovation, rate limited
+    const S max_step = p.max_rate_m_s3 * dt_s;
+    const S step_norm = gain * innovation.norm();
+    if (step_norm > max_step) step_scale *= max_step / step_norm;
+    const S dk = innovation[2] / thrust_accel_w_m_s2[2];
+    Vec3<S> dd = innovation - dk * thrust_accel_w_m_s2;  // dd_z = 0 up to rounding
+    dd[2] = S(0);
+    const S k_dev_max = p.max_accel_m_s2 / S(9.81);
+    const S k_min = std::fmax(S(1) - k_dev_max, S(0.1));
+    const S k = std::fmin(std::fmax(thrust_scale_ + step_scale * dk, k_min), S(1) + k_dev_max);
+    Vec3<S> d = d_ + step_scale * dd;
+    const S norm = d.norm();
+    if (norm > p.max_accel_m_s2) d *= p.max_accel_m_s2 / norm;
+    if (!d.allFinite() || !std::isfinite(k) || !(k > S(0))) return false;
+    d_ = d;
+    thrust_scale_ = k;
+    return true;
+  }
+
   const Vec3<S>& accelerationW() const { return d_; }
+  // k of the model (1 unless updateWithThrustScale moved it).
+  S thrustScale() const { return thrust_scale_; }
 
  private:
   Vec3<S> d_ = Vec3<S>::Zero();
+  S thrust_scale_ = S(1);
 };
 
 }  // namespace pampc

@@ -7,6 +7,7 @@
 #include "firmware/common/state_layout.hpp"
 #include "firmware/common/types.hpp"
 #include "firmware/control/disturbance_observer.hpp"
+#include "firmware/model/quaternion.hpp"
 
 namespace pampc {
 
@@ -22,10 +23,14 @@ class DisturbanceTracking {
     kReset,    // the estimate jumped: the observer was reset to zero
   };
 
-  // predict(State& y, S dt_s): y forward over dt_s with the command held.
+  // predict(State& y, S dt_s): y forward over dt_s with the command held. thrust_held_m_s2 is
+  // that command's thrust; with thrust_scale_form the observer splits the innovation into a
+  // thrust scale and a horizontal acceleration (disturbance_observer.hpp), the thrust's axis
+  // taken at the previous estimate.
   template <typename Predict>
   Innovation observe(const State& x, S stamp_s, const DisturbanceObserverParams<S>& p,
-                     S reset_jump_m, const Predict& predict) {
+                     S reset_jump_m, bool thrust_scale_form, S thrust_held_m_s2,
+                     const Predict& predict) {
     const S dt = stamp_s - previous_stamp_s_;
     if (have_previous_ && !(dt > S(0))) return Innovation::kNone;
     Innovation result = Innovation::kNone;
@@ -36,9 +41,16 @@ class DisturbanceTracking {
       if (jump > reset_jump_m) {
         observer_.reset();
         result = Innovation::kReset;
-      } else if (observer_.update(x.template segment<3>(sx::kVel),
-                                  predicted.template segment<3>(sx::kVel), dt, p)) {
-        result = Innovation::kUpdated;
+      } else {
+        const Vec3<S> v_meas = x.template segment<3>(sx::kVel);
+        const Vec3<S> v_pred = predicted.template segment<3>(sx::kVel);
+        const bool moved =
+            thrust_scale_form
+                ? observer_.updateWithThrustScale(
+                      v_meas, v_pred, dt,
+                      thrust_held_m_s2 * quat::bodyZAxisInWorld<S>(previous_.template segment<4>(sx::kQuat)), p)
+                : observer_.update(v_meas, v_pred, dt, p);
+        if (moved) result = Innovation::kUpdated;
       }
     }
     previous_ = x;
@@ -57,6 +69,7 @@ class DisturbanceTracking {
   }
 
   const Vec3<S>& accelerationW() const { return observer_.accelerationW(); }
+  S thrustScale() const { return observer_.thrustScale(); }
 
  private:
   DisturbanceObserver<S> observer_;

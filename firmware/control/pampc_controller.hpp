@@ -150,8 +150,10 @@ class PampcController {
   int horizonNodes() const { return solver_.horizonNodes(); }
   const State& predictedState(int i) const { return solver_.state(i); }
   const Input& predictedInput(int i) const { return solver_.input(i); }
-  // The disturbance observer's acceleration (world, m/s^2; 0 when off or reset).
+  // The disturbance observer's acceleration (world, m/s^2; 0 when off or reset) and thrust scale
+  // (1 when off, reset, or disturbance_thrust_scale = 0).
   const Vec3<S>& disturbanceAccelerationW() const { return disturbance_.accelerationW(); }
+  S disturbanceThrustScale() const { return disturbance_.thrustScale(); }
 
   // Where the last prepare()'s status was decided (kController: not initialised or no time).
   StatusLayer lastPrepareLayer() const { return prepare_layer_; }
@@ -218,8 +220,11 @@ class PampcController {
 
   void applyDisturbance() {
     const Vec3<S>& a = disturbance_.accelerationW();
-    (void)ocp_.setExternalAcceleration(a);          // finite: the observer keeps it so
+    const S k = disturbance_.thrustScale();
+    (void)ocp_.setExternalAcceleration(a);          // finite, and k > 0: the observer keeps them so
     (void)references_.setExternalAcceleration(a);
+    (void)ocp_.setThrustScale(k);
+    (void)references_.setThrustScale(k);
   }
 
   // One observer innovation (disturbance_tracking.hpp). x is the sanitised estimate, stamp its
@@ -301,10 +306,12 @@ Status PampcController<S, N_MAX, K_MAX>::configure(const ControllerParams<S>& p,
     if (configured_) (void)applyToOcp(params_);
     return a;
   }
+  // switched off, or to the other form: the last estimate must not stay in the model and the
+  // references (a world-frame vertical force is not a thrust scale)
+  const bool form_changed = p.disturbance_thrust_scale != params_.disturbance_thrust_scale;
   params_ = p;
   references_.setGravity(p.gravity_m_s2);
-  // switched off: the last estimate must not stay in the model and the references
-  if (!p.disturbance_observer) resetDisturbance();
+  if (!p.disturbance_observer || form_changed) resetDisturbance();
   camera_can_aim_ = cameraYawOffset(p.camera.q_B_C, camera_yaw_offset_rad_);
   configured_ = true;
   return Status::kOk;
@@ -607,7 +614,8 @@ void PampcController<S, N_MAX, K_MAX>::observeDisturbance(const State& x, S stam
   if (!params_.disturbance_observer) return;
   const auto predict = [this](State& y, S dt_s) { predictForward(y, dt_s); };
   using Innovation = typename DisturbanceTracking<S>::Innovation;
-  switch (disturbance_.observe(x, stamp_s, params_.disturbance, kEstimatorResetJumpM, predict)) {
+  switch (disturbance_.observe(x, stamp_s, params_.disturbance, kEstimatorResetJumpM,
+                               params_.disturbance_thrust_scale, last_thrust_, predict)) {
     case Innovation::kReset:
       ++counters_.disturbance_resets;
       applyDisturbance();

@@ -53,6 +53,16 @@ class ReferenceGenerator {
     return Status::kOk;
   }
 
+  // The model's thrust scale k (v' = g + k c z_b + a_ext; the observer's estimate, 1 = the
+  // thrust map is right): the feed-forward thrust of every sample is |thrust vector| / k, the
+  // command that gives it. Non-finite: kNonFiniteInput, not positive: kInvalidArgument (kept).
+  Status setThrustScale(S k) {
+    if (!std::isfinite(k)) return Status::kNonFiniteInput;
+    if (!(k > S(0))) return Status::kInvalidArgument;
+    thrust_scale_ = k;
+    return Status::kOk;
+  }
+
   // Returns kNonFiniteInput (and keeps the previous reference) for non-finite input.
   Status setHover(const Vec3<S>& position_m, S yaw_rad, bool free_heading) {
     if (!position_m.allFinite() || (!free_heading && !std::isfinite(yaw_rad))) {
@@ -95,13 +105,13 @@ class ReferenceGenerator {
     if (mode_ == Mode::kHover || count_ == 0) {
       ref.x_ref.template segment<3>(sx::kPos) = hover_position_m_;
       ref.x_ref.template segment<3>(sx::kVel).setZero();
-      if ((external_accel_w_m_s2_.array() == S(0)).all()) {  // bit for bit the level hover
+      if ((external_accel_w_m_s2_.array() == S(0)).all() && thrust_scale_ == S(1)) {  // bit for bit the level hover
         ref.x_ref.template segment<4>(sx::kQuat) = quat::fromYaw(hover_yaw_rad_);
         ref.u_ref << gravity_m_s2_, S(0), S(0), S(0);
       } else {
         const Vec3<S> thrust_w = thrustVector(Vec3<S>::Zero());
         ref.x_ref.template segment<4>(sx::kQuat) = quat::fromThrustAxisAndYaw<S>(thrust_w, hover_yaw_rad_);
-        ref.u_ref << thrust_w.norm(), S(0), S(0), S(0);
+        ref.u_ref << thrust_w.norm() / thrust_scale_, S(0), S(0), S(0);
       }
       ref.free_heading = hover_free_heading_;
       return ref;
@@ -161,9 +171,9 @@ class ReferenceGenerator {
     const Vec3<S>& acc = s.acceleration_m_s2;
     Vec<S, kNu> u;
     if (s.has_feedforward) {
-      u << s.thrust_m_s2, s.bodyrate_rad_s[0], s.bodyrate_rad_s[1], s.bodyrate_rad_s[2];
+      u << s.thrust_m_s2 / thrust_scale_, s.bodyrate_rad_s[0], s.bodyrate_rad_s[1], s.bodyrate_rad_s[2];
     } else {
-      u << thrustVector(acc).norm(), S(0), S(0), S(0);
+      u << thrustVector(acc).norm() / thrust_scale_, S(0), S(0), S(0);
     }
     return u;
   }
@@ -171,6 +181,7 @@ class ReferenceGenerator {
   Mode mode_ = Mode::kHover;
   S gravity_m_s2_ = S(9.81);
   Vec3<S> external_accel_w_m_s2_ = Vec3<S>::Zero();
+  S thrust_scale_ = S(1);
   Vec3<S> hover_position_m_ = Vec3<S>::Zero();
   S hover_yaw_rad_ = S(0);
   bool hover_free_heading_ = false;

@@ -1,7 +1,9 @@
 // Quadrotor dynamics of paper Eq. 3 with mass-normalised thrust:
-//   p' = v,  v' = g + R(q) [0, 0, c] + a_ext,  q' = 1/2 Lambda(w) q  (Lambda as printed in the paper)
-// a_ext (world, m/s^2) is the disturbance observer's estimate of what the model misses (0 by
-// default); it is constant over the horizon, so it appears in no Jacobian.
+//   p' = v,  v' = g + R(q) [0, 0, k c] + a_ext,  q' = 1/2 Lambda(w) q  (Lambda as printed in the paper)
+// a_ext (world, m/s^2) and the thrust scale k (1 by default: the commanded thrust c is the
+// acceleration) are the disturbance observer's estimates of what the model misses (a_ext 0 by
+// default). a_ext is constant over the horizon, so it appears in no Jacobian; k scales the
+// thrust's (dv'/dc, dv'/dq).
 // which is q' = 1/2 q (x) [0, w] for body rates w. The quaternion is not renormalised here;
 // the integrator's caller decides when to renormalise.
 #pragma once
@@ -21,6 +23,7 @@ struct QuadrotorDynamics {
 
   S gravity_m_s2 = S(9.81);
   Vec3<S> external_accel_w_m_s2 = Vec3<S>::Zero();  // a_ext above
+  S thrust_scale = S(1);  // k above: acceleration per commanded mass-normalised thrust
 
   // xdot = f(x, u). The same body as evaluateWithAttitudeJacobians, instantiated without the
   // Jacobian blocks: they are not computed (not merely dropped by the optimiser).
@@ -62,14 +65,14 @@ struct QuadrotorDynamics {
                      Mat<S, 4, 3>* dq_dw, Vec<S, 3>* dv_dc) const {
     const Vec4<S> q = x.template segment<4>(sx::kQuat);
     const S qw = q[0], qx = q[1], qy = q[2], qz = q[3];
-    const S c = u[su::kThrust], wx = u[su::kRate], wy = u[su::kRate + 1], wz = u[su::kRate + 2];
+    const S c = thrust_scale * u[su::kThrust], wx = u[su::kRate], wy = u[su::kRate + 1], wz = u[su::kRate + 2];
     xdot.template segment<3>(sx::kPos) = x.template segment<3>(sx::kVel);
     // 1/2 q (x) [0, w]
     xdot[sx::kQuat + 0] = S(0.5) * (-qx * wx - qy * wy - qz * wz);
     xdot[sx::kQuat + 1] = S(0.5) * (qw * wx + qy * wz - qz * wy);
     xdot[sx::kQuat + 2] = S(0.5) * (qw * wy - qx * wz + qz * wx);
     xdot[sx::kQuat + 3] = S(0.5) * (qw * wz + qx * wy - qy * wx);
-    // R(q) e_z c
+    // R(q) e_z k c (1 * c is c exactly: k = 1 flies as the model without k)
     const Vec3<S> z_b = quat::bodyZAxisInWorld(q);
     xdot[sx::kVel + 0] = z_b[0] * c + external_accel_w_m_s2[0];
     xdot[sx::kVel + 1] = z_b[1] * c + external_accel_w_m_s2[1];
@@ -77,7 +80,7 @@ struct QuadrotorDynamics {
     if constexpr (kBlocks) {
       const S hwx = S(0.5) * wx, hwy = S(0.5) * wy, hwz = S(0.5) * wz;
       const S hqw = S(0.5) * qw, hqx = S(0.5) * qx, hqy = S(0.5) * qy, hqz = S(0.5) * qz;
-      *dv_dc = z_b;
+      *dv_dc = thrust_scale * z_b;
       // rows q' (0-3): 1/2 Lambda(w); rows v' (4-6): d(R e_z c)/dq
       dqv_dq->template topRows<4>() << S(0), -hwx, -hwy, -hwz,
                                        hwx, S(0), hwz, -hwy,

@@ -180,6 +180,16 @@ class PampcOcp {
     return Status::kOk;
   }
 
+  // Thrust scale k of the model (v' = g + k c z_b + a_ext): the observer's estimate of the
+  // vehicle's acceleration per commanded thrust (1 = the thrust map is right). Takes effect at
+  // the next prepare(). Non-finite or not positive: kNonFiniteInput / kInvalidArgument, kept.
+  Status setThrustScale(S k) {
+    if (!std::isfinite(k)) return Status::kNonFiniteInput;
+    if (!(k > S(0))) return Status::kInvalidArgument;
+    dynamics_.thrust_scale = k;
+    return Status::kOk;
+  }
+
   // ---- ocp_concept.hpp ----
   int horizonNodes() const { return nodes_; }
   S dt() const { return dt_s_; }
