@@ -97,8 +97,10 @@ struct ControllerParams {
   bool disturbance_observer = true;
   // 1: the observer takes the vertical part of what the model misses as a thrust-scale error
   // (mass, thrust map: it turns with the thrust axis) and the rest as a horizontal acceleration;
-  // 0: one world-frame acceleration for all of it (disturbance_observer.hpp).
-  bool disturbance_thrust_scale = false;
+  // 0: one world-frame acceleration for all of it (disturbance_observer.hpp). On by default: the
+  // heavy, windy 3 m/s circle tracks 0.108 m against 0.520 m with the world-frame form, the
+  // nominal vehicle within the seeded spread of it (docs/offset-free.md).
+  bool disturbance_thrust_scale = true;
   DisturbanceObserverParams<S> disturbance;
 
   // Warm start of each preparation: 0 = shift the last solution by round(control_period_s /

@@ -1,6 +1,7 @@
 // Offset-free tracking on a plant that is not the MPC's model: a hover that suddenly carries
-// 30 % more mass settles back onto its setpoint with the disturbance observer and sags without
-// it; a steady wind with drag is held; with a perfect model the observer changes little.
+// 30 % more mass settles back onto its setpoint with the disturbance observer (either form: the
+// thrust scale, the default, or one world-frame acceleration) and sags without it; a steady wind
+// with drag is held; with a perfect model the observer changes little.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -30,9 +31,10 @@ struct Flight {
     return e;
   }
 
-  explicit Flight(bool observer) {
+  explicit Flight(bool observer, bool thrust_scale_form = true) {
     ControllerParams<double> p;
     p.disturbance_observer = observer;
+    p.disturbance_thrust_scale = thrust_scale_form;
     p.perception_enabled = false;  // the tracking question alone
     const char* why = nullptr;
     EXPECT_EQ(ctrl->configure(p, &why), Status::kOk) << why;
@@ -57,64 +59,100 @@ struct Flight {
   }
 
   double error() const { return (plant.x.segment<3>(sx::kPos) - setpoint).norm(); }
+
+  // What the observer has learnt, as an acceleration at hover thrust (m/s^2).
+  double learnt() const {
+    return ctrl->disturbanceAccelerationW().norm() + std::fabs(ctrl->disturbanceThrustScale() - 1.0) * 9.81;
+  }
 };
 
 TEST(OffsetFreeTracking, ThirtyPercentMoreMassInHoverSettlesWithinFiveCentimetresInThreeSeconds) {
-  Flight with(true), without(false);
-  for (Flight* f : {&with, &without}) {
+  Flight with(true), world(true, false), without(false);
+  for (Flight* f : {&with, &world, &without}) {
     f->fly(1.0);
     f->plant.thrust_scale = 1.0 / 1.3;  // a payload: 30 % more mass than the model believes
   }
   const double settled = with.fly(3.0);
+  const double settled_world = world.fly(3.0);
   const double sagged = without.fly(3.0);
   EXPECT_LT(settled, 0.05);
+  EXPECT_LT(settled_world, 0.05);
   // the same flight without the observer: the steady sag the observer removes
   EXPECT_GT(sagged, 0.10);
-  // hovering takes c = 1.3 g of which the vehicle makes c / 1.3: the model misses 0.3 g
-  EXPECT_NEAR(with.ctrl->disturbanceAccelerationW()[2], -9.81 * 0.3, 0.3);
+  // the thrust-scale form: the vehicle makes c / 1.3 of what the model believes, no force
+  EXPECT_NEAR(with.ctrl->disturbanceThrustScale(), 1.0 / 1.3, 0.02);
+  EXPECT_LT(with.ctrl->disturbanceAccelerationW().norm(), 0.05);
+  // the world-frame form: hovering takes c = 1.3 g of which the vehicle makes c / 1.3, the model
+  // misses 0.3 g downwards
+  EXPECT_NEAR(world.ctrl->disturbanceAccelerationW()[2], -9.81 * 0.3, 0.3);
+  EXPECT_EQ(world.ctrl->disturbanceThrustScale(), 1.0);
 }
 
 TEST(OffsetFreeTracking, SteadyWindAgainstLinearDragIsHeldWithoutOffset) {
-  Flight with(true), without(false);
-  for (Flight* f : {&with, &without}) {
+  Flight with(true), world(true, false), without(false);
+  for (Flight* f : {&with, &world, &without}) {
     f->plant.drag_1_s = 0.4;  // 0.4 1/s: 3 m/s of wind pushes with 1.2 m/s^2
     f->plant.wind_m_s = Vec3<double>(3.0, -1.0, 0.0);
   }
   EXPECT_LT(with.fly(5.0), 0.05);
+  EXPECT_LT(world.fly(5.0), 0.05);
   EXPECT_GT(without.fly(5.0), 0.10);
+  // a horizontal wind is a horizontal force in either form
+  EXPECT_NEAR(with.ctrl->disturbanceAccelerationW()[0], 1.2, 0.1);
+  EXPECT_NEAR(with.ctrl->disturbanceThrustScale(), 1.0, 0.01);
 }
 
 TEST(OffsetFreeTracking, WithAPerfectModelTheObserverStaysNearZeroAndTheHoverIsExact) {
   Flight with(true);
   EXPECT_LT(with.fly(3.0), 1e-3);
-  EXPECT_LT(with.ctrl->disturbanceAccelerationW().norm(), 0.05);
+  EXPECT_LT(with.learnt(), 0.05);
 }
 
 TEST(OffsetFreeTracking, SwitchingTheObserverOffTakesItsEstimateOutOfTheModel) {
   Flight with(true);
   with.plant.thrust_scale = 1.0 / 1.2;
   with.fly(2.0);
-  ASSERT_GT(with.ctrl->disturbanceAccelerationW().norm(), 0.5);
+  ASSERT_GT(with.learnt(), 0.5);
   ControllerParams<double> off = with.ctrl->params();
   off.disturbance_observer = false;
   const char* why = nullptr;
   ASSERT_EQ(with.ctrl->configure(off, &why), Status::kOk) << why;
   EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
+  EXPECT_EQ(with.ctrl->disturbanceThrustScale(), 1.0);
   with.fly(0.5);
   EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
+  EXPECT_EQ(with.ctrl->disturbanceThrustScale(), 1.0);
+}
+
+// Changing the form in flight starts the observer again: a world-frame vertical force is not a
+// thrust scale (nor the other way round).
+TEST(OffsetFreeTracking, SwitchingTheFormStartsTheObserverAgain) {
+  Flight with(true, false);
+  with.plant.thrust_scale = 1.0 / 1.2;
+  with.fly(2.0);
+  ASSERT_GT(with.ctrl->disturbanceAccelerationW().norm(), 0.5);
+  ControllerParams<double> p = with.ctrl->params();
+  p.disturbance_thrust_scale = true;
+  const char* why = nullptr;
+  ASSERT_EQ(with.ctrl->configure(p, &why), Status::kOk) << why;
+  EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
+  EXPECT_EQ(with.ctrl->disturbanceThrustScale(), 1.0);
+  EXPECT_LT(with.fly(3.0), 0.05);
+  EXPECT_NEAR(with.ctrl->disturbanceThrustScale(), 1.0 / 1.2, 0.02);
 }
 
 TEST(OffsetFreeTracking, AnEstimatorJumpResetsTheObserver) {
   Flight with(true);
   with.plant.thrust_scale = 1.0 / 1.2;
   with.fly(2.0);
-  ASSERT_GT(with.ctrl->disturbanceAccelerationW().norm(), 0.5);
+  ASSERT_GT(with.learnt(), 0.5);
   // a VIO reset: the estimate jumps 1 m while the vehicle does not move
   StateEstimate<double> e = with.plant.estimate(with.t);
   e.x[sx::kPos] += 1.0;
   (void)with.ctrl->feedback(e, with.poi, with.t);
   EXPECT_EQ(with.ctrl->counters().disturbance_resets, 1u);
   EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
+  EXPECT_EQ(with.ctrl->disturbanceThrustScale(), 1.0);
 }
 
 // The same jump announced by the estimator (ODOMETRY reset_counter): counted, PAMPC flies on,
@@ -126,7 +164,8 @@ TEST(OffsetFreeTracking, AnAnnouncedEstimatorResetKeepsTheObserverAndSettlesInTh
   with.fly(2.0);
   const ControllerCounters before = with.ctrl->counters();
   const Vec3<double> learnt = with.ctrl->disturbanceAccelerationW();
-  ASSERT_GT(learnt.norm(), 0.5);
+  const double learnt_scale = with.ctrl->disturbanceThrustScale();
+  ASSERT_GT(with.learnt(), 0.5);
   with.estimate_offset_x_m = 1.0;  // the VIO re-anchored its frame 1 m away
   with.reset_counter = 1;
   const RateCommand<double> c = with.ctrl->feedback(with.estimate(), with.poi, with.t);
@@ -135,6 +174,7 @@ TEST(OffsetFreeTracking, AnAnnouncedEstimatorResetKeepsTheObserverAndSettlesInTh
   EXPECT_EQ(with.ctrl->counters().estimator_resets, before.estimator_resets + 1);
   EXPECT_EQ(with.ctrl->counters().disturbance_resets, before.disturbance_resets);
   EXPECT_LT((with.ctrl->disturbanceAccelerationW() - learnt).norm(), 1e-9);  // kept, unchanged
+  EXPECT_EQ(with.ctrl->disturbanceThrustScale(), learnt_scale);
   (void)with.ctrl->prepare(with.t);
   with.plant.step(c, 0.01);
   with.t += 0.01;

@@ -432,22 +432,48 @@ TYPED_TEST(ControllerPolicies, DisturbanceTrackingLearnsWhatThePredictionMissesA
     y.template segment<3>(sx::kPos) += y.template segment<3>(sx::kVel) * h;
     y.template segment<3>(sx::kVel) += tracking.accelerationW() * h;
   };
-  EXPECT_EQ(tracking.observe(x, S(0), p, S(0.3), predict), Innovation::kNone);  // first of a pair
+  EXPECT_EQ(tracking.observe(x, S(0), p, S(0.3), false, S(9.81), predict), Innovation::kNone);  // first of a pair
   for (int k = 1; k <= 300; ++k) {
     x.template segment<3>(sx::kPos) += x.template segment<3>(sx::kVel) * dt;
     x.template segment<3>(sx::kVel) += d_true * dt;
-    ASSERT_EQ(tracking.observe(x, S(k) * dt, p, S(0.3), predict), Innovation::kUpdated);
+    ASSERT_EQ(tracking.observe(x, S(k) * dt, p, S(0.3), false, S(9.81), predict), Innovation::kUpdated);
   }
   EXPECT_LT((tracking.accelerationW() - d_true).norm(), S(0.01));  // 15 time constants
-  EXPECT_EQ(tracking.observe(x, S(300) * dt, p, S(0.3), predict), Innovation::kNone);  // same stamp
+  EXPECT_EQ(tracking.observe(x, S(300) * dt, p, S(0.3), false, S(9.81), predict), Innovation::kNone);  // same stamp
   // a gap beyond 0.1 s: no innovation across it, the next pair starts there
-  EXPECT_EQ(tracking.observe(x, S(3.5), p, S(0.3), predict), Innovation::kNone);
+  EXPECT_EQ(tracking.observe(x, S(3.5), p, S(0.3), false, S(9.81), predict), Innovation::kNone);
   tracking.forgetPrevious();
-  EXPECT_EQ(tracking.observe(x, S(3.51), p, S(0.3), predict), Innovation::kNone);
+  EXPECT_EQ(tracking.observe(x, S(3.51), p, S(0.3), false, S(9.81), predict), Innovation::kNone);
   EXPECT_GT(tracking.accelerationW().norm(), S(0.5));  // kept what it learnt
   x[sx::kPos] += S(1);  // the estimate jumps 1 m against the prediction
-  EXPECT_EQ(tracking.observe(x, S(3.52), p, S(0.3), predict), Innovation::kReset);
+  EXPECT_EQ(tracking.observe(x, S(3.52), p, S(0.3), false, S(9.81), predict), Innovation::kReset);
   EXPECT_EQ(tracking.accelerationW().norm(), S(0));
+}
+
+// The thrust-scale form through the tracking: the thrust held (c) along the previous estimate's
+// body z; the plant makes k_true of it.
+TYPED_TEST(ControllerPolicies, DisturbanceTrackingInTheThrustScaleFormLearnsTheScale) {
+  using S = TypeParam;
+  using Innovation = typename DisturbanceTracking<S>::Innovation;
+  DisturbanceObserverParams<S> p;
+  DisturbanceTracking<S> tracking;
+  const S dt = S(0.01), c = S(11.772);  // 1.2 g: the hover of a 20 % heavier vehicle
+  const S k_true = S(1) / S(1.2);
+  Vec<S, kNx> x = levelEstimateAt(S(0)).x;
+  const Vec3<S> z_b(S(0), S(0), S(1));  // level: the estimate's attitude
+  const auto predict = [&](Vec<S, kNx>& y, S h) {
+    y.template segment<3>(sx::kVel) +=
+        (tracking.thrustScale() * c * z_b + tracking.accelerationW() - Vec3<S>(S(0), S(0), S(9.81))) * h;
+  };
+  EXPECT_EQ(tracking.observe(x, S(0), p, S(0.3), true, c, predict), Innovation::kNone);
+  for (int k = 1; k <= 300; ++k) {
+    x.template segment<3>(sx::kVel) += (k_true * c * z_b - Vec3<S>(S(0), S(0), S(9.81))) * dt;
+    ASSERT_EQ(tracking.observe(x, S(k) * dt, p, S(0.3), true, c, predict), Innovation::kUpdated);
+  }
+  EXPECT_NEAR(tracking.thrustScale(), k_true, 1e-3);
+  EXPECT_LT(tracking.accelerationW().norm(), S(1e-3));
+  tracking.reset();
+  EXPECT_EQ(tracking.thrustScale(), S(1));
 }
 
 }  // namespace

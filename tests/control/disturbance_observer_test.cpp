@@ -80,6 +80,93 @@ TYPED_TEST(DisturbanceObserverTest, BadInputLeavesTheEstimateAsItIs) {
   EXPECT_EQ(obs.accelerationW(), Vec3<S>::Zero());
 }
 
+// ---- The thrust-scale form ----------------------------------------------------------------
+// A point mass whose thrust gives k_true c z_b (a wrong mass / thrust map) and a horizontal force
+// d_true, while the model believes in the observer's k and d; the thrust axis tilted by 25 deg
+// and turning at 1.5 rad/s (the 3 m/s circle), so the scale error has a rotating horizontal part.
+template <typename S>
+Vec3<S> tiltedThrustAxis(S t_s) {
+  const S tilt = S(25.0 * M_PI / 180.0);
+  const S psi = S(1.5) * t_s;
+  return Vec3<S>(std::sin(tilt) * std::cos(psi), std::sin(tilt) * std::sin(psi), std::cos(tilt));
+}
+
+template <typename S>
+void thrustScaleStep(DisturbanceObserver<S>& obs, S k_true, const Vec3<S>& d_true, S c, S t_s, S dt,
+                     const DisturbanceObserverParams<S>& p) {
+  const Vec3<S> thrust_accel = c * tiltedThrustAxis<S>(t_s);
+  const Vec3<S> v_meas = (k_true * thrust_accel + d_true) * dt;
+  const Vec3<S> v_pred = (obs.thrustScale() * thrust_accel + obs.accelerationW()) * dt;
+  ASSERT_TRUE(obs.updateWithThrustScale(v_meas, v_pred, dt, thrust_accel, p));
+}
+
+TYPED_TEST(DisturbanceObserverTest, ThrustScaleFormRecoversTheScaleAndTheHorizontalForce) {
+  using S = TypeParam;
+  DisturbanceObserverParams<S> p;
+  DisturbanceObserver<S> obs;
+  const S k_true = S(1) / S(1.2);  // 20 % more mass than the model
+  const Vec3<S> d_true(S(0.52), S(-0.3), S(0));  // wind drag
+  const S dt = S(0.01);
+  for (int i = 0; i < 300; ++i) thrustScaleStep(obs, k_true, d_true, S(13), S(i) * dt, dt, p);  // 15 tau
+  EXPECT_NEAR(obs.thrustScale(), k_true, 1e-4);
+  EXPECT_LT((obs.accelerationW() - d_true).norm(), S(1e-3));
+  EXPECT_EQ(obs.accelerationW()[2], S(0));  // no vertical force: that is the scale's
+}
+
+// The same mass error read by the world-frame form: after the same time it still misses the
+// rotating horizontal part (the reason for the thrust-scale form).
+TYPED_TEST(DisturbanceObserverTest, TheWorldFrameFormFollowsARotatingScaleErrorLate) {
+  using S = TypeParam;
+  DisturbanceObserverParams<S> p;
+  DisturbanceObserver<S> obs;
+  const S k_true = S(1) / S(1.2), c = S(13), dt = S(0.01);
+  S t = S(0);
+  for (int i = 0; i < 300; ++i, t += dt) {
+    const Vec3<S> thrust_accel = c * tiltedThrustAxis<S>(t);
+    const Vec3<S> v_meas = k_true * thrust_accel * dt;
+    const Vec3<S> v_pred = (thrust_accel + obs.accelerationW()) * dt;
+    ASSERT_TRUE(obs.update(v_meas, v_pred, dt, p));
+  }
+  const Vec3<S> missing = (k_true - S(1)) * c * tiltedThrustAxis<S>(t - dt);
+  // first-order lag at omega tau = 0.3: about 30 % of the 0.9 m/s^2 rotating part
+  EXPECT_GT((obs.accelerationW() - missing).norm(), S(0.2));
+}
+
+TYPED_TEST(DisturbanceObserverTest, ThrustScaleFormKeepsItsLimitsAndRefusesWhatItCannotSplit) {
+  using S = TypeParam;
+  DisturbanceObserverParams<S> p;
+  p.max_accel_m_s2 = S(2);
+  p.max_rate_m_s3 = S(5);
+  DisturbanceObserver<S> obs;
+  const S dt = S(0.01);
+  S k_prev = obs.thrustScale();
+  Vec3<S> d_prev = obs.accelerationW();
+  for (int i = 0; i < 400; ++i) {  // a vehicle with half the thrust and a strong side force
+    thrustScaleStep(obs, S(0.5), Vec3<S>(S(30), S(0), S(0)), S(9.81), S(i) * dt, dt, p);
+    // the rate limit is on the model's acceleration at the thrust held: dk c z_b + dd together
+    const Vec3<S> step = (obs.thrustScale() - k_prev) * S(9.81) * tiltedThrustAxis<S>(S(i) * dt) +
+                         (obs.accelerationW() - d_prev);
+    EXPECT_LE(step.norm(), p.max_rate_m_s3 * dt * S(1.001)) << i;
+    EXPECT_LE(obs.accelerationW().norm(), p.max_accel_m_s2 * S(1.0001)) << i;
+    k_prev = obs.thrustScale();
+    d_prev = obs.accelerationW();
+  }
+  EXPECT_NEAR(obs.thrustScale(), S(1) - p.max_accel_m_s2 / S(9.81), 1e-5);  // the scale's bound
+  // near free fall (vertical thrust <= 1 m/s^2), non-finite input, time not advancing: refused
+  const S k = obs.thrustScale();
+  const Vec3<S> d = obs.accelerationW();
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_FALSE(obs.updateWithThrustScale(Vec3<S>::Zero(), Vec3<S>::Ones(), dt, Vec3<S>(S(3), S(0), S(0.5)), p));
+  EXPECT_FALSE(obs.updateWithThrustScale(Vec3<S>::Zero(), Vec3<S>::Ones(), dt, Vec3<S>(S(0), S(0), nan), p));
+  EXPECT_FALSE(obs.updateWithThrustScale(Vec3<S>(nan, S(0), S(0)), Vec3<S>::Zero(), dt, Vec3<S>(S(0), S(0), S(9.81)), p));
+  EXPECT_FALSE(obs.updateWithThrustScale(Vec3<S>::Zero(), Vec3<S>::Zero(), S(0), Vec3<S>(S(0), S(0), S(9.81)), p));
+  EXPECT_EQ(obs.thrustScale(), k);
+  EXPECT_EQ(obs.accelerationW(), d);
+  obs.reset();
+  EXPECT_EQ(obs.thrustScale(), S(1));
+  EXPECT_EQ(obs.accelerationW(), Vec3<S>::Zero());
+}
+
 // The header's noise figure: white velocity noise sigma_v gives sigma_v / tau (times
 // sqrt(2 / (2 - dt / tau)) for the discrete filter): 0.05 m/s^2 at 0.01 m/s and the default 0.2 s.
 TEST(DisturbanceObserverNoise, WhiteVelocityNoiseGivesTheStatedSpread) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "firmware/control/reference_generator.hpp"
 
@@ -97,6 +98,30 @@ TYPED_TEST(ReferenceGeneratorTest, RefusesBadTrajectoriesAndKeepsThePrevious) {
   EXPECT_EQ(this->gen.setTrajectory(s, kTrajectoryCapacity + 1), Status::kInvalidArgument);
   EXPECT_EQ(this->gen.mode(), ReferenceGenerator<S>::Mode::kHover);
   EXPECT_NEAR(this->gen.sample(S(0)).x_ref[0], S(1), S(1e-6));
+}
+
+// The observer's thrust scale k: the feed-forward thrust is the command that makes the thrust
+// vector (|a + g e_z - a_ext| / k), the attitude is the thrust vector's; k = 1 is the level hover.
+TYPED_TEST(ReferenceGeneratorTest, ThrustScaleDividesTheFeedForwardThrustAndKeepsTheAttitude) {
+  using S = TypeParam;
+  ASSERT_EQ(this->gen.setHover(Vec3<S>(S(0), S(0), S(1)), S(0), false), Status::kOk);
+  const NodeReference<S> level = this->gen.sample(S(0));
+  ASSERT_EQ(this->gen.setThrustScale(S(0.8)), Status::kOk);
+  const NodeReference<S> hover = this->gen.sample(S(0));
+  EXPECT_NEAR(hover.u_ref[0], S(9.81 / 0.8), S(1e-5));
+  EXPECT_LT((hover.x_ref - level.x_ref).norm(), S(1e-6));
+  TrajectorySample<S> tr[2];
+  tr[0].t_s = S(0);
+  tr[1].t_s = S(1);
+  for (TrajectorySample<S>& t : tr) t.acceleration_m_s2 = Vec3<S>(S(3), S(0), S(0));
+  ASSERT_EQ(this->gen.setTrajectory(tr, 2), Status::kOk);
+  const NodeReference<S> r = this->gen.sample(S(0.5));
+  EXPECT_NEAR(r.u_ref[0], std::sqrt(S(9) + S(9.81 * 9.81)) / S(0.8), S(1e-4));
+  const Vec3<S> z_b = quat::bodyZAxisInWorld<S>(r.x_ref.template segment<4>(sx::kQuat));
+  EXPECT_NEAR(z_b[0], S(3) / std::sqrt(S(9) + S(9.81 * 9.81)), S(1e-5));  // the scale does not tilt it
+  EXPECT_EQ(this->gen.setThrustScale(S(0)), Status::kInvalidArgument);
+  EXPECT_EQ(this->gen.setThrustScale(std::numeric_limits<S>::quiet_NaN()), Status::kNonFiniteInput);
+  EXPECT_NEAR(this->gen.sample(S(0.5)).u_ref[0], r.u_ref[0], S(1e-6));  // kept
 }
 
 }  // namespace

@@ -88,8 +88,10 @@ Mat<S, kNx, kNx + kNu> centralDifferences(const QuadrotorDynamics<S>& f, const V
 }
 
 template <typename S>
-void checkJacobiansAgainstCentralDifferences(double tol, double step) {
+void checkJacobiansAgainstCentralDifferences(double tol, double step, S thrust_scale = S(1)) {
   QuadrotorDynamics<S> f;
+  f.thrust_scale = thrust_scale;
+  f.external_accel_w_m_s2 = Vec3<S>(S(0.3), S(-0.2), S(0.1));
   std::srand(7);
   for (int k = 0; k < 1000; ++k) {
     Vec<S, kNx> x;
@@ -113,6 +115,23 @@ TEST(QuadrotorDynamics, JacobiansMatchCentralDifferencesInDouble) {
 
 TEST(QuadrotorDynamics, JacobiansMatchCentralDifferencesInFloat) {
   checkJacobiansAgainstCentralDifferences<float>(1e-3, 1e-2);
+}
+
+// The observer's thrust scale k multiplies the thrust's terms (dv'/dc, dv'/dq).
+TEST(QuadrotorDynamics, JacobiansWithAThrustScaleMatchCentralDifferences) {
+  checkJacobiansAgainstCentralDifferences<double>(1e-6, 1e-6, 0.8);
+  checkJacobiansAgainstCentralDifferences<float>(1e-3, 1e-2, 1.3f);
+}
+
+TEST(QuadrotorDynamics, AThrustScaleScalesTheThrustsAcceleration) {
+  QuadrotorDynamics<double> f;
+  Vec<double, kNx> x = Vec<double, kNx>::Zero();
+  x[sx::kQuat] = 1.0;
+  Vec<double, kNu> u(12.0, 0.0, 0.0, 0.0);
+  Vec<double, kNx> xdot;
+  f.thrust_scale = 1.0 / 1.2;  // 20 % more mass than the thrust map assumes
+  f.evaluate(x, u, xdot);
+  EXPECT_NEAR(xdot[sx::kVel + 2], 12.0 / 1.2 - 9.81, 1e-12);
 }
 
 // evaluate() and evaluateWithAttitudeJacobians() are one body in two instantiations: their xdot

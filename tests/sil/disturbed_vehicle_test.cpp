@@ -1,14 +1,12 @@
 // A vehicle that is not the controller's model, over seeds: 20 % more mass than the controller
 // believes and 2 m/s of wind, on the circles at 1, 2 and 3 m/s, with the settings of
-// docs/offset-free.md (disturbance observer on, field-of-view constraint on: the defaults since
-// commit 84baa22, set here explicitly so the claim keeps its settings). Every seed completes
-// with the boxes in view and no bad command; at 1 and 2 m/s the tracking stays within the bound
-// of the issue (1.5x the nominal vehicle's RMSE, mean over the seeds' ratios; measured 1.29 +-
-// 0.06 at 1 m/s and 1.47 +- 0.04 at 2 m/s). At 3 m/s the heavier vehicle would need more tilt
-// against the wind than the image allows: the field-of-view constraint keeps the boxes and
-// gives up tracking (docs/offset-free.md has the figure), so there only the flight itself is
-// asserted. Each claim has its control that must fail it: the same flights
-// without the observer (tracking) and without the field-of-view constraint (the boxes).
+// docs/offset-free.md (disturbance observer on in its thrust-scale form, field-of-view
+// constraint on: the defaults, set here explicitly so the claim keeps its settings). Every seed
+// completes with the boxes in view and no bad command, and the tracking stays within the bound
+// of the issue (1.5x the nominal vehicle's RMSE, mean over the seeds' ratios). Each claim has its
+// control that must fail it: the same flights without the observer (2 m/s), with the world-frame
+// observer (3 m/s: the mass error turns with the thrust axis, a world-frame estimate follows it
+// late; 4.4x), and without the field-of-view constraint (the boxes).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -26,7 +24,8 @@ namespace {
 constexpr int kSeeds = 20;
 const std::vector<std::string> kHeavyWindy = {"disturbances.mass_error=0.2", "disturbances.wind_m_s=[2, 0, 0]"};
 // observer + field of view with its band, as evaluated in docs/offset-free.md and docs/perception.md
-const std::vector<std::string> kEvaluated = {"controller.disturbance_observer=1", "controller.Q_field_of_view=20000",
+const std::vector<std::string> kEvaluated = {"controller.disturbance_observer=1", "controller.disturbance_thrust_scale=1",
+                                             "controller.Q_field_of_view=20000",
                                              "controller.fov_margin_px=20", "controller.fov_band_px=20"};
 
 std::vector<std::string> evaluatedWith(std::vector<std::string> extra) {
@@ -74,8 +73,8 @@ void expectEverySeedFlies(const Pair& p, const std::string& what) {
   }
 }
 
-TEST(SilDisturbedVehicle, CirclesAtOneAndTwoMetresPerSecondTrackWithinOneAndAHalfTimesTheNominalError) {
-  for (const char* sc : {"circle-1ms", "circle-2ms"}) {
+TEST(SilDisturbedVehicle, CirclesAtOneTwoAndThreeMetresPerSecondTrackWithinOneAndAHalfTimesTheNominalError) {
+  for (const char* sc : {"circle-1ms", "circle-2ms", "circle-3ms"}) {
     const Pair p = flyCircle(sc, evaluatedWith({}));
     expectEverySeedFlies(p, sc);
     const MeanCi r = rmseRatio(p);
@@ -90,12 +89,13 @@ TEST(SilDisturbedVehicle, WithoutTheObserverTheTwoMetresPerSecondCircleTracksWor
   EXPECT_GT(r.mean, 1.5);
 }
 
-TEST(SilDisturbedVehicle, ThreeMetresPerSecondCircleKeepsTheBoxesInViewInEverySeed) {
-  const Pair p = flyCircle("circle-3ms", evaluatedWith({}));
-  expectEverySeedFlies(p, "circle-3ms");
+// The control of the 3 m/s claim: with one world-frame acceleration for the mass error too, the
+// heavier vehicle flies wide and high of the circle (the field-of-view constraint keeps the boxes).
+TEST(SilDisturbedVehicle, WithTheWorldFrameObserverTheThreeMetresPerSecondCircleTracksWorseThanTheBound) {
+  const Pair p = flyCircle("circle-3ms", evaluatedWith({"controller.disturbance_thrust_scale=0"}));
   const MeanCi r = rmseRatio(p);
-  std::printf("[disturbed-vehicle] circle-3ms rmse disturbed / nominal: %.3f +- %.3f (not asserted)\n", r.mean,
-              r.half);
+  std::printf("[disturbed-vehicle] circle-3ms, world-frame observer: %.3f +- %.3f\n", r.mean, r.half);
+  EXPECT_GT(r.mean, 1.5);
 }
 
 // The control of the visibility claim: without the field-of-view constraint the boxes are lost.
