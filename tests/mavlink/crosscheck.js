@@ -125,6 +125,10 @@ const ref = [
     speed: 0.875, radius: 1.125, laps: 1,
     target_system: 1, target_component: 191, kind: 1, count: 0, yaw_mode: 0,
   }],
+  // TIMESYNC (int64 fields, two uint8 extensions). A request (tc1 0, the targets 0 truncate away:
+  // 16 bytes) and an answer with a negative tc1, addressed to system 1 / component 191 (18 bytes).
+  [111, { tc1: 0n, ts1: 0x0102030405060708n, target_system: 0, target_component: 0 }],
+  [111, { tc1: -1234567890123456789n, ts1: 987654321012n, target_system: 1, target_component: 191 }],
 ];
 const refIds = ref.map(([id]) => id);
 // The C++ side computes the covariances in float: i-th = 0.001f * float(i+1) rounded to float.
@@ -197,7 +201,7 @@ function classes(own) {
     84: common.SetPositionTargetLocalNed, 76: common.CommandLong, 77: common.CommandAck,
     253: common.StatusText,
     20: common.ParamRequestRead, 21: common.ParamRequestList, 22: common.ParamValue,
-    23: common.ParamSet,
+    23: common.ParamSet, 111: common.TimeSync,
     ...own,
   };
 }
@@ -294,7 +298,7 @@ async function main() {
   decoded.forEach((d, i) => {
     if (d.sysid !== 7 || d.compid !== 8) fail(`frame ${d.msgid}: sysid/compid ${d.sysid}/${d.compid}`);
     const fields = { ...d.fields };
-    if (typeof fields.time_usec === 'string') fields.time_usec = BigInt(fields.time_usec);
+    for (const k of ['time_usec', 'tc1', 'ts1']) if (typeof fields[k] === 'string') fields[k] = BigInt(fields[k]);
     const expected = ref[i] && ref[i][0] === d.msgid ? ref[i][1] : {};
     compare(`node->ours #${i} ${cls[d.msgid] ? cls[d.msgid].MSG_NAME : d.msgid}`, fields, expected);
   });

@@ -164,6 +164,24 @@ ParamSet refParamSet() {
   return m;
 }
 
+// TIMESYNC; values as in crosscheck.js. A request (tc1 0; the target extensions 0 truncate away:
+// 16 bytes, ts1's top byte non-zero) and an answer to system 1 / component 191 with a negative
+// tc1 (int64: a remote clock need not be positive here) ...
+Timesync refTimesyncRequest() {
+  Timesync m;
+  m.tc1 = 0;
+  m.ts1 = 0x0102030405060708ll;
+  return m;
+}
+
+Timesync refTimesyncAnswer() {
+  Timesync m;
+  m.tc1 = -1234567890123456789ll;
+  m.ts1 = 987654321012ll;
+  m.target_system = 1; m.target_component = 191;
+  return m;
+}
+
 PampcPoi refPoi() {
   PampcPoi m;
   m.time_usec = 42424242ull;
@@ -292,7 +310,7 @@ void print(const Frame& f) {
   Heartbeat hb; Odometry od; SetAttitudeTarget sp; PampcPoi poi;
   SetPositionTargetLocalNed pt; CommandLong cl; CommandAck ack; StatusText st;
   ParamRequestRead rr; ParamRequestList rl; ParamValue pv; ParamSet ps; PampcTelemetry tm;
-  PampcTrajectory tj;
+  PampcTrajectory tj; Timesync ts;
   if (decode(f, hb)) {
     std::printf("\"custom_mode\":%" PRIu32 ",\"type\":%u,\"autopilot\":%u,\"base_mode\":%u,"
                 "\"system_status\":%u,\"mavlink_version\":%u",
@@ -366,6 +384,9 @@ void print(const Frame& f) {
                 double(ps.param_value), ps.target_system, ps.target_component);
     printJsonText(ps.param_id, kParamIdLength);
     std::printf(",\"param_type\":%u", ps.param_type);
+  } else if (decode(f, ts)) {
+    std::printf("\"tc1\":\"%" PRId64 "\",\"ts1\":\"%" PRId64 "\",\"target_system\":%u,\"target_component\":%u",
+                ts.tc1, ts.ts1, ts.target_system, ts.target_component);
   } else if (decode(f, tm)) {
     std::printf("\"time_usec\":\"%" PRIu64 "\",\"tick\":%" PRIu32, tm.time_usec, tm.tick);
     const struct { const char* name; const float* v; } arrays[] = {
@@ -455,6 +476,8 @@ int main(int argc, char** argv) {
     add(enc.encode(refTrajectoryCircle(), buf, sizeof buf));
     add(enc.encode(refTrajectoryWaypoints(), buf, sizeof buf));
     add(enc.encode(refTrajectoryCircleFacing(), buf, sizeof buf));
+    add(enc.encode(refTimesyncRequest(), buf, sizeof buf));
+    add(enc.encode(refTimesyncAnswer(), buf, sizeof buf));
     std::FILE* f = std::fopen(argv[2], "wb");
     if (!f || std::fwrite(out.data(), 1, out.size(), f) != out.size()) return 1;
     std::fclose(f);

@@ -5,6 +5,7 @@ add_library(pampc_mavlink STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/messages.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/frame.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/px4_adapter.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/socket_rx_time.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/udp_board_io.cpp)
 target_link_libraries(pampc_mavlink PUBLIC pampc_firmware_rules)
 if(TARGET pampc_hal_interfaces)

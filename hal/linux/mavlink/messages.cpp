@@ -38,6 +38,7 @@ constexpr MessageInfo kKnown[] = {
            kParamRequestListDef.maxLength()),
     infoOf(kParamValueDef.id, kParamValueDef.crcExtra(), kParamValueDef.minLength(), kParamValueDef.maxLength()),
     infoOf(kParamSetDef.id, kParamSetDef.crcExtra(), kParamSetDef.minLength(), kParamSetDef.maxLength()),
+    infoOf(kTimesyncDef.id, kTimesyncDef.crcExtra(), kTimesyncDef.minLength(), kTimesyncDef.maxLength()),
 };
 // Every table fits the parser's buffer and the uint8_t lengths above.
 static_assert(kSetPositionTargetLocalNedDef.maxLength() <= kMaxPayload && kOdometryDef.maxLength() <= kMaxPayload &&
@@ -465,6 +466,23 @@ void unpack(const std::uint8_t* p, ParamSet& m) {
   m.target_component = wire::getU8(p, kOff<D, 2>);
   getParamId(p, kOff<D, 3>, m.param_id);
   m.param_type = wire::getU8(p, kOff<D, 4>);
+}
+
+// ---- TIMESYNC (int64 on the wire: the same little-endian bytes as the uint64 of equal bits)
+std::size_t pack(const Timesync& m, std::uint8_t* p) {
+  constexpr const auto& D = kTimesyncDef;
+  wire::putU64(p, kOff<D, 0>, static_cast<std::uint64_t>(m.tc1));
+  wire::putU64(p, kOff<D, 1>, static_cast<std::uint64_t>(m.ts1));
+  wire::putU8(p, kOff<D, 2>, m.target_system);
+  wire::putU8(p, kOff<D, 3>, m.target_component);
+  return D.maxLength();
+}
+void unpack(const std::uint8_t* p, Timesync& m) {
+  constexpr const auto& D = kTimesyncDef;
+  m.tc1 = static_cast<std::int64_t>(wire::getU64(p, kOff<D, 0>));
+  m.ts1 = static_cast<std::int64_t>(wire::getU64(p, kOff<D, 1>));
+  m.target_system = wire::getU8(p, kOff<D, 2>);
+  m.target_component = wire::getU8(p, kOff<D, 3>);
 }
 
 std::size_t setParamId(char (&id)[kParamIdLength], const char* name) {

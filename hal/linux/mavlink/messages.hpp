@@ -12,7 +12,7 @@
 // computed values against the official constants of mavlink/mavlink's generated headers
 // (HEARTBEAT 50, SET_ATTITUDE_TARGET 49, ODOMETRY 91, SET_POSITION_TARGET_LOCAL_NED 143,
 // COMMAND_LONG 152, COMMAND_ACK 143, STATUSTEXT 83, PARAM_REQUEST_READ 214, PARAM_REQUEST_LIST
-// 159, PARAM_VALUE 220, PARAM_SET 168), so a reordered or misspelt field fails
+// 159, PARAM_VALUE 220, PARAM_SET 168, TIMESYNC 34), so a reordered or misspelt field fails
 // the build. The project's own PAMPC_POI, PAMPC_TELEMETRY and PAMPC_TRAJECTORY messages have no
 // official constant; their CRC_EXTRA is checked at test time against node's mavlink-mappings-gen
 // run on hal/linux/mavlink/pampc.xml (and pinned here by the values it gave, 204, 129 and 102).
@@ -400,6 +400,24 @@ std::size_t paramIdLength(const char (&id)[kParamIdLength]);
 // matches. nullptr counts as "".
 bool paramIdEquals(const char (&id)[kParamIdLength], const char* name);
 
+// ---- TIMESYNC (111), common.xml ------------------------------------------------------------
+// One message for both directions (mavlink.io/en/services/timesync.html): a request has tc1 = 0
+// and ts1 = the requester's time (ns); the answer echoes ts1 unchanged, puts the responder's
+// time (ns) in tc1 and addresses the requester (target_system / target_component). PX4 uses its
+// boot time (hrt_absolute_time() * 1000) on both sides of the exchange; hal/linux/mavlink/time_sync.hpp.
+struct Timesync {
+  std::int64_t tc1 = 0;               // ns: 0 in a request; the responder's time in an answer
+  std::int64_t ts1 = 0;               // ns: the requester's time (echoed in the answer)
+  std::uint8_t target_system = 0;     // extension: request 0 (all) or a system; answer: the requester
+  std::uint8_t target_component = 0;  // extension
+};
+constexpr MessageDef<4> kTimesyncDef{"TIMESYNC", 111, {
+    {"int64_t", "tc1", 8, 0, false},
+    {"int64_t", "ts1", 8, 0, false},
+    {"uint8_t", "target_system", 1, 0, true},
+    {"uint8_t", "target_component", 1, 0, true},
+}};
+
 // ---- PAMPC_POI (44100), the project's own: hal/linux/mavlink/pampc.xml, README.md ----------
 // The point of interest of the perception front end (the centroid of the tracked features, or
 // a fixed / moving point) in the same local frame as ODOMETRY. Id 44100 lies in a range that no
@@ -558,6 +576,10 @@ static_assert(kParamRequestListDef.minLength() == 2 && kParamRequestListDef.maxL
 static_assert(kParamValueDef.minLength() == 25 && kParamValueDef.maxLength() == 25, "PARAM_VALUE length");
 static_assert(kParamSetDef.minLength() == 23 && kParamSetDef.maxLength() == 23, "PARAM_SET length");
 // param_id offsets of the official headers' MAVLINK_MESSAGE_INFO_* (4, 8, 6).
+// TIMESYNC: MAVLINK_MSG_ID_TIMESYNC_CRC 34, _MIN_LEN 16, _LEN 18 (the two target extensions), as
+// mavlink-mappings' TimeSync has them (test MavlinkCrosscheck.*).
+static_assert(kTimesyncDef.crcExtra() == 34, "TIMESYNC field table");
+static_assert(kTimesyncDef.minLength() == 16 && kTimesyncDef.maxLength() == 18, "TIMESYNC length");
 static_assert(kParamRequestReadDef.offset(3) == 4 && kParamValueDef.offset(3) == 8 &&
               kParamSetDef.offset(3) == 6, "param_id offsets");
 
@@ -590,6 +612,7 @@ std::size_t pack(const ParamRequestRead& m, std::uint8_t* payload);
 std::size_t pack(const ParamRequestList& m, std::uint8_t* payload);
 std::size_t pack(const ParamValue& m, std::uint8_t* payload);
 std::size_t pack(const ParamSet& m, std::uint8_t* payload);
+std::size_t pack(const Timesync& m, std::uint8_t* payload);
 void unpack(const std::uint8_t* payload, Heartbeat& m);
 void unpack(const std::uint8_t* payload, SetAttitudeTarget& m);
 void unpack(const std::uint8_t* payload, Odometry& m);
@@ -604,6 +627,7 @@ void unpack(const std::uint8_t* payload, ParamRequestRead& m);
 void unpack(const std::uint8_t* payload, ParamRequestList& m);
 void unpack(const std::uint8_t* payload, ParamValue& m);
 void unpack(const std::uint8_t* payload, ParamSet& m);
+void unpack(const std::uint8_t* payload, Timesync& m);
 
 template <class Msg> struct MessageTraits;
 template <> struct MessageTraits<Heartbeat> { static constexpr const auto& def = kHeartbeatDef; };
@@ -620,6 +644,7 @@ template <> struct MessageTraits<ParamRequestRead> { static constexpr const auto
 template <> struct MessageTraits<ParamRequestList> { static constexpr const auto& def = kParamRequestListDef; };
 template <> struct MessageTraits<ParamValue> { static constexpr const auto& def = kParamValueDef; };
 template <> struct MessageTraits<ParamSet> { static constexpr const auto& def = kParamSetDef; };
+template <> struct MessageTraits<Timesync> { static constexpr const auto& def = kTimesyncDef; };
 
 }  // namespace mavlink
 }  // namespace pampc

@@ -8,6 +8,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "hal/linux/mavlink/socket_rx_time.hpp"
+
 namespace pampc {
 namespace mavlink {
 
@@ -32,7 +34,11 @@ Status UdpBoardIo<S>::open(const UdpLinkParams<S>& params) {
       !(params.command_timeout_s > 0.0) || !(params.heartbeat_period_s > 0.0) ||
       !(params.vehicle_mode_timeout_s > 0.0) || !(params.ground_heartbeat_timeout_s > 0.0) ||
       (params.gcs_system != 0 && params.gcs_system == params.target_system) ||
-      params.max_datagrams_per_poll <= 0 || params.receive_buffer_bytes < 0) {
+      params.max_datagrams_per_poll <= 0 || params.receive_buffer_bytes < 0 ||
+      params.stamp_source > static_cast<std::uint8_t>(StampSource::kSenderTimesync) ||
+      params.poi_stamp_source > static_cast<std::uint8_t>(StampSource::kBoardMonotonic) ||
+      !(params.stamp_future_tolerance_s > 0.0 && params.stamp_future_tolerance_s <= 1.0) ||
+      !(params.stamp_max_age_s > 0.0 && params.stamp_max_age_s <= 10.0) || !params.time_sync.valid()) {
     return Status::kInvalidArgument;
   }
   filter_address_ = params.accept_address != nullptr;
@@ -60,6 +66,8 @@ Status UdpBoardIo<S>::open(const UdpLinkParams<S>& params) {
   if (::getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &receive_buffer_bytes_, &opt_len) != 0) {
     receive_buffer_bytes_ = 0;
   }
+  // Without the kernel's stamps a TIMESYNC answer is timed when read (counted: rx_time_unknown).
+  if (params.kernel_rx_time) (void)enableRxTimestamps(fd);
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
     last_errno_ = errno;
     ::close(fd);
@@ -77,6 +85,9 @@ Status UdpBoardIo<S>::open(const UdpLinkParams<S>& params) {
   estimate_rx_s_ = valid_estimate_rx_s_ = poi_rx_s_ = -1.0;
   last_heartbeat_s_ = -1e300;
   counters_ = UdpLinkCounters{};
+  time_sync_.reset(params.time_sync);
+  stamp_limits_.future_tolerance_ns = static_cast<std::int64_t>(params.stamp_future_tolerance_s * 1e9);
+  stamp_limits_.max_age_ns = static_cast<std::int64_t>(params.stamp_max_age_s * 1e9);
   vehicle_mode_ = Px4VehicleMode{};
   vehicle_mode_rx_s_ = gcs_rx_s_ = -1.0;
   have_gcs_ = false;
@@ -98,8 +109,11 @@ void UdpBoardIo<S>::poll() {
   for (int i = 0; i < params_.max_datagrams_per_poll; ++i) {
     sockaddr_in from{};
     socklen_t from_len = sizeof from;
-    const ssize_t n = ::recvfrom(fd_, datagram, sizeof datagram, 0,
-                                 reinterpret_cast<sockaddr*>(&from), &from_len);
+    std::int64_t delay_ns = -1;
+    const ssize_t n = params_.kernel_rx_time
+                          ? receiveWithDelay(fd_, datagram, sizeof datagram, from, delay_ns)
+                          : ::recvfrom(fd_, datagram, sizeof datagram, 0,
+                                       reinterpret_cast<sockaddr*>(&from), &from_len);
     if (n < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) last_errno_ = errno;
       return;
@@ -112,6 +126,7 @@ void UdpBoardIo<S>::poll() {
     // A datagram holds whole frames: a frame cut short at its end is dropped here, never
     // completed with the bytes of the next datagram (which may come from another sender).
     parser_.reset();
+    datagram_delay_ns_ = delay_ns;
     parser_.parse(datagram, static_cast<std::size_t>(n),
                   [&](const Frame& frame) { handleFrame(frame, from); });
   }
@@ -132,9 +147,11 @@ void UdpBoardIo<S>::handleFrame(const Frame& frame, const sockaddr_in& from) {
     remote_ = from;
     have_remote_ = true;
   }
-  const double now_s = clock_.now_s();
+  const std::int64_t now_ns = clock_.now_ns();
+  const double now_s = static_cast<double>(now_ns) * 1e-9;
   Odometry odo;
   PampcPoi poi;
+  Timesync sync;
   const bool is_odometry = frame.msgid == MessageTraits<Odometry>::def.id;
   const bool is_poi = frame.msgid == MessageTraits<PampcPoi>::def.id;
   if ((is_odometry && params_.estimate_compid != 0 && frame.compid != params_.estimate_compid) ||
@@ -144,23 +161,35 @@ void UdpBoardIo<S>::handleFrame(const Frame& frame, const sockaddr_in& from) {
   }
   if (decode(frame, odo)) {
     StateEstimate<S> est;
-    if (odometryToEstimate(odo, static_cast<S>(now_s - stamp_epoch_s_), est) == Status::kOk) {
+    bool from_sender = false;
+    double stamp_s = 0.0;
+    if (!stampFor(static_cast<StampSource>(params_.stamp_source), odo.time_usec, now_ns, from_sender, stamp_s)) {
+      ++counters_.odometry_rejected;  // and the reason's counter
+    } else if (odometryToEstimate(odo, static_cast<S>(stamp_s), est) == Status::kOk) {
       estimate_ = est;
       estimate_rx_s_ = now_s;
       if (est.valid) valid_estimate_rx_s_ = now_s;
       ++counters_.odometry_in;
+      ++(from_sender ? counters_.odometry_stamped_sender : counters_.odometry_stamped_reception);
     } else {
       ++counters_.odometry_rejected;
     }
   } else if (decode(frame, poi)) {
     PoiMeasurement<S> m;
-    if (poiToMeasurement(poi, static_cast<S>(now_s - stamp_epoch_s_), m) == Status::kOk) {
+    bool from_sender = false;
+    double stamp_s = 0.0;
+    if (!stampFor(static_cast<StampSource>(params_.poi_stamp_source), poi.time_usec, now_ns, from_sender, stamp_s)) {
+      ++counters_.poi_rejected;
+    } else if (poiToMeasurement(poi, static_cast<S>(stamp_s), m) == Status::kOk) {
       poi_ = m;
       poi_rx_s_ = now_s;
       ++counters_.poi_in;
+      ++(from_sender ? counters_.poi_stamped_sender : counters_.poi_stamped_reception);
     } else {
       ++counters_.poi_rejected;
     }
+  } else if (decode(frame, sync)) {
+    handleTimesync(sync, frame, from, now_ns);
   }
   Heartbeat hb;
   if (from_flight_controller && frame.sysid == params_.target_system && decode(frame, hb)) {
@@ -169,6 +198,81 @@ void UdpBoardIo<S>::handleFrame(const Frame& frame, const sockaddr_in& from) {
     ++counters_.vehicle_heartbeats_in;
   }
   // SET_ATTITUDE_TARGET echoes and the rest: nothing to do.
+}
+
+template <typename S>
+bool UdpBoardIo<S>::stampFor(StampSource source, std::uint64_t time_usec, std::int64_t now_ns,
+                             bool& from_sender, double& stamp_s) {
+  // Reception: the same expression as before issue 12, bit for bit.
+  from_sender = false;
+  stamp_s = static_cast<double>(now_ns) * 1e-9 - stamp_epoch_s_;
+  std::int64_t offset_ns = 0;
+  if (source == StampSource::kSenderTimesync) {
+    if (!time_sync_.synced(now_ns)) return true;  // not yet (or no longer): reception, counted
+    offset_ns = time_sync_.offsetNs();
+  } else if (source == StampSource::kBoardMonotonic) {
+    offset_ns = params_.board_monotonic_epoch_ns;
+  } else {
+    return true;
+  }
+  std::int64_t board_ns = 0;
+  switch (mapStamp(time_usec, offset_ns, now_ns, stamp_limits_, board_ns)) {
+    case StampVerdict::kMapped:
+      from_sender = true;
+      stamp_s = static_cast<double>(board_ns) * 1e-9 - stamp_epoch_s_;
+      return true;
+    case StampVerdict::kZero: ++counters_.stamps_refused_zero; return false;
+    case StampVerdict::kFuture: ++counters_.stamps_refused_future; return false;
+    case StampVerdict::kStale: ++counters_.stamps_refused_stale; return false;
+  }
+  return false;
+}
+
+template <typename S>
+void UdpBoardIo<S>::handleTimesync(const Timesync& m, const Frame& frame, const sockaddr_in& from,
+                                   std::int64_t now_ns) {
+  if (m.tc1 == 0) {  // a request: answer with our time, to whoever of the vehicle asked
+    if ((m.target_system != 0 && m.target_system != params_.sysid) ||
+        (m.target_component != 0 && m.target_component != params_.compid)) {
+      ++counters_.timesync_requests_not_for_us;
+      return;
+    }
+    Timesync answer;
+    answer.tc1 = now_ns > 0 ? now_ns : 1;  // tc1 = 0 would read as another request
+    answer.ts1 = m.ts1;
+    answer.target_system = frame.sysid;
+    answer.target_component = frame.compid;
+    std::uint8_t out[kMaxFrameLength];
+    if (sendFrameTo(from, out, encoder_.encode(answer, out, sizeof out))) ++counters_.timesync_answers_out;
+    return;
+  }
+  // An answer: only the flight controller's counts (it is the clock ODOMETRY is stamped with).
+  if (frame.sysid != params_.target_system || frame.compid != params_.target_component) return;
+  const bool for_us = (m.target_system == 0 && m.target_component == 0) ||
+                      (m.target_system == params_.sysid && m.target_component == params_.compid);
+  std::int64_t rx_ns = now_ns;
+  if (datagram_delay_ns_ >= 0) {
+    rx_ns = now_ns - datagram_delay_ns_;
+  } else if (params_.kernel_rx_time) {
+    ++counters_.rx_time_unknown;
+  }
+  (void)time_sync_.onAnswer(m.tc1, m.ts1, rx_ns, for_us);
+}
+
+template <typename S>
+void UdpBoardIo<S>::sendTimesyncRequest(std::int64_t now_ns) {
+  const bool needed = params_.stamp_source == static_cast<std::uint8_t>(StampSource::kSenderTimesync) ||
+                      params_.poi_stamp_source == static_cast<std::uint8_t>(StampSource::kSenderTimesync);
+  // No peer yet: nothing to ask (and no request left pending that nobody received).
+  if (!needed || !have_remote_ || !time_sync_.requestDue(now_ns)) return;
+  Timesync request;
+  request.tc1 = 0;
+  request.target_system = params_.target_system;
+  request.target_component = params_.target_component;
+  // ts1 read as late as possible: the time the request leaves.
+  request.ts1 = time_sync_.makeRequest(clock_.now_ns());
+  std::uint8_t out[kMaxFrameLength];
+  (void)sendFrame(out, encoder_.encode(request, out, sizeof out));
 }
 
 template <typename S>
@@ -495,6 +599,7 @@ Status UdpBoardIo<S>::sendCommand(const RateCommand<S>& cmd) {
     if (sendFrame(out, encoder_.encode(hb, out, sizeof out))) ++counters_.heartbeats_out;
     last_heartbeat_s_ = now_s;
   }
+  sendTimesyncRequest(clock_.now_ns());
   if (!live) {
     ++counters_.commands_withheld;
     return Status::kOk;  // withholding is the intended behaviour, not an error of the caller

@@ -75,6 +75,8 @@
 #include "hal/interfaces/poi_source.hpp"
 #include "hal/linux/mavlink/frame.hpp"
 #include "hal/linux/mavlink/px4_adapter.hpp"
+#include "hal/linux/mavlink/stamp_map.hpp"
+#include "hal/linux/mavlink/time_sync.hpp"
 
 namespace pampc {
 namespace mavlink {
@@ -104,6 +106,14 @@ struct UdpLinkParams {
   // what it gave): the default ~200 kB dropped ~700 of a burst of 1000 datagrams.
   int receive_buffer_bytes = 1 << 20;
   Px4ThrustMap<S> thrust_map{};
+  // Stamps (the header's "Stamps"): StampSource values.
+  std::uint8_t stamp_source = 1;         // ODOMETRY: 0 reception, 1 time_usec via TIMESYNC
+  std::uint8_t poi_stamp_source = 0;     // PAMPC_POI: 0 reception, 1 via TIMESYNC, 2 board CLOCK_MONOTONIC
+  std::int64_t board_monotonic_epoch_ns = 0;  // CLOCK_MONOTONIC at the HAL clock's 0 (MonotonicClock::epochRawNs())
+  double stamp_future_tolerance_s = 0.005;
+  double stamp_max_age_s = 0.5;
+  bool kernel_rx_time = true;            // time TIMESYNC answers by the kernel's arrival stamp
+  TimeSyncParams time_sync{};
 };
 
 struct UdpLinkCounters {
@@ -132,6 +142,17 @@ struct UdpLinkCounters {
   std::uint32_t param_requests_dropped = 0;  // queue full, or a PARAM_SET not REAL32
   std::uint32_t param_values_out = 0;
   std::uint32_t telemetry_out = 0;
+  // Stamps: which one each accepted frame got, and the refusals (ODOMETRY and PAMPC_POI).
+  std::uint32_t odometry_stamped_sender = 0;     // time of validity from time_usec
+  std::uint32_t odometry_stamped_reception = 0;  // stamp_source 0, or not synced yet
+  std::uint32_t poi_stamped_sender = 0;
+  std::uint32_t poi_stamped_reception = 0;
+  std::uint32_t stamps_refused_zero = 0;         // time_usec == 0
+  std::uint32_t stamps_refused_future = 0;
+  std::uint32_t stamps_refused_stale = 0;
+  std::uint32_t timesync_answers_out = 0;        // answers to the flight controller's requests
+  std::uint32_t timesync_requests_not_for_us = 0;
+  std::uint32_t rx_time_unknown = 0;             // TIMESYNC answers timed at reading (no kernel stamp)
 };
 
 // The HEARTBEAT's system_status (MAV_STATE): STANDBY (3) until a valid estimate has arrived
@@ -195,11 +216,19 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   // True while setpoints go out (a valid estimate within command_timeout_s).
   bool commanding() const;
   const UdpLinkCounters& counters() const { return counters_; }
+  // The flight controller's clock: synced?, offset (its clock minus the HAL clock, ns), rtt.
+  const TimeSync& timeSync() const { return time_sync_; }
+  bool timeSynced() const { return time_sync_.synced(clock_.now_ns()); }
   const ParserStats& parserStats() const { return parser_.stats(); }
 
  private:
   void handleFrame(const Frame& frame, const sockaddr_in& from);
   void handleGroundFrame(const Frame& frame, const sockaddr_in& from);
+  void handleTimesync(const Timesync& m, const Frame& frame, const sockaddr_in& from, std::int64_t now_ns);
+  // The stamp of a frame of `source` with time_usec read at now_ns; false: refused (counted).
+  bool stampFor(StampSource source, std::uint64_t time_usec, std::int64_t now_ns, bool& from_sender,
+                double& stamp_s);
+  void sendTimesyncRequest(std::int64_t now_ns);
   bool queueRequest(const OperatorRequest<S>& r);
   bool sendFrame(const std::uint8_t* data, std::size_t n);
   bool sendFrameTo(const sockaddr_in& to, const std::uint8_t* data, std::size_t n);
@@ -221,6 +250,9 @@ class UdpBoardIo final : public hal::EstimateSource<S>,
   bool fixed_remote_ = false;
 
   Parser parser_{};
+  TimeSync time_sync_{};
+  StampLimits stamp_limits_{};
+  std::int64_t datagram_delay_ns_ = -1;  // of the datagram being parsed: since its arrival (-1: unknown)
   Encoder encoder_{1, 191};
   StateEstimate<S> estimate_{};
   double estimate_rx_s_ = -1.0;        // HAL time of the last accepted ODOMETRY
