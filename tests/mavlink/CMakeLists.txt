@@ -5,7 +5,7 @@ endif()
 
 # Codec + PX4 adapter: pure code, also run cross-built under qemu (the board's byte order and
 # float handling).
-add_executable(mavlink_codec_tests codec_test.cpp px4_adapter_test.cpp)
+add_executable(mavlink_codec_tests codec_test.cpp px4_adapter_test.cpp time_sync_test.cpp)
 target_link_libraries(mavlink_codec_tests PRIVATE pampc_mavlink pampc_alloc_counter GTest::gtest_main)
 # The typed PX4-adapter suite is named Px4Adapter.Test<0> (float) / <1> (double): no RTTI in
 # test binaries, so pretty type names would collide in ctest (NO_PRETTY_TYPES).
@@ -16,7 +16,7 @@ if(CMAKE_CROSSCOMPILING)
   return()
 endif()
 
-add_executable(mavlink_tests udp_board_io_test.cpp)
+add_executable(mavlink_tests udp_board_io_test.cpp udp_board_io_stamps_test.cpp)
 target_link_libraries(mavlink_tests PRIVATE pampc_mavlink pampc_alloc_counter GTest::gtest_main)
 gtest_discover_tests(mavlink_tests DISCOVERY_MODE PRE_TEST)
 
