@@ -54,4 +54,15 @@ if(TARGET pampc_hal_linux AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/app/flight_a
   add_dependencies(mavlink_loopback_test mavlink_fake_vehicle)
   gtest_discover_tests(mavlink_loopback_test DISCOVERY_MODE PRE_TEST
                        PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE FIXTURES_REQUIRED mavlink_npm)
+  # Issue 12: the sender's time of validity end to end, against the fake vehicle (our codec) and
+  # a node-mavlink sender (timesync_sender.js), both with a clock offset and a latency.
+  add_executable(mavlink_time_of_validity_test time_of_validity_test.cpp)
+  target_link_libraries(mavlink_time_of_validity_test PRIVATE pampc_mavlink pampc_hal_linux GTest::gtest_main)
+  target_compile_definitions(mavlink_time_of_validity_test PRIVATE
+                             PAMPC_FAKE_VEHICLE="$<TARGET_FILE:mavlink_fake_vehicle>"
+                             PAMPC_TSYNC_JS="${CMAKE_CURRENT_SOURCE_DIR}/timesync_sender.js"
+                             PAMPC_NPM_PREFIX="${PAMPC_NPM_PREFIX}")
+  add_dependencies(mavlink_time_of_validity_test mavlink_fake_vehicle)
+  gtest_discover_tests(mavlink_time_of_validity_test DISCOVERY_MODE PRE_TEST
+                       PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE FIXTURES_REQUIRED mavlink_npm)
 endif()

@@ -19,9 +19,17 @@
 // for 1 s: disarmed (PX4's land detector). --ground 1 puts a ground at z = 0 (ENU up): the
 // vehicle cannot sink below it, and stops and levels on contact.
 //
+// Its clock (issue 12): time_usec of ODOMETRY / PAMPC_POI and TIMESYNC's tc1 are on the
+// vehicle's own clock, CLOCK_MONOTONIC + --clock-offset-s (without it: the time since its start,
+// as PX4's boot time). --latency-s L sends, each 10 ms, the state of L ago (rounded to 10 ms)
+// stamped with the time it was valid: an estimator's latency. With --timesync 1 (the default) it
+// answers the board's TIMESYNC requests as PX4 does (tc1 = its clock in ns, ts1 echoed, addressed
+// to the requester) and asks the board itself at 1 Hz; the report counts both.
+//
 //   mavlink_fake_vehicle --app-port P --report FILE [--start x,y,z] [--poi x,y,z]
 //                        [--hover-thrust T] [--loss-timeout-s S] [--duration-s S]
 //                        [--px4-modes 0|1] [--engage-at-s S] [--ground 0|1]
+//                        [--clock-offset-s S] [--latency-s S] [--timesync 0|1]
 // (--poi none: no PAMPC_POI at all)
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -51,11 +59,12 @@ volatile std::sig_atomic_t g_estimator_dead = 0;
 void onTerm(int) { g_stop = 1; }
 void onUsr1(int) { g_estimator_dead = 1; }
 
-double nowS() {
+std::int64_t rawNowNs() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
+double nowS() { return double(rawNowNs()) * 1e-9; }
 
 bool parseVec3(const char* s, Vec3<double>& v) {
   return std::sscanf(s, "%lf,%lf,%lf", &v[0], &v[1], &v[2]) == 3;
@@ -78,7 +87,8 @@ int main(int argc, char** argv) {
   const char* report_path = nullptr;
   Vec3<double> start(0.0, 0.0, 1.0), poi_w(1.0, 0.0, 0.0);
   double hover_thrust = 0.5, loss_timeout_s = 1.0, duration_s = 60.0, engage_at_s = 1.0;
-  bool px4_modes = false, ground = false, send_poi = true;
+  bool px4_modes = false, ground = false, send_poi = true, timesync = true;
+  double clock_offset_s = NAN, latency_s = 0.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const char* k = argv[i];
     const char* v = argv[i + 1];
@@ -93,6 +103,9 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(k, "--px4-modes")) px4_modes = std::atoi(v) != 0;
     else if (!std::strcmp(k, "--engage-at-s")) engage_at_s = std::atof(v);
     else if (!std::strcmp(k, "--ground")) ground = std::atoi(v) != 0;
+    else if (!std::strcmp(k, "--clock-offset-s")) clock_offset_s = std::atof(v);
+    else if (!std::strcmp(k, "--latency-s")) latency_s = std::atof(v);
+    else if (!std::strcmp(k, "--timesync")) timesync = std::atoi(v) != 0;
     else ok = false;
     if (!ok) {
       std::fprintf(stderr, "fake_vehicle: bad argument %s %s\n", k, v);
@@ -134,6 +147,23 @@ int main(int argc, char** argv) {
   Encoder enc(1, 1);  // the vehicle's system / autopilot component
   Parser parser;
   const double t0 = nowS();
+  // The vehicle's clock (ns): CLOCK_MONOTONIC + offset; by default its time since the start.
+  const std::int64_t clock_offset_ns = std::isnan(clock_offset_s)
+                                           ? -static_cast<std::int64_t>(t0 * 1e9)
+                                           : static_cast<std::int64_t>(std::llround(clock_offset_s * 1e9));
+  const auto vehicleNowNs = [&] { return rawNowNs() + clock_offset_ns; };
+  // The last kHistory 100 Hz states, for --latency-s.
+  constexpr int kHistory = 64;
+  struct Past { Dyn::State x; Vec3<double> rate; std::int64_t t_ns; };
+  static Past history[kHistory];
+  const int latency_steps = static_cast<int>(std::lround(latency_s * 100.0));
+  if (latency_steps < 0 || latency_steps >= kHistory) {
+    std::fprintf(stderr, "fake_vehicle: --latency-s must lie in [0, %.2f]\n", (kHistory - 1) / 100.0);
+    return 2;
+  }
+  long send_count = 0, timesync_answered = 0, timesync_answers_in = 0, timesync_requests_out = 0;
+  std::int64_t timesync_pending_ts1 = 0;
+  double t_next_timesync = 0.5;
   double t_first_sp = -1, t_last_sp = -1, t_estimator_dead = -1, t_offboard_lost = -1;
   long setpoints = 0, heartbeats = 0, odometry_sent = 0, bad_setpoints = 0;
   bool offboard = false;
@@ -159,7 +189,22 @@ int main(int argc, char** argv) {
       parser.parse(buf, std::size_t(n), [&](const Frame& f) {
         SetAttitudeTarget sp;
         Heartbeat hb;
-        if (decode(f, sp)) {
+        Timesync ts;
+        if (timesync && decode(f, ts)) {
+          if (ts.tc1 == 0) {  // the board asks: answer at once, as PX4's MavlinkTimesync does
+            Timesync answer;
+            answer.tc1 = vehicleNowNs();
+            answer.ts1 = ts.ts1;
+            answer.target_system = f.sysid;
+            answer.target_component = f.compid;
+            std::uint8_t out[kMaxFrameLength];
+            const std::size_t len = enc.encode(answer, out, sizeof out);
+            if (::sendto(fd, out, len, 0, reinterpret_cast<sockaddr*>(&app), sizeof app) == ssize_t(len)) ++timesync_answered;
+          } else if (ts.ts1 == timesync_pending_ts1 && ts.target_system == 1 && ts.target_component == 1) {
+            ++timesync_answers_in;  // the board answered our own request
+            timesync_pending_ts1 = 0;
+          }
+        } else if (decode(f, sp)) {
           RateCommand<double> c;
           if (attitudeTargetToRateCommand(sp, map, t, c) == Status::kOk) {
             cmd = c;
@@ -224,13 +269,26 @@ int main(int argc, char** argv) {
       max_speed_after_first = std::fmax(max_speed_after_first, x.segment<3>(sx::kVel).norm());
     }
 
-    // 100 Hz: ODOMETRY + PAMPC_POI, unless the estimator is dead.
-    if (step % 10 == 0 && !g_estimator_dead) {
+    if (timesync && t >= t_next_timesync) {  // PX4 asks its companions too (1 Hz)
+      Timesync request;
+      request.ts1 = vehicleNowNs();
+      timesync_pending_ts1 = request.ts1;
+      std::uint8_t out[kMaxFrameLength];
+      const std::size_t len = enc.encode(request, out, sizeof out);
+      if (::sendto(fd, out, len, 0, reinterpret_cast<sockaddr*>(&app), sizeof app) == ssize_t(len)) ++timesync_requests_out;
+      t_next_timesync = t + 1.0;
+    }
+
+    // 100 Hz: ODOMETRY + PAMPC_POI, unless the estimator is dead; the state of latency_s ago,
+    // stamped with the time it was valid on the vehicle's clock.
+    if (step % 10 == 0) history[send_count % kHistory] = Past{x, rate_flu, vehicleNowNs()};
+    if (step % 10 == 0 && !g_estimator_dead && send_count >= latency_steps) {
+      const Past& past = history[(send_count - latency_steps) % kHistory];
       StateEstimate<double> est;
-      est.x = x;
-      est.bodyrate_rad_s = rate_flu;
+      est.x = past.x;
+      est.bodyrate_rad_s = past.rate;
       est.valid = true;
-      const auto usec = static_cast<std::uint64_t>(t * 1e6);
+      const auto usec = static_cast<std::uint64_t>(past.t_ns / 1000);
       std::uint8_t out[kMaxFrameLength * 2];
       std::size_t len = enc.encode(estimateToOdometry(est, usec), out, sizeof out);
       PoiMeasurement<double> poi;
@@ -241,6 +299,7 @@ int main(int argc, char** argv) {
       if (::sendto(fd, out, len, 0, reinterpret_cast<sockaddr*>(&app), sizeof app) == ssize_t(len)) ++odometry_sent;
     }
 
+    if (step % 10 == 0) ++send_count;
     next.tv_nsec += 1000000;
     if (next.tv_nsec >= 1000000000) {
       next.tv_nsec -= 1000000000;
@@ -262,6 +321,8 @@ int main(int argc, char** argv) {
   std::fprintf(r, "max_speed_m_s=%.6f\n", max_speed_after_first);
   std::fprintf(r, "armed=%d\noffboard=%d\nt_engaged_s=%.6f\nt_disarmed_s=%.6f\nmode_heartbeats=%ld\n",
                int(armed), int(offboard), t_engaged, t_disarmed, mode_heartbeats);
+  std::fprintf(r, "timesync_answered=%ld\ntimesync_requests_out=%ld\ntimesync_answers_in=%ld\n",
+               timesync_answered, timesync_requests_out, timesync_answers_in);
   std::fprintf(r, "position_at_estimator_dead_m=%.6f,%.6f,%.6f\n", p_at_estimator_dead[0],
                p_at_estimator_dead[1], p_at_estimator_dead[2]);
   std::fprintf(r, "velocity_at_estimator_dead_m_s=%.6f,%.6f,%.6f\n", v_at_estimator_dead[0],
