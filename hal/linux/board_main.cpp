@@ -334,7 +334,7 @@ int main(int argc, char** argv) {
   io.telemetry = &g_telemetry;
   const char* io_text = "STAND-IN (no estimator, commands discarded)";
 #if PAMPC_BOARD_HAS_MAVLINK
-  static char io_line[200];
+  static char io_line[320];
   if (opt.io == IoKind::kMavlink) {
     mavlink::UdpLinkParams<Scalar> link;
     link.bind_address = opt.bind_host;
@@ -344,6 +344,13 @@ int main(int argc, char** argv) {
     link.thrust_map.hover_thrust_normalised = static_cast<Scalar>(settings.hover_thrust_normalised);
     link.thrust_map.gravity_m_s2 = g_params.staged().gravity_m_s2;  // the controller's hover thrust
     link.gcs_system = static_cast<std::uint8_t>(settings.gcs_system);
+    // Stamps: the estimate's time of validity (docs/px4-offboard.md "What a stamp means").
+    link.stamp_source = static_cast<std::uint8_t>(settings.stamp_source);
+    link.poi_stamp_source = static_cast<std::uint8_t>(settings.poi_stamp_source);
+    link.board_monotonic_epoch_ns = g_clock.epochRawNs();  // for a PAMPC_POI on CLOCK_MONOTONIC
+    link.stamp_max_age_s = settings.stamp_max_age_s;
+    link.stamp_future_tolerance_s = settings.stamp_future_tolerance_s;
+    link.time_sync.max_rtt_ns = static_cast<std::int64_t>(settings.timesync_max_rtt_s * 1e9);
     if (g_udp.open(link) != Status::kOk) {
       std::fprintf(stderr, "pampc-board: cannot open the MAVLink UDP link on %s:%u (%s)\n",
                    opt.bind_host, static_cast<unsigned>(opt.bind_port),
@@ -360,8 +367,10 @@ int main(int argc, char** argv) {
     char peer[80] = "the flight controller's (system 1, component 1) address";
     if (opt.peer_host[0] != '\0')
       std::snprintf(peer, sizeof peer, "%s:%u", opt.peer_host, static_cast<unsigned>(opt.peer_port));
-    std::snprintf(io_line, sizeof io_line, "MAVLink/UDP bound %s:%u, peer %s", opt.bind_host,
-                  static_cast<unsigned>(g_udp.boundPort()), peer);
+    static const char* const kStampNames[] = {"reception", "time_usec via TIMESYNC", "time_usec on CLOCK_MONOTONIC"};
+    std::snprintf(io_line, sizeof io_line, "MAVLink/UDP bound %s:%u, peer %s; stamps: odometry %s, poi %s",
+                  opt.bind_host, static_cast<unsigned>(g_udp.boundPort()), peer,
+                  kStampNames[settings.stamp_source], kStampNames[settings.poi_stamp_source]);
     io_text = io_line;
   }
 #endif
@@ -497,6 +506,20 @@ int main(int argc, char** argv) {
                  u.frames_wrong_system, u.frames_wrong_component, u.datagrams_wrong_address,
                  u.odometry_in == 0 ? "; NO ESTIMATE ARRIVED: controller stayed idle, no setpoints"
                                     : "");
+    // Which stamp each estimate got, and the clock sync it came from (issue 12).
+    const mavlink::TimeSync& sync = g_udp.timeSync();
+    const mavlink::TimeSyncStats& ts = sync.stats();
+    std::fprintf(stderr,
+                 "pampc-board: stamps: odometry %u at the sender's time, %u at reception; poi %u / "
+                 "%u; refused %u in the future, %u too old, %u zero; time sync %s, offset %.6f s, "
+                 "rtt %.3f ms (last %.3f ms), %u requests, %u answers used, %u unknown, %u slow, "
+                 "%u clock jumps; %u answers to the flight controller's requests\n",
+                 u.odometry_stamped_sender, u.odometry_stamped_reception, u.poi_stamped_sender,
+                 u.poi_stamped_reception, u.stamps_refused_future, u.stamps_refused_stale,
+                 u.stamps_refused_zero, g_udp.timeSynced() ? "synced" : "NOT synced",
+                 static_cast<double>(sync.offsetNs()) * 1e-9, static_cast<double>(sync.bestRttNs()) * 1e-6,
+                 static_cast<double>(ts.last_rtt_ns) * 1e-6, ts.requests_out, ts.answers_accepted,
+                 ts.answers_unknown_ts1, ts.answers_rtt_too_large, ts.resets, u.timesync_answers_out);
     g_udp.close();
   }
 #endif

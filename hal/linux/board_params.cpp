@@ -37,6 +37,12 @@ const ValueRange kBoardRanges[] = {
     PAMPC_RANGE_INTEGER("operator_engage", 0, 1),      // 0 px4_offboard, 1 first_estimate
     PAMPC_RANGE_INTEGER("ground_loss_answer", 0, 1),   // 0 hold, 1 land
     PAMPC_RANGE_INTEGER("gcs_system", 0, 255),         // 0: no ground station listened to
+    // stamps (hal/linux/mavlink/stamp_map.hpp; UdpBoardIo::open() refuses the same)
+    PAMPC_RANGE_INTEGER("stamp_source", 0, 1),         // 0 reception, 1 time_usec via TIMESYNC
+    PAMPC_RANGE_INTEGER("poi_stamp_source", 0, 2),     // 2: the board's CLOCK_MONOTONIC
+    PAMPC_RANGE_LEFT_OPEN("stamp_max_age_s", 0, 10),
+    PAMPC_RANGE_LEFT_OPEN("stamp_future_tolerance_s", 0, 1),
+    PAMPC_RANGE_LEFT_OPEN("timesync_max_rtt_s", 0, 1),
 };
 
 const ValueRange* findRange(const std::string& component) {
@@ -164,6 +170,26 @@ bool setScalar(BoardSettings<S>& s, const std::string& name, double v) {
   }
   if (name == "gcs_system") {
     s.gcs_system = static_cast<int>(v);
+    return true;
+  }
+  if (name == "stamp_source") {
+    s.stamp_source = static_cast<int>(v);
+    return true;
+  }
+  if (name == "poi_stamp_source") {
+    s.poi_stamp_source = static_cast<int>(v);
+    return true;
+  }
+  if (name == "stamp_max_age_s") {
+    s.stamp_max_age_s = v;
+    return true;
+  }
+  if (name == "stamp_future_tolerance_s") {
+    s.stamp_future_tolerance_s = v;
+    return true;
+  }
+  if (name == "timesync_max_rtt_s") {
+    s.timesync_max_rtt_s = v;
     return true;
   }
   return s.controller.set(name.c_str(), v) == Status::kOk;

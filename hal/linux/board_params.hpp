@@ -15,6 +15,11 @@
 //               rotor_torque_constant_m, motor_min_thrust_n, motor_max_thrust_n
 //   PX4 link    hover_thrust_normalised: PX4's MPC_THR_HOVER of this vehicle, (0, 1]
 //               (thrust map of hal/linux/mavlink/README.md)
+//   stamps      stamp_source (ODOMETRY: 0 reception, 1 the sender's time_usec through
+//               TIMESYNC, the default, at reception until synced), poi_stamp_source (PAMPC_POI:
+//               0 reception, the default, 1 through TIMESYNC, 2 this board's CLOCK_MONOTONIC),
+//               stamp_max_age_s (0.5), stamp_future_tolerance_s (0.005), timesync_max_rtt_s
+//               (0.01): docs/px4-offboard.md "What a stamp means on the board"
 //   operator    operator_modes (1, the default: engage when PX4 is armed in offboard, hold the
 //               pose, take-off / goals / landing over MAVLink, the loss answers;
 //               docs/px4-offboard.md; 0: fly the hover setpoint below from the first estimate),
@@ -63,6 +68,12 @@ struct BoardSettings {
   bool operator_modes = true;            // docs/px4-offboard.md
   app::OperatorConfig<S> operator_config{};
   int gcs_system = 255;                  // QGroundControl's default system id; 0: none
+  // Stamps (hal/linux/mavlink/stamp_map.hpp; the defaults of UdpLinkParams).
+  int stamp_source = 1;                  // ODOMETRY: 0 reception, 1 time_usec via TIMESYNC
+  int poi_stamp_source = 0;              // PAMPC_POI: 0 reception, 1 via TIMESYNC, 2 board CLOCK_MONOTONIC
+  double stamp_max_age_s = 0.5;          // older mapped stamps are refused
+  double stamp_future_tolerance_s = 0.005;  // mapped stamps further ahead are refused
+  double timesync_max_rtt_s = 0.01;      // slower TIMESYNC answers are not used
 
   bool hasHoverReference() const { return hover_set != 0; }
 };

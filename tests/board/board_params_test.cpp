@@ -279,6 +279,29 @@ TEST(BoardParams, TheBoardOnlyKeysKeepTheirRanges) {
   EXPECT_TRUE(pampc::board::applySetting(s, "p_B_C", "-5, 0, 5", reason)) << reason;  // no range
 }
 
+// The stamp keys (issue 12): what a received stamp means, and its limits.
+TEST(BoardParams, TheStampKeysSetTheLinksStampSourcesAndLimitsWithinTheirRanges) {
+  BoardSettings<double> s;
+  EXPECT_EQ(s.stamp_source, 1) << "the sender's time through TIMESYNC by default";
+  EXPECT_EQ(s.poi_stamp_source, 0);
+  std::vector<std::string> errors;
+  ASSERT_TRUE(parseSettings("stamp_source = 0\npoi_stamp_source = 2\nstamp_max_age_s = 0.25\n"
+                            "stamp_future_tolerance_s = 0.002\ntimesync_max_rtt_s = 0.02\n",
+                            "board.conf", s, errors))
+      << (errors.empty() ? "" : errors[0]);
+  EXPECT_EQ(s.stamp_source, 0);
+  EXPECT_EQ(s.poi_stamp_source, 2);
+  EXPECT_EQ(s.stamp_max_age_s, 0.25);
+  EXPECT_EQ(s.stamp_future_tolerance_s, 0.002);
+  EXPECT_EQ(s.timesync_max_rtt_s, 0.02);
+  EXPECT_EQ(onlyError("stamp_source = 2\n"),
+            "board.conf:1: 'stamp_source' = 2 is out of range: must be an integer in [0, 1]");
+  EXPECT_NE(onlyError("poi_stamp_source = 3\n"), "");
+  EXPECT_NE(onlyError("stamp_max_age_s = 0\n"), "");
+  EXPECT_NE(onlyError("stamp_future_tolerance_s = 1.5\n"), "");
+  EXPECT_NE(onlyError("timesync_max_rtt_s = -0.01\n"), "");
+}
+
 // The operator's frame is PX4's (issue 13): the hover setpoint is local NED with the heading
 // clockwise from north, converted at this edge as px4_adapter converts ODOMETRY; the ENU keys of
 // before are refused with the conversion, never read as NED.
