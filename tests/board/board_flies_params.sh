@@ -12,6 +12,9 @@
 #     0.19 m vs 0.007 m).
 #  3. the same wrong map with the observer on (the default): offset-free over MAVLink, the
 #     vertical error back under 0.05 m.
+# The vehicle's clock is 1234.567 s ahead of the board's CLOCK_MONOTONIC (issue 12): the board
+# must sync with it by TIMESYNC and stamp the estimates with their time_usec (a stamp mapped
+# wrongly by that much would be refused and nothing would fly).
 set -eu
 board="$1"
 vehicle="$2"
@@ -33,7 +36,7 @@ run() {  # name, parameter file, extra pampc-board args...
   name="$1"; conf="$2"; shift 2
   port=$((20000 + ($$ + ${#name}) % 20000))
   "$vehicle" --app-port "$port" --report "$dir/$name.txt" --start 0,0,1 --hover-thrust 0.35 \
-    --duration-s 7 2>"$dir/$name-vehicle.err" &
+    --clock-offset-s 1234.567 --duration-s 7 2>"$dir/$name-vehicle.err" &
   vpid=$!
   "$board" --params "$conf" "$@" --io mavlink --udp-bind "127.0.0.1:$port" \
     --duration-s 6 --priority 0 --no-mlock --log "$dir/$name.csv" 2>"$dir/$name-board.err" || fail "$name: pampc-board exit $?"
@@ -62,6 +65,13 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
         exit !($c["plan_points"] == 8 && d < 0.1 && $c["operator_mode"] == 255) }' "$t" ||
   fail "the telemetry log's last plan"
 grep -q "pampc-board: telemetry: [0-9]* records written to $t, 0 dropped" "$dir/matched-board.err" || fail "no telemetry summary"
+
+# the stamps: synced, almost every estimate at the sender's time of validity, nothing refused
+stamps="$(grep "pampc-board: stamps:" "$dir/matched-board.err")" || fail "no stamps summary"
+echo "  $stamps"
+echo "$stamps" | grep -q "refused 0 in the future, 0 too old, 0 zero; time sync synced" || fail "stamps refused or not synced"
+sender=$(echo "$stamps" | sed -n 's/.*stamps: odometry \([0-9]*\) at the sender.s time.*/\1/p')
+[ -n "$sender" ] && [ "$sender" -ge 450 ] || fail "only $sender estimates stamped at the sender's time"
 
 ez_matched=$(echo "$p" | awk -F, '{ e = $3 - 1.5; print (e < 0 ? -e : e) }')
 p=$(run mismatched "$dir/hover-noobs.conf" --hover-thrust 0.5)
