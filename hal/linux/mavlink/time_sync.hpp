@@ -112,11 +112,8 @@ class TimeSync {
       if (d > params_.max_deviation_ns || d < -params_.max_deviation_ns) {
         ++stats_.answers_deviating;
         if (++deviating_in_row_ < kJumpSamples) return TimeSyncAnswer::kDeviating;
-        const std::uint32_t resets = stats_.resets + 1;
-        const TimeSyncStats keep = stats_;
-        restartEstimate();
-        stats_ = keep;
-        stats_.resets = resets;
+        restartEstimate();  // this sample is the first of the new estimate
+        ++stats_.resets;
       }
     }
     deviating_in_row_ = 0;
@@ -148,7 +145,7 @@ class TimeSync {
   const TimeSyncParams& params() const { return params_; }
 
  private:
-  void restartEstimate() {
+  void restartEstimate() {  // the window, not the counters
     count_ = 0;
     window_next_ = 0;
     accepted_since_start_ = 0;
