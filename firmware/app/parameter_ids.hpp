@@ -41,7 +41,7 @@ inline constexpr ParamId kParamIds[] = {
     // switches
     {"perception_enabled", "perception_on", true}, {"perception_residual", "perc_residual", true},
     {"perception_weight_unit", "perc_weight_unit", true}, {"heading_to_poi", "heading_to_poi", true},
-    {"warm_start_time_shift", "warm_shift", true}, {"disturbance_thrust_scale", "dob_thrust_scl", true},
+    {"warm_start_time_shift", "warm_shift", true}, {"disturbance_thrust_scale", "dob_thrust_scl", true}, {"rate_feedforward", "rate_feedforward", true},
     // disturbance observer
     {"disturbance_observer", "dob_enabled", true}, {"disturbance_time_constant_s", "dob_tau_s", true},
     {"disturbance_max_m_s2", "dob_max_m_s2", true}, {"disturbance_max_rate_m_s3", "dob_max_rate", true},

@@ -101,6 +101,10 @@ struct ControllerParams {
   // heavy, windy 3 m/s circle tracks 0.108 m against 0.520 m with the world-frame form, the
   // nominal vehicle within the seeded spread of it (docs/offset-free.md).
   bool disturbance_thrust_scale = true;
+  // 1: on a trajectory reference, every node's body-rate reference is the rate that carries its
+  // reference attitude to the next node's (rate_feedforward.hpp), so R does not pull the rates a
+  // turn needs towards 0; 0: the trajectory's own rates (0 unless its samples give them).
+  bool rate_feedforward = false;
   DisturbanceObserverParams<S> disturbance;
 
   // Warm start of each preparation: 0 = shift the last solution by round(control_period_s /
@@ -166,6 +170,7 @@ inline constexpr ValueRange kControllerRanges[] = {
     PAMPC_RANGE_LEFT_OPEN("estimate_quaternion_norm_tolerance", 0, 0.5),
     PAMPC_RANGE_FLAG("disturbance_observer"),
     PAMPC_RANGE_FLAG("disturbance_thrust_scale"),
+    PAMPC_RANGE_FLAG("rate_feedforward"),
     PAMPC_RANGE_FLAG("warm_start_time_shift"),
     PAMPC_RANGE_INTEGER("init_max_iterations", 1, 1000),
     PAMPC_RANGE_ABOVE("init_tolerance", 0),
@@ -193,7 +198,7 @@ inline const ValueRange* findControllerRange(const char* name) {
 // heading_to_poi (0 / 1), perception_residual (0 image plane / 1 bearing),
 // perception_weight_unit (0 normalised / 1 pixel),
 // integrator_substeps, gravity_m_s2, disturbance_observer (0 / 1), warm_start_time_shift (0 / 1),
-// disturbance_thrust_scale (0 / 1), disturbance_time_constant_s,
+// disturbance_thrust_scale (0 / 1), rate_feedforward (0 / 1), disturbance_time_constant_s,
 // disturbance_max_m_s2, disturbance_max_rate_m_s3,
 // latency_compensation_s, latency_mode (0 constant / 1 from the time of validity),
 // actuation_delay_s, poi_hold_s, poi_stale_timeout_s, estimate_stale_timeout_s, shifted_solution_max_age_s,
@@ -275,6 +280,10 @@ Status setParameter(ControllerParams<S>& p, const char* name, double value) {
     p.disturbance_thrust_scale = (value != 0.0);
     return Status::kOk;
   }
+  if (std::strcmp(name, "rate_feedforward") == 0) {
+    p.rate_feedforward = (value != 0.0);
+    return Status::kOk;
+  }
   if (std::strcmp(name, "perception_residual") == 0) {
     p.perception_residual = static_cast<int>(value);
     return Status::kOk;
@@ -323,6 +332,10 @@ bool getParameter(const ControllerParams<S>& p, const char* name, double* value)
   }
   if (std::strcmp(name, "disturbance_thrust_scale") == 0) {
     *value = p.disturbance_thrust_scale ? 1.0 : 0.0;
+    return true;
+  }
+  if (std::strcmp(name, "rate_feedforward") == 0) {
+    *value = p.rate_feedforward ? 1.0 : 0.0;
     return true;
   }
   if (std::strcmp(name, "perception_residual") == 0) {

@@ -68,6 +68,7 @@
 #include "firmware/control/output_edge.hpp"
 #include "firmware/control/poi_heading.hpp"
 #include "firmware/control/poi_memory.hpp"
+#include "firmware/control/rate_feedforward.hpp"
 #include "firmware/control/reference_generator.hpp"
 #include "firmware/control/solution_replay.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
@@ -178,6 +179,9 @@ class PampcController {
 
   // References and points of interest at the node times t0 + nodeOffset() + i dt.
   void updateNodes(S t_tick_s);
+  // rate_feedforward: every node's rate reference from its and the next node's attitude
+  // (rate_feedforward.hpp); a free heading's in the predicted body axes (have_solution).
+  void setRateFeedforward(int n, bool have_solution);
   // The time node 0 stands for after the tick's time (latency_mode 0: latency_compensation_s;
   // 1: actuation_delay_s, the time the tick's command takes effect).
   S nodeOffset() const {
@@ -534,6 +538,32 @@ void PampcController<S, N_MAX, K_MAX>::updateNodes(S t_tick_s) {
         (void)ocp_.setPoi(i, node_poi);
       }
     }
+  }
+  if (params_.rate_feedforward && references_.mode() == ReferenceGenerator<S>::Mode::kTrajectory &&
+      !references_.hasExplicitFeedforward()) {
+    setRateFeedforward(n, have_solution);
+  }
+}
+
+template <typename S, int N_MAX, int K_MAX>
+void PampcController<S, N_MAX, K_MAX>::setRateFeedforward(int n, bool have_solution) {
+  const S dt = params_.dt_s;
+  for (int i = 0; i < n; ++i) {  // node i's rates from nodes i and i + 1 (i + 1 not yet changed)
+    NodeReference<S> ref = ocp_.reference(i);
+    const Vec4<S> q0 = ref.x_ref.template segment<4>(sx::kQuat);
+    const Vec4<S> q1 = ocp_.reference(i + 1).x_ref.template segment<4>(sx::kQuat);
+    Vec3<S> w;
+    if (!ref.free_heading) {
+      w = bodyRatesBetween<S>(q0, q1, dt);
+    } else if (have_solution) {
+      w = tiltRatesBetween<S>(q0, q1, solver_.state(i).template segment<4>(sx::kQuat), dt);
+    } else {
+      continue;  // a free heading and no predicted attitude to express the rates in
+    }
+    if (!w.allFinite()) continue;
+    ref.u_ref.template segment<3>(su::kRate) =
+        clampRates<S>(w, params_.bounds.max_bodyrate_xy, params_.bounds.max_bodyrate_z);
+    (void)ocp_.setReference(i, ref);
   }
 }
 

@@ -90,7 +90,11 @@ class ReferenceGenerator {
       if (i > 0 && !(s.t_s > samples[i - 1].t_s)) return Status::kInvalidArgument;
       if (s.use_attitude && std::fabs(s.attitude.norm() - S(1)) > S(1e-2)) return Status::kInvalidArgument;
     }
-    for (int i = 0; i < count; ++i) samples_[i] = samples[i];
+    any_feedforward_ = false;
+    for (int i = 0; i < count; ++i) {
+      samples_[i] = samples[i];
+      any_feedforward_ = any_feedforward_ || samples[i].has_feedforward;
+    }
     count_ = count;
     mode_ = Mode::kTrajectory;
     return Status::kOk;
@@ -98,6 +102,9 @@ class ReferenceGenerator {
 
   Mode mode() const { return mode_; }
   int trajectorySize() const { return count_; }
+  // A trajectory in force of which some sample gives its own thrust and rates (has_feedforward):
+  // the controller then derives no rates of its own (rate_feedforward.hpp).
+  bool hasExplicitFeedforward() const { return mode_ == Mode::kTrajectory && any_feedforward_; }
 
   // The reference at time t_s (controller time). Always finite when the stored reference is.
   NodeReference<S> sample(S t_s) const {
@@ -187,6 +194,7 @@ class ReferenceGenerator {
   bool hover_free_heading_ = false;
   std::array<TrajectorySample<S>, kTrajectoryCapacity> samples_{};  // [count_ used]
   int count_ = 0;
+  bool any_feedforward_ = false;
 };
 
 }  // namespace pampc

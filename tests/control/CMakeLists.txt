@@ -20,7 +20,8 @@ gtest_discover_tests(control_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_TYPES)
 add_executable(controller_tests
   pampc_controller_test.cpp
   controller_closed_loop_test.cpp
-  controller_offset_free_test.cpp)
+  controller_offset_free_test.cpp
+  rate_feedforward_test.cpp)
 target_link_libraries(controller_tests PRIVATE pampc_firmware pampc_alloc_counter GTest::gtest_main)
 gtest_discover_tests(controller_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_TYPES)
 
