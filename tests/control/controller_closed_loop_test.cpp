@@ -23,8 +23,18 @@ struct FlightFigures {
   int behind_camera_ticks = 0;
 };
 
+// A plant that is not the MPC's model: 10 % more mass, linear drag 0.3 1/s, the rate loop's
+// 20 ms lag and 20 ms of delay before a command arrives.
 template <typename S>
-FlightFigures flyHoverToHover(bool perception) {
+void makeNotTheModel(test::ModelPlant<S>& plant) {
+  plant.thrust_scale = S(1) / S(1.1);
+  plant.drag_1_s = S(0.3);
+  plant.rate_time_constant_s = S(0.02);
+  plant.delay_ticks = 2;
+}
+
+template <typename S>
+FlightFigures flyHoverToHover(bool perception, bool not_the_model = false) {
   auto ctrl = std::make_unique<PampcController<S, 40>>();
   ControllerParams<S> p;  // defaults: Q_perception 20, Q_perception_velocity 1, t_h 2 s, dt 0.1 s
   p.perception_enabled = perception;
@@ -33,6 +43,7 @@ FlightFigures flyHoverToHover(bool perception) {
   const Vec3<S> start(S(0), S(0), S(1)), goal(S(2), S(0), S(1));
   const Vec3<S> boxes(S(4), S(0), S(0));
   test::ModelPlant<S> plant(start);
+  if (not_the_model) makeNotTheModel(plant);
   S t = S(0);
   ctrl->setHoverReference(start, S(0), false);
   EXPECT_EQ(ctrl->initialise(plant.estimate(t)), Status::kOk);
@@ -91,6 +102,25 @@ TYPED_TEST(HoverToHoverTest, ConvergesAndKeepsThePointOfInterestNearerTheImageCe
   EXPECT_LT(on.mean_reprojection_px, off.mean_reprojection_px);
   // The paper (Sec. V-C): with perception the vehicle exploits height to pitch less. Both hold
   // with the default weights (Q_perception 20, Q_perception_velocity 1), not tuned for this test.
+  EXPECT_LT(on.max_pitch_deg, off.max_pitch_deg);
+  EXPECT_GT(on.max_altitude_gain_m, off.max_altitude_gain_m);
+}
+
+// The same on a plant that is not the model (makeNotTheModel): the observer takes up the mass
+// and drag, the MPC flies through the lag and the delay; the same claims hold.
+TYPED_TEST(HoverToHoverTest, OnAPlantThatIsNotTheModelItConvergesAndPerceptionStillPays) {
+  const FlightFigures on = flyHoverToHover<TypeParam>(true, true);
+  const FlightFigures off = flyHoverToHover<TypeParam>(false, true);
+  for (const FlightFigures* f : {&on, &off}) {
+    std::printf("[ figures  ] not the model, perception %-3s: mean reprojection %.1f px, max pitch %.1f deg, "
+                "altitude gain %.3f m, final error %.3f m, final speed %.3f m/s, fallbacks %d\n",
+                f == &on ? "on" : "off", f->mean_reprojection_px, f->max_pitch_deg,
+                f->max_altitude_gain_m, f->final_position_error_m, f->final_speed_m_s, f->fallback_ticks);
+    EXPECT_LT(f->final_position_error_m, 0.1);
+    EXPECT_LT(f->final_speed_m_s, 0.1);
+    EXPECT_EQ(f->fallback_ticks, 0);
+  }
+  EXPECT_LT(on.mean_reprojection_px, off.mean_reprojection_px);
   EXPECT_LT(on.max_pitch_deg, off.max_pitch_deg);
   EXPECT_GT(on.max_altitude_gain_m, off.max_altitude_gain_m);
 }

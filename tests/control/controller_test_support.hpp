@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <deque>
 
 #include "firmware/app/tick_log.hpp"
 #include "firmware/messages/controller_io.hpp"
@@ -23,6 +24,13 @@ struct ModelPlant {
   S thrust_scale = S(1);
   S drag_1_s = S(0);
   Vec3<S> wind_m_s = Vec3<S>::Zero();
+  // The flight controller's rate loop: the body rates follow the commanded ones with this
+  // first-order time constant (0: at once), and every command arrives delay_ticks steps late
+  // (the hover command before the first arrives).
+  S rate_time_constant_s = S(0);
+  int delay_ticks = 0;
+  Vec3<S> rate_rad_s = Vec3<S>::Zero();  // the rates flown (with a lag)
+  std::deque<RateCommand<S>> in_flight;  // commands on their way (with a delay)
 
   explicit ModelPlant(const Vec3<S>& p, S yaw_rad = S(0)) {
     x.template segment<3>(sx::kPos) = p;
@@ -30,7 +38,22 @@ struct ModelPlant {
   }
 
   // RK4 over dt with the command held, 4 substeps; the quaternion renormalised.
-  void step(const RateCommand<S>& c, S dt) {
+  void step(const RateCommand<S>& sent, S dt) {
+    RateCommand<S> c = sent;
+    if (delay_ticks > 0) {
+      if (in_flight.empty()) {
+        RateCommand<S> hover;
+        hover.thrust_m_s2 = f.gravity_m_s2;
+        in_flight.assign(static_cast<std::size_t>(delay_ticks), hover);
+      }
+      in_flight.push_back(sent);
+      c = in_flight.front();
+      in_flight.pop_front();
+    }
+    if (rate_time_constant_s > S(0)) {
+      rate_rad_s += (c.bodyrate_rad_s - rate_rad_s) * (S(1) - std::exp(-dt / rate_time_constant_s));
+      c.bodyrate_rad_s = rate_rad_s;
+    }
     Vec<S, kNu> u;
     u << c.thrust_m_s2, c.bodyrate_rad_s;
     const int n = 4;
