@@ -1,7 +1,8 @@
 // The controller's parameters as the MAVLink parameter protocol names them (issue 13): the
 // parameter file's name where it fits MAVLink's 16-character param_id, else a short id of its
 // own, listed here once (docs/px4-offboard.md prints the table). The index of an entry is its
-// PARAM_VALUE param_index. `in_flight` false: the parameter shapes the solver (its horizon, its
+// PARAM_VALUE param_index: new entries go at the end, so that a ground station's cache by index
+// stays right. `in_flight` false: the parameter shapes the solver (its horizon, its
 // time grid, its model) and is refused over the link once the controller runs; set it in the
 // parameter file.
 #pragma once
@@ -41,7 +42,7 @@ inline constexpr ParamId kParamIds[] = {
     // switches
     {"perception_enabled", "perception_on", true}, {"perception_residual", "perc_residual", true},
     {"perception_weight_unit", "perc_weight_unit", true}, {"heading_to_poi", "heading_to_poi", true},
-    {"warm_start_time_shift", "warm_shift", true}, {"disturbance_thrust_scale", "dob_thrust_scl", true}, {"rate_feedforward", "rate_feedforward", true},
+    {"warm_start_time_shift", "warm_shift", true},
     // disturbance observer
     {"disturbance_observer", "dob_enabled", true}, {"disturbance_time_constant_s", "dob_tau_s", true},
     {"disturbance_max_m_s2", "dob_max_m_s2", true}, {"disturbance_max_rate_m_s3", "dob_max_rate", true},
@@ -57,6 +58,8 @@ inline constexpr ParamId kParamIds[] = {
     // the attitude-hold fallback
     {"hover_hold.attitude_gain_1_s", "hh_att_gain", true}, {"hover_hold.velocity_gain_1_s", "hh_vel_gain", true},
     {"hover_hold.max_tilt_rad", "hh_max_tilt", true}, {"hover_hold.max_bodyrate_rad_s", "hh_max_rate", true},
+    // added after the table was first published: appended, so every earlier param_index stays
+    {"disturbance_thrust_scale", "dob_thrust_scl", true}, {"rate_feedforward", "rate_feedforward", true},
 };
 
 inline constexpr int kParamCount = static_cast<int>(sizeof(kParamIds) / sizeof(kParamIds[0]));

@@ -28,7 +28,8 @@
 // and both filtered with the same gain (the acceleration step is then gain e, as above, and the
 // rate limit scales both). k is limited to 1 +- max_accel_m_s2 / 9.81 (the same acceleration
 // bound at hover thrust; at least 0.1), |d| to max_accel_m_s2. PX4's hover-thrust estimator makes the same
-// choice: vertical acceleration errors are the thrust map's.
+// choice: vertical acceleration errors are the thrust map's. No update below half of hover's
+// vertical thrust.
 #pragma once
 
 #include <cmath>
@@ -107,12 +108,13 @@ class DisturbanceObserver {
   // The thrust-scale form (file comment). thrust_accel_w_m_s2 = c z_b, the commanded thrust's
   // acceleration in the world at nominal scale (the command held over dt, its axis at the start).
   // Refused (false, nothing changes) for non-finite input, dt_s <= 0, or a thrust whose vertical
-  // part is below 1 m/s^2 (near free fall the split cannot tell a scale from a force).
+  // part is below half of hover's (dk = e_z / (c z_b,z) amplifies the innovation's noise by
+  // g / (c z_b,z); near free fall the split cannot tell a scale from a force at all).
   bool updateWithThrustScale(const Vec3<S>& v_meas_m_s, const Vec3<S>& v_pred_m_s, S dt_s,
                              const Vec3<S>& thrust_accel_w_m_s2,
                              const DisturbanceObserverParams<S>& p) {
     if (!(dt_s > S(0)) || !v_meas_m_s.allFinite() || !v_pred_m_s.allFinite() ||
-        !thrust_accel_w_m_s2.allFinite() || !(thrust_accel_w_m_s2[2] > S(1))) {
+        !thrust_accel_w_m_s2.allFinite() || !(thrust_accel_w_m_s2[2] > kMinVerticalThrustM_s2)) {
       return false;
     }
     const Vec3<S> innovation = (v_meas_m_s - v_pred_m_s) / dt_s;
@@ -124,9 +126,7 @@ class DisturbanceObserver {
     const S dk = innovation[2] / thrust_accel_w_m_s2[2];
     Vec3<S> dd = innovation - dk * thrust_accel_w_m_s2;  // dd_z = 0 up to rounding
     dd[2] = S(0);
-    const S k_dev_max = p.max_accel_m_s2 / S(9.81);
-    const S k_min = std::fmax(S(1) - k_dev_max, S(0.1));
-    const S k = std::fmin(std::fmax(thrust_scale_ + step_scale * dk, k_min), S(1) + k_dev_max);
+    const S k = clampedScale(thrust_scale_ + step_scale * dk, p);
     Vec3<S> d = d_ + step_scale * dd;
     const S norm = d.norm();
     if (norm > p.max_accel_m_s2) d *= p.max_accel_m_s2 / norm;
@@ -140,7 +140,23 @@ class DisturbanceObserver {
   // k of the model (1 unless updateWithThrustScale moved it).
   S thrustScale() const { return thrust_scale_; }
 
+  // New limits in force (a parameter set): d and k brought within them at once, not at the next
+  // accepted update.
+  void clampTo(const DisturbanceObserverParams<S>& p) {
+    const S norm = d_.norm();
+    if (norm > p.max_accel_m_s2) d_ *= p.max_accel_m_s2 / norm;
+    thrust_scale_ = clampedScale(thrust_scale_, p);
+  }
+
+  static constexpr S kMinVerticalThrustM_s2 = S(0.5 * 9.81);
+
  private:
+  // k within 1 +- max_accel_m_s2 / g (the same acceleration bound at hover thrust), at least 0.1.
+  static S clampedScale(S k, const DisturbanceObserverParams<S>& p) {
+    const S k_dev_max = p.max_accel_m_s2 / S(9.81);
+    return std::fmin(std::fmax(k, std::fmax(S(1) - k_dev_max, S(0.1))), S(1) + k_dev_max);
+  }
+
   Vec3<S> d_ = Vec3<S>::Zero();
   S thrust_scale_ = S(1);
 };

@@ -68,6 +68,9 @@ class DisturbanceTracking {
     have_previous_ = false;
   }
 
+  // New limits in force: the estimate brought within them (DisturbanceObserver::clampTo).
+  void clampTo(const DisturbanceObserverParams<S>& p) { observer_.clampTo(p); }
+
   const Vec3<S>& accelerationW() const { return observer_.accelerationW(); }
   S thrustScale() const { return observer_.thrustScale(); }
 

@@ -315,7 +315,12 @@ Status PampcController<S, N_MAX, K_MAX>::configure(const ControllerParams<S>& p,
   const bool form_changed = p.disturbance_thrust_scale != params_.disturbance_thrust_scale;
   params_ = p;
   references_.setGravity(p.gravity_m_s2);
-  if (!p.disturbance_observer || form_changed) resetDisturbance();
+  if (!p.disturbance_observer || form_changed) {
+    resetDisturbance();
+  } else {
+    disturbance_.clampTo(p.disturbance);  // tighter limits apply at once
+    applyDisturbance();
+  }
   camera_can_aim_ = cameraYawOffset(p.camera.q_B_C, camera_yaw_offset_rad_);
   configured_ = true;
   return Status::kOk;

@@ -42,7 +42,7 @@ const ValueRange kBoardRanges[] = {
     PAMPC_RANGE_INTEGER("poi_stamp_source", 0, 2),     // 2: the board's CLOCK_MONOTONIC
     PAMPC_RANGE_LEFT_OPEN("stamp_max_age_s", 0, 10),
     PAMPC_RANGE_LEFT_OPEN("stamp_future_tolerance_s", 0, 1),
-    PAMPC_RANGE_LEFT_OPEN("timesync_max_rtt_s", 0, 1),
+    PAMPC_RANGE_LEFT_OPEN("timesync_max_rtt_s", 0, 0.1),  // s; half of it stays below the 0.1 s jump threshold
 };
 
 const ValueRange* findRange(const std::string& component) {

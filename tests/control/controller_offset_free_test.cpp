@@ -119,6 +119,7 @@ TEST(OffsetFreeTracking, SwitchingTheObserverOffTakesItsEstimateOutOfTheModel) {
   ASSERT_EQ(with.ctrl->configure(off, &why), Status::kOk) << why;
   EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
   EXPECT_EQ(with.ctrl->disturbanceThrustScale(), 1.0);
+  EXPECT_EQ(with.ctrl->ocp().model().thrust_scale, 1.0);
   with.fly(0.5);
   EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
   EXPECT_EQ(with.ctrl->disturbanceThrustScale(), 1.0);
@@ -153,6 +154,7 @@ TEST(OffsetFreeTracking, AnEstimatorJumpResetsTheObserver) {
   EXPECT_EQ(with.ctrl->counters().disturbance_resets, 1u);
   EXPECT_EQ(with.ctrl->disturbanceAccelerationW(), Vec3<double>::Zero());
   EXPECT_EQ(with.ctrl->disturbanceThrustScale(), 1.0);
+  EXPECT_EQ(with.ctrl->ocp().model().thrust_scale, 1.0);  // and so is the model's
 }
 
 // The same jump announced by the estimator (ODOMETRY reset_counter): counted, PAMPC flies on,

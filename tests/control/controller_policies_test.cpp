@@ -451,27 +451,37 @@ TYPED_TEST(ControllerPolicies, DisturbanceTrackingLearnsWhatThePredictionMissesA
 }
 
 // The thrust-scale form through the tracking: the thrust held (c) along the previous estimate's
-// body z; the plant makes k_true of it.
+// body z, tilted 25 deg and turning at 1.5 rad/s; the plant makes k_true of it and is pushed by
+// a horizontal force. Learnt: the scale and the force, not a rotating force.
 TYPED_TEST(ControllerPolicies, DisturbanceTrackingInTheThrustScaleFormLearnsTheScale) {
   using S = TypeParam;
   using Innovation = typename DisturbanceTracking<S>::Innovation;
   DisturbanceObserverParams<S> p;
   DisturbanceTracking<S> tracking;
-  const S dt = S(0.01), c = S(11.772);  // 1.2 g: the hover of a 20 % heavier vehicle
+  const S dt = S(0.01), c = S(13);
   const S k_true = S(1) / S(1.2);
+  const Vec3<S> d_true(S(0.5), S(-0.2), S(0));
+  const Vec3<S> g(S(0), S(0), S(9.81));
   Vec<S, kNx> x = levelEstimateAt(S(0)).x;
-  const Vec3<S> z_b(S(0), S(0), S(1));  // level: the estimate's attitude
+  auto attitudeAt = [](S t) {
+    const S tilt = S(25.0 * M_PI / 180.0), psi = S(1.5) * t;
+    return quat::fromThrustAxisAndYaw<S>(
+        Vec3<S>(std::sin(tilt) * std::cos(psi), std::sin(tilt) * std::sin(psi), std::cos(tilt)), psi);
+  };
+  x.template segment<4>(sx::kQuat) = attitudeAt(S(0));
+  Vec3<S> z_prev = quat::bodyZAxisInWorld<S>(attitudeAt(S(0)));
   const auto predict = [&](Vec<S, kNx>& y, S h) {
-    y.template segment<3>(sx::kVel) +=
-        (tracking.thrustScale() * c * z_b + tracking.accelerationW() - Vec3<S>(S(0), S(0), S(9.81))) * h;
+    y.template segment<3>(sx::kVel) += (tracking.thrustScale() * c * z_prev + tracking.accelerationW() - g) * h;
   };
   EXPECT_EQ(tracking.observe(x, S(0), p, S(0.3), true, c, predict), Innovation::kNone);
   for (int k = 1; k <= 300; ++k) {
-    x.template segment<3>(sx::kVel) += (k_true * c * z_b - Vec3<S>(S(0), S(0), S(9.81))) * dt;
+    z_prev = quat::bodyZAxisInWorld<S>(x.template segment<4>(sx::kQuat));  // the axis the interval flew
+    x.template segment<3>(sx::kVel) += (k_true * c * z_prev + d_true - g) * dt;
+    x.template segment<4>(sx::kQuat) = attitudeAt(S(k) * dt);
     ASSERT_EQ(tracking.observe(x, S(k) * dt, p, S(0.3), true, c, predict), Innovation::kUpdated);
   }
   EXPECT_NEAR(tracking.thrustScale(), k_true, 1e-3);
-  EXPECT_LT(tracking.accelerationW().norm(), S(1e-3));
+  EXPECT_LT((tracking.accelerationW() - d_true).norm(), S(2e-3));
   tracking.reset();
   EXPECT_EQ(tracking.thrustScale(), S(1));
 }

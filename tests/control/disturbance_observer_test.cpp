@@ -152,11 +152,13 @@ TYPED_TEST(DisturbanceObserverTest, ThrustScaleFormKeepsItsLimitsAndRefusesWhatI
     d_prev = obs.accelerationW();
   }
   EXPECT_NEAR(obs.thrustScale(), S(1) - p.max_accel_m_s2 / S(9.81), 1e-5);  // the scale's bound
-  // near free fall (vertical thrust <= 1 m/s^2), non-finite input, time not advancing: refused
+  // low vertical thrust (below half of hover's), non-finite input, time not advancing: refused
   const S k = obs.thrustScale();
   const Vec3<S> d = obs.accelerationW();
   const S nan = std::numeric_limits<S>::quiet_NaN();
   EXPECT_FALSE(obs.updateWithThrustScale(Vec3<S>::Zero(), Vec3<S>::Ones(), dt, Vec3<S>(S(3), S(0), S(0.5)), p));
+  EXPECT_FALSE(obs.updateWithThrustScale(Vec3<S>::Zero(), Vec3<S>::Ones(), dt, Vec3<S>(S(0), S(0), S(4.8)), p))
+      << "below half of hover's vertical thrust";
   EXPECT_FALSE(obs.updateWithThrustScale(Vec3<S>::Zero(), Vec3<S>::Ones(), dt, Vec3<S>(S(0), S(0), nan), p));
   EXPECT_FALSE(obs.updateWithThrustScale(Vec3<S>(nan, S(0), S(0)), Vec3<S>::Zero(), dt, Vec3<S>(S(0), S(0), S(9.81)), p));
   EXPECT_FALSE(obs.updateWithThrustScale(Vec3<S>::Zero(), Vec3<S>::Zero(), S(0), Vec3<S>(S(0), S(0), S(9.81)), p));
@@ -165,6 +167,25 @@ TYPED_TEST(DisturbanceObserverTest, ThrustScaleFormKeepsItsLimitsAndRefusesWhatI
   obs.reset();
   EXPECT_EQ(obs.thrustScale(), S(1));
   EXPECT_EQ(obs.accelerationW(), Vec3<S>::Zero());
+}
+
+// Tighter limits in force (a parameter set) apply at once; the scale's floor is 0.1.
+TYPED_TEST(DisturbanceObserverTest, ClampToBringsTheEstimateWithinNewLimits) {
+  using S = TypeParam;
+  DisturbanceObserverParams<S> p;
+  DisturbanceObserver<S> obs;
+  for (int i = 0; i < 300; ++i) thrustScaleStep(obs, S(0.7), Vec3<S>(S(3), S(0), S(0)), S(13), S(i) * S(0.01), S(0.01), p);
+  ASSERT_LT(obs.thrustScale(), S(0.75));
+  ASSERT_GT(obs.accelerationW().norm(), S(2.5));
+  DisturbanceObserverParams<S> tight = p;
+  tight.max_accel_m_s2 = S(0.981);  // k within 0.9 .. 1.1
+  obs.clampTo(tight);
+  EXPECT_NEAR(obs.thrustScale(), S(0.9), 1e-5);
+  EXPECT_NEAR(obs.accelerationW().norm(), S(0.981), 1e-5);
+  DisturbanceObserverParams<S> wide = p;
+  wide.max_accel_m_s2 = S(15);  // 1 - 15 / 9.81 < 0: the floor
+  for (int i = 0; i < 2000; ++i) thrustScaleStep(obs, S(0.05), Vec3<S>(Vec3<S>::Zero()), S(13), S(i) * S(0.01), S(0.01), wide);
+  EXPECT_NEAR(obs.thrustScale(), S(0.1), 1e-5);
 }
 
 // The header's noise figure: white velocity noise sigma_v gives sigma_v / tau (times

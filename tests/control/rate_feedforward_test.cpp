@@ -55,7 +55,7 @@ TEST(RateFeedforward, RatesAreClampedToTheBounds) {
 using Controller = PampcController<double, 40>;
 
 // A 3 m/s circle of 2 m at 1 m height, heading at the centre (not free), sampled every 50 ms.
-std::vector<TrajectorySample<double>> circle() {
+std::vector<TrajectorySample<double>> circle(bool free_heading = false) {
   const double r = 2.0, v = 3.0, w = v / r;
   std::vector<TrajectorySample<double>> s(401);
   for (int k = 0; k < 401; ++k) {
@@ -66,6 +66,7 @@ std::vector<TrajectorySample<double>> circle() {
     x.velocity_m_s = Vec3<double>(-v * std::sin(a), v * std::cos(a), 0.0);
     x.acceleration_m_s2 = Vec3<double>(-v * w * std::cos(a), -v * w * std::sin(a), 0.0);
     x.yaw_rad = a + M_PI;
+    x.free_heading = free_heading;
   }
   return s;
 }
@@ -75,7 +76,7 @@ struct CircleFlight {
   test::ModelPlant<double> plant{Vec3<double>(2.0, 0.0, 1.0), M_PI};
   double t = 50.0;
 
-  explicit CircleFlight(bool feedforward, double r_rates = 1.0) {
+  explicit CircleFlight(bool feedforward, double r_rates = 1.0, bool free_heading = false) {
     ControllerParams<double> p;
     p.perception_enabled = false;
     p.rate_feedforward = feedforward;
@@ -83,7 +84,7 @@ struct CircleFlight {
     p.weights.R_yaw = r_rates;
     const char* why = nullptr;
     EXPECT_EQ(ctrl->configure(p, &why), Status::kOk) << why;
-    const std::vector<TrajectorySample<double>> s = circle();
+    const std::vector<TrajectorySample<double>> s = circle(free_heading);
     EXPECT_EQ(ctrl->setTrajectoryReference(s.data(), static_cast<int>(s.size())), Status::kOk);
     plant.x.segment<3>(sx::kVel) = Vec3<double>(0.0, 3.0, 0.0);  // on the circle at speed
     EXPECT_EQ(ctrl->initialise(plant.estimate(t)), Status::kOk);
@@ -147,6 +148,43 @@ TEST(RateFeedforward, WithAHeavyRateCostTheFeedForwardTracksBetter) {
   std::printf("[ figures  ] circle 3 m/s, R_pitchroll = R_yaw = 30: rmse %.4f m with the rate feed-forward, "
               "%.4f m without\n", rmse_with, rmse_without);
   EXPECT_LT(rmse_with, 0.5 * rmse_without);
+}
+
+// A free heading: only the thrust axis's turn, in the predicted body axes (no yaw rate of the
+// reference's own, which means nothing there): |w_xy| = sin(tilt) * 1.5 rad/s.
+TEST(RateFeedforward, WithAFreeHeadingOnlyTheThrustAxisTurnIsReferenced) {
+  CircleFlight f(true, 1.0, true);
+  double rmse = 0, gap = 0, yaw = 0;
+  f.fly(rmse, gap, yaw);
+  const Vec<double, kNu> u = f.ctrl->ocp().reference(3).u_ref;
+  const double tilt = std::atan2(4.5, 9.81);
+  EXPECT_EQ(u[su::kRate + 2], 0.0);
+  EXPECT_NEAR(u.segment<2>(su::kRate).norm(), std::sin(tilt) * 1.5, 0.05);
+  EXPECT_LT(rmse, 0.01);
+}
+
+// A trajectory whose samples give their own rates keeps them: nothing is derived.
+TEST(RateFeedforward, ATrajectoryWithItsOwnRatesKeepsThem) {
+  auto ctrl = std::make_unique<Controller>();
+  ControllerParams<double> p;
+  p.perception_enabled = false;
+  p.rate_feedforward = true;
+  const char* why = nullptr;
+  ASSERT_EQ(ctrl->configure(p, &why), Status::kOk) << why;
+  std::vector<TrajectorySample<double>> s = circle();
+  for (TrajectorySample<double>& x : s) {
+    x.has_feedforward = true;
+    x.thrust_m_s2 = 10.8;
+    x.bodyrate_rad_s = Vec3<double>(0.1, -0.2, 0.3);
+  }
+  ASSERT_EQ(ctrl->setTrajectoryReference(s.data(), static_cast<int>(s.size())), Status::kOk);
+  test::ModelPlant<double> plant{Vec3<double>(2.0, 0.0, 1.0), M_PI};
+  ASSERT_EQ(ctrl->initialise(plant.estimate(50.0)), Status::kOk);
+  (void)ctrl->prepare(50.0);
+  for (int i = 0; i < ctrl->horizonNodes(); ++i) {
+    EXPECT_LT((ctrl->ocp().reference(i).u_ref.segment<3>(su::kRate) - Vec3<double>(0.1, -0.2, 0.3)).norm(), 1e-12)
+        << "node " << i;
+  }
 }
 
 }  // namespace

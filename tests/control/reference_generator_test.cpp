@@ -119,6 +119,13 @@ TYPED_TEST(ReferenceGeneratorTest, ThrustScaleDividesTheFeedForwardThrustAndKeep
   EXPECT_NEAR(r.u_ref[0], std::sqrt(S(9) + S(9.81 * 9.81)) / S(0.8), S(1e-4));
   const Vec3<S> z_b = quat::bodyZAxisInWorld<S>(r.x_ref.template segment<4>(sx::kQuat));
   EXPECT_NEAR(z_b[0], S(3) / std::sqrt(S(9) + S(9.81 * 9.81)), S(1e-5));  // the scale does not tilt it
+  // a sample with its own feed-forward: its thrust, too, is divided by k
+  tr[0].has_feedforward = tr[1].has_feedforward = true;
+  tr[0].thrust_m_s2 = tr[1].thrust_m_s2 = S(12);
+  ASSERT_EQ(this->gen.setTrajectory(tr, 2), Status::kOk);
+  EXPECT_NEAR(this->gen.sample(S(0.5)).u_ref[0], S(12) / S(0.8), S(1e-5));
+  for (TrajectorySample<S>& t : tr) t.has_feedforward = false;
+  ASSERT_EQ(this->gen.setTrajectory(tr, 2), Status::kOk);
   EXPECT_EQ(this->gen.setThrustScale(S(0)), Status::kInvalidArgument);
   EXPECT_EQ(this->gen.setThrustScale(std::numeric_limits<S>::quiet_NaN()), Status::kNonFiniteInput);
   EXPECT_NEAR(this->gen.sample(S(0.5)).u_ref[0], r.u_ref[0], S(1e-6));  // kept

@@ -93,6 +93,8 @@ TEST(TimeSync, ARemoteClockThatJumpsRestartsTheEstimateAfterThreeSamples) {
     return sync.onAnswer(tc1, ts1, t, true);
   };
   EXPECT_EQ(jumped(), TimeSyncAnswer::kDeviating);
+  EXPECT_FALSE(sync.synced(t)) << "one odd sample suspends the offset (stamps at reception)";
+  EXPECT_TRUE(sync.requestDue(t + 100 * kMs)) << "and asks at the fast rate";
   EXPECT_EQ(jumped(), TimeSyncAnswer::kDeviating);
   EXPECT_EQ(sync.offsetNs(), kOffsetNs) << "two odd samples do not move the estimate";
   EXPECT_EQ(jumped(), TimeSyncAnswer::kAccepted);
@@ -100,6 +102,37 @@ TEST(TimeSync, ARemoteClockThatJumpsRestartsTheEstimateAfterThreeSamples) {
   EXPECT_FALSE(sync.synced(t)) << "a restarted estimate converges again";
   EXPECT_EQ(sync.stats().resets, 1u);
   EXPECT_EQ(sync.stats().answers_deviating, 3u);
+}
+
+// A single odd sample (a delayed answer that slipped under the rtt limit, say) suspends the sync
+// only until the next sample agrees again.
+TEST(TimeSync, AnOddSampleFollowedByAGoodOneKeepsTheEstimate) {
+  TimeSync sync;
+  std::int64_t t = 0;
+  for (int i = 0; i < 6; ++i) ASSERT_EQ(exchange(sync, t, kMs, kMs), TimeSyncAnswer::kAccepted);
+  const std::int64_t ts1 = sync.makeRequest(t);
+  t += 2 * kMs;
+  ASSERT_EQ(sync.onAnswer(t + kOffsetNs + 500 * kMs, ts1, t, true), TimeSyncAnswer::kDeviating);
+  EXPECT_FALSE(sync.synced(t));
+  ASSERT_EQ(exchange(sync, t, kMs, kMs), TimeSyncAnswer::kAccepted);
+  EXPECT_TRUE(sync.synced(t));
+  EXPECT_EQ(sync.offsetNs(), kOffsetNs);
+  EXPECT_EQ(sync.stats().resets, 0u);
+}
+
+// Values off the wire that would overflow the ns arithmetic: refused before it.
+TEST(TimeSync, NegativeOrHugeRemoteTimesAreMalformedNotArithmetic) {
+  TimeSync sync;
+  std::int64_t t = 10 * kMs;
+  std::int64_t ts1 = sync.makeRequest(t);
+  EXPECT_EQ(sync.onAnswer(INT64_MIN, ts1, t + kMs, true), TimeSyncAnswer::kMalformed);
+  ts1 = sync.makeRequest(t);
+  EXPECT_EQ(sync.onAnswer(-1, ts1, t + kMs, true), TimeSyncAnswer::kMalformed);
+  ts1 = sync.makeRequest(t);
+  EXPECT_EQ(sync.onAnswer(INT64_MAX, ts1, t + kMs, true), TimeSyncAnswer::kMalformed) << "offset beyond 2^62";
+  EXPECT_EQ(sync.stats().answers_malformed, 3u);
+  for (int i = 0; i < 6; ++i) ASSERT_EQ(exchange(sync, t, kMs, kMs), TimeSyncAnswer::kAccepted);
+  EXPECT_EQ(sync.offsetNs(), kOffsetNs);
 }
 
 TEST(TimeSync, AsksAtTenHertzUntilSyncedThenAtOneHertz) {
@@ -147,6 +180,12 @@ TEST(StampMap, MapsTheSendersTimeAndRefusesZeroFutureAndStale) {
   EXPECT_EQ(mapStamp(usec(now - 500 * kMs - 1000), kOffsetNs, now, limits, out), StampVerdict::kStale);
   EXPECT_EQ(mapStamp(0, kOffsetNs, now, limits, out), StampVerdict::kZero);
   EXPECT_EQ(mapStamp(~std::uint64_t{0}, kOffsetNs, now, limits, out), StampVerdict::kFuture) << "no overflow";
+  // offsets at the sync's bound with the largest time_usec: no overflow, a defined verdict
+  const std::int64_t big = std::int64_t(1) << 62;
+  const std::uint64_t max_usec = static_cast<std::uint64_t>(INT64_MAX / 1000) - 1;
+  EXPECT_EQ(mapStamp(max_usec, -big, now, limits, out), StampVerdict::kFuture);
+  EXPECT_EQ(mapStamp(1, big, now, limits, out), StampVerdict::kStale);
+  EXPECT_EQ(mapStamp(max_usec, big, INT64_MIN + 1, limits, out), StampVerdict::kFuture);
 }
 
 }  // namespace

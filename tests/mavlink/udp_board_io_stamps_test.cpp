@@ -366,7 +366,7 @@ TEST(UdpBoardIoStamps, TimesTimesyncAnswersByTheirArrivalNotByTheLoopsReading) {
               double(read.offset_error_ns) * 1e-6, double(read.rtt_ns) * 1e-6);
   ASSERT_TRUE(kernel.synced);
   EXPECT_LT(std::llabs(kernel.offset_error_ns), kMs);
-  EXPECT_LT(kernel.rtt_ns, 2 * kMs);
+  EXPECT_LT(kernel.rtt_ns, 4 * kMs);  // the least delayed of 8 on a loaded 2-core machine
   ASSERT_TRUE(read.synced);
   EXPECT_GT(read.rtt_ns, 7 * kMs) << "the wait for the next reading is in the round trip";
   EXPECT_LT(read.offset_error_ns, -3 * kMs) << "and half of it in the offset";

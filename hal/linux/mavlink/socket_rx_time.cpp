@@ -37,6 +37,7 @@ ssize_t receiveWithDelay(int fd, std::uint8_t* buf, std::size_t capacity, sockad
   if (n < 0) return n;
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
     if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMPNS) continue;
+    if (c->cmsg_len < CMSG_LEN(sizeof(timespec))) continue;  // a short control message: no stamp
     timespec arrived{};
     std::memcpy(&arrived, CMSG_DATA(c), sizeof arrived);
     timespec now{};

@@ -29,7 +29,7 @@ enum class StampSource : std::uint8_t {
 enum class StampVerdict : std::uint8_t { kMapped, kZero, kFuture, kStale };
 
 struct StampLimits {
-  std::int64_t future_tolerance_ns = 5'000'000;  // 5 ms: the sync's error budget, and more
+  std::int64_t future_tolerance_ns = 5'000'000;  // 5 ms beyond the sync's own error bound (UdpBoardIo adds rtt / 2)
   std::int64_t max_age_ns = 500'000'000;         // 0.5 s: older than any latency we can fly with
 };
 
@@ -41,9 +41,13 @@ inline StampVerdict mapStamp(std::uint64_t time_usec, std::int64_t offset_ns, st
   constexpr std::uint64_t kMaxUsec = static_cast<std::uint64_t>(INT64_MAX / 1000) - 1;
   if (time_usec > kMaxUsec) return StampVerdict::kFuture;
   const std::int64_t sender_ns = static_cast<std::int64_t>(time_usec) * 1000;
-  const std::int64_t t = sender_ns - offset_ns;
-  if (t - now_ns > limits.future_tolerance_ns) return StampVerdict::kFuture;
-  if (now_ns - t > limits.max_age_ns) return StampVerdict::kStale;
+  // Overflow-checked: time_usec comes off the wire, the offset from the sync (a sum that does not
+  // fit is no time of ours either way: future when the sender's count is the larger).
+  std::int64_t t = 0, ahead_ns = 0;
+  if (__builtin_sub_overflow(sender_ns, offset_ns, &t)) return offset_ns < 0 ? StampVerdict::kFuture : StampVerdict::kStale;
+  if (__builtin_sub_overflow(t, now_ns, &ahead_ns)) return t > now_ns ? StampVerdict::kFuture : StampVerdict::kStale;
+  if (ahead_ns > limits.future_tolerance_ns) return StampVerdict::kFuture;
+  if (ahead_ns < -limits.max_age_ns) return StampVerdict::kStale;
   board_ns = t;
   return StampVerdict::kMapped;
 }

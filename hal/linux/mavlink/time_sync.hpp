@@ -38,7 +38,8 @@ struct TimeSyncParams {
 
   bool valid() const {
     return max_rtt_ns > 0 && fast_period_ns > 0 && slow_period_ns >= fast_period_ns &&
-           samples_to_sync >= 1 && samples_to_sync <= 8 && lost_after_ns > 0 && max_deviation_ns > 0;
+           samples_to_sync >= 1 && samples_to_sync <= 8 /* TimeSync::kWindow */ && lost_after_ns > 0 &&
+           max_deviation_ns > 0 && max_rtt_ns / 2 < max_deviation_ns;
   }
 };
 
@@ -49,18 +50,20 @@ struct TimeSyncStats {
   std::uint32_t answers_rtt_too_large = 0;
   std::uint32_t answers_not_for_us = 0;    // addressed to another system / component
   std::uint32_t answers_deviating = 0;     // far from the estimate (a clock jump?), not used
+  std::uint32_t answers_malformed = 0;     // tc1 < 0, or an offset beyond +-2^62 ns (146 years)
   std::uint32_t resets = 0;                // estimate restarted after a jump of the remote clock
   std::int64_t last_rtt_ns = -1;           // of the last accepted answer
 };
 
 // What an answer did.
-enum class TimeSyncAnswer : std::uint8_t { kAccepted, kUnknownTs1, kRttTooLarge, kNotForUs, kDeviating };
+enum class TimeSyncAnswer : std::uint8_t { kAccepted, kUnknownTs1, kRttTooLarge, kNotForUs, kDeviating, kMalformed };
 
 class TimeSync {
  public:
   static constexpr int kWindow = 8;    // accepted samples the minimum-rtt filter looks at
   static constexpr int kPending = 8;   // outstanding requests remembered (a lost answer ages out)
   static constexpr int kJumpSamples = 3;
+  static constexpr std::int64_t kMaxOffsetNs = std::int64_t(1) << 62;  // 146 years
 
   explicit TimeSync(const TimeSyncParams& params = TimeSyncParams{}) : params_(params) {}
 
@@ -86,10 +89,16 @@ class TimeSync {
 
   // An answer (tc1 != 0) that arrived at board time rx_ns. for_us: its target ids are ours (or
   // both 0: an older remote that does not fill them in; the ts1 match still protects us).
+  // A negative tc1 is no clock of a remote we sync to (PX4 counts only tc1 > 0 as an answer):
+  // malformed, and refused before any arithmetic on it (the values come off the wire).
   TimeSyncAnswer onAnswer(std::int64_t tc1_ns, std::int64_t ts1_ns, std::int64_t rx_ns, bool for_us) {
     if (!for_us) {
       ++stats_.answers_not_for_us;
       return TimeSyncAnswer::kNotForUs;
+    }
+    if (tc1_ns < 0) {
+      ++stats_.answers_malformed;
+      return TimeSyncAnswer::kMalformed;
     }
     int slot = -1;
     for (int i = 0; i < kPending; ++i) {
@@ -105,8 +114,13 @@ class TimeSync {
       ++stats_.answers_rtt_too_large;
       return TimeSyncAnswer::kRttTooLarge;
     }
-    // tc1 - (ts1 + rx) / 2 without forming ts1 + rx (two large ns counts could overflow).
+    // tc1 - (ts1 + rx) / 2 without forming ts1 + rx (two large ns counts could overflow); tc1 and
+    // ts1 are both >= 0 here, so tc1 - ts1 cannot overflow, nor can the rtt / 2 after it.
     const std::int64_t offset = tc1_ns - ts1_ns - rtt / 2;
+    if (offset > kMaxOffsetNs || offset < -kMaxOffsetNs) {  // keeps offset - offset_ns_ in range
+      ++stats_.answers_malformed;
+      return TimeSyncAnswer::kMalformed;
+    }
     if (count_ > 0) {
       const std::int64_t d = offset - offset_ns_;
       if (d > params_.max_deviation_ns || d < -params_.max_deviation_ns) {
@@ -134,10 +148,13 @@ class TimeSync {
     return TimeSyncAnswer::kAccepted;
   }
 
-  // Enough recent samples to use the offset.
+  // Enough recent samples to use the offset, and the last one agreed with it: after a sample
+  // far from the estimate (the remote clock may have jumped) the offset is not used until the
+  // jump is confirmed or a sample agrees again (stamps fall back to reception at once, and the
+  // requests go out at the fast rate, so a reboot of the remote costs about 0.3 s, not 3 s).
   bool synced(std::int64_t now_ns) const {
     return accepted_since_start_ >= params_.samples_to_sync && last_accept_ns_ >= 0 &&
-           now_ns - last_accept_ns_ <= params_.lost_after_ns;
+           deviating_in_row_ == 0 && now_ns - last_accept_ns_ <= params_.lost_after_ns;
   }
   std::int64_t offsetNs() const { return offset_ns_; }       // remote minus board
   std::int64_t bestRttNs() const { return best_rtt_ns_; }    // rtt of the sample in use (-1: none)

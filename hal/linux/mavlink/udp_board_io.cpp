@@ -215,8 +215,14 @@ bool UdpBoardIo<S>::stampFor(StampSource source, std::uint64_t time_usec, std::i
   } else {
     return true;
   }
+  // The sync's own error is at most half the round trip of the sample in use: a fresh estimate
+  // may look that much in the future without being so.
+  StampLimits limits = stamp_limits_;
+  if (source == StampSource::kSenderTimesync && time_sync_.bestRttNs() > 0) {
+    limits.future_tolerance_ns += time_sync_.bestRttNs() / 2;
+  }
   std::int64_t board_ns = 0;
-  switch (mapStamp(time_usec, offset_ns, now_ns, stamp_limits_, board_ns)) {
+  switch (mapStamp(time_usec, offset_ns, now_ns, limits, board_ns)) {
     case StampVerdict::kMapped:
       from_sender = true;
       stamp_s = static_cast<double>(board_ns) * 1e-9 - stamp_epoch_s_;
