@@ -25,7 +25,9 @@ TEST(RateFeedforward, BodyRatesBetweenTwoAttitudesAreTheRotationOverTheInterval)
   EXPECT_LT((got - w).norm(), 2e-3 * w.norm());  // the small-angle form at 0.16 rad
   // the other hemisphere of q1 is the same rotation
   EXPECT_LT((bodyRatesBetween<double>(q0, Vec4<double>(-q1), dt) - w).norm(), 2e-3 * w.norm());
-  EXPECT_EQ(bodyRatesBetween<double>(q0, q0, dt), Vec3<double>::Zero());
+  // no rotation: zero up to rounding (exactly 0 without fused multiply-adds; armhf's VFPv4
+  // contracts a * b - b * a into an fma and leaves ~1e-17)
+  EXPECT_LT(bodyRatesBetween<double>(q0, q0, dt).norm(), 1e-14);
 }
 
 TEST(RateFeedforward, TiltRatesTurnTheThrustAxisInTheGivenBodyAxes) {
