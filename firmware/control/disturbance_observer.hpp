@@ -8,7 +8,7 @@
 //   d <- d + (dt / time_constant_s) e        (a first-order integrator: d follows the missing
 //                                             acceleration with that time constant)
 // with the change per update limited to max_rate_m_s3 dt and |d| to max_accel_m_s2. The
-// controller resets it on (re)initialisation and on estimator resets (a jump of the estimate),
+// controller resets it on initialisation and on estimator resets (a jump of the estimate),
 // and holds it while it does not fly its own command (fallback).
 //
 // Noise: the prediction starts from the previous estimate, so white velocity noise n enters the

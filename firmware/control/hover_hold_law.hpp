@@ -6,9 +6,12 @@
 //   a_des  = -k_v v                      (world, horizontal tilt limited to max_tilt_rad)
 //   z_des  = (a_des + g e_z) / |.|       desired thrust axis, heading kept
 //   w      = k_att * (tilt error as a body rotation vector), yaw rate 0 (heading held)
-//   c      = (g + a_des_z) / (z_des . z_body)   clamped to [min_thrust, max_thrust]
-// Without one (estimate NaN / lost / stale): zero rates and hover thrust: the rate loop then
-// holds the current attitude; nothing here can tell which way is up.
+//   c      = (g + a_des_z) / (k z_des . z_body)   clamped to [min_thrust, max_thrust]
+// Without one (estimate NaN / lost / stale): zero rates and hover thrust g / k: the rate loop
+// then holds the current attitude; nothing here can tell which way is up.
+// k is the disturbance observer's thrust scale (the vehicle's acceleration per commanded
+// thrust, disturbance_observer.hpp): a vehicle 30 % heavier than the model has k = 0.77 and
+// would sink at 2.3 m/s^2 on g alone. 1 (the default) is the model's thrust map.
 #pragma once
 
 #include <cmath>
@@ -29,13 +32,15 @@ struct HoverHoldOutput {
 
 // x may be used only when attitude_trusted; the result is always finite and within the bounds
 // of p (and |w_i| <= hover_hold.max_bodyrate_rad_s).
+// A thrust_scale that is not finite and positive is taken as 1.
 template <typename S>
 HoverHoldOutput<S> hoverHoldLaw(const ControllerParams<S>& p, const Vec<S, kNx>& x,
-                                bool attitude_trusted) {
+                                bool attitude_trusted, S thrust_scale = S(1)) {
   const PampcBounds<S>& b = p.bounds;
   const HoverHoldGains<S>& h = p.hover_hold;
   const S g = p.gravity_m_s2;
-  HoverHoldOutput<S> out{g, Vec3<S>::Zero()};
+  const S k = (std::isfinite(thrust_scale) && thrust_scale > S(0)) ? thrust_scale : S(1);
+  HoverHoldOutput<S> out{g / k, Vec3<S>::Zero()};
   Vec4<S> q = x.template segment<4>(sx::kQuat);
   const Vec3<S> v = x.template segment<3>(sx::kVel);
   if (attitude_trusted && x.allFinite() && quat::normalise(q)) {
@@ -60,12 +65,12 @@ HoverHoldOutput<S> hoverHoldLaw(const ControllerParams<S>& p, const Vec<S, kNx>&
     out.bodyrate_rad_s[2] = S(0);  // hold heading
     // collective: vertical acceleration at the current tilt, never more than 2x hover
     const S cos_tilt = std::fmax(z_body[2], S(0.5));
-    out.thrust_m_s2 = (g + a_des[2]) / cos_tilt;
+    out.thrust_m_s2 = (g + a_des[2]) / cos_tilt / k;
   }
   // output edge: finite and within bounds, whatever happened above
   const S rate_xy = std::fmin(h.max_bodyrate_rad_s, b.max_bodyrate_xy);
   const S rate_z = std::fmin(h.max_bodyrate_rad_s, b.max_bodyrate_z);
-  if (!std::isfinite(out.thrust_m_s2)) out.thrust_m_s2 = g;
+  if (!std::isfinite(out.thrust_m_s2)) out.thrust_m_s2 = g / k;
   if (!out.bodyrate_rad_s.allFinite()) out.bodyrate_rad_s.setZero();
   out.thrust_m_s2 = std::fmin(std::fmax(out.thrust_m_s2, b.min_thrust), b.max_thrust);
   out.bodyrate_rad_s[0] = std::fmin(std::fmax(out.bodyrate_rad_s[0], -rate_xy), rate_xy);

@@ -34,7 +34,8 @@
 // Offset-free tracking (disturbance_observer = 1): on every tick that flies PAMPC, the estimate is
 //   compared with the model's prediction of it from the previous estimate (stamps = times of
 //   validity) and the observer's acceleration goes to the model and the references for the
-//   next preparation. It is held during fallback and reset by (re)initialisation and by an
+//   next preparation. It is held during fallback and across the solver's re-initialisation
+//   (the hover-hold law flies its thrust scale), and reset by initialisation and by an
 //   estimator reset (a jump beyond kEstimatorResetJumpM against the prediction).
 // Estimator reset announced (the estimate's reset_counter changed, e.g. MAVLink ODOMETRY after a
 //   VIO re-initialisation): counted in estimator_resets; the observer keeps its force and skips
@@ -625,7 +626,8 @@ void PampcController<S, N_MAX, K_MAX>::fallbackCommand(const StateEstimate<S>& e
     cmd.source = CommandSource::kShiftedSolution;
     return;
   }
-  const HoverHoldOutput<S> h = hoverHoldLaw(params_, est.x, estimate_ok);
+  // the observer's thrust scale is held during fallback: what it learnt of the vehicle's mass
+  const HoverHoldOutput<S> h = hoverHoldLaw(params_, est.x, estimate_ok, disturbance_.thrustScale());
   cmd.thrust_m_s2 = h.thrust_m_s2;
   cmd.bodyrate_rad_s = h.bodyrate_rad_s;
   cmd.source = CommandSource::kHoverHold;
@@ -635,7 +637,11 @@ void PampcController<S, N_MAX, K_MAX>::fallbackCommand(const StateEstimate<S>& e
 template <typename S, int N_MAX, int K_MAX>
 void PampcController<S, N_MAX, K_MAX>::reinitialise(const State& x, S t_now_s) {
   ++counters_.reinitialisations;
-  resetDisturbance();
+  // The observer keeps what it learnt: a solver that failed or a fallback that ran out says
+  // nothing about the vehicle's mass or the wind, and the hover-hold law that flies meanwhile
+  // needs the thrust scale (a vehicle 30 % heavier sinks 0.6 m in 1 s of hover-hold on g alone).
+  // initialise() (a new flight), an estimator jump and switching it off reset it.
+  disturbance_.forgetPrevious();
   updateNodes(t_now_s);
   node0_t_s_ = t_now_s;
   (void)ocp_.holdFieldOfViewFrom(x);

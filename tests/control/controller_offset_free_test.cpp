@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "firmware/control/pampc_controller.hpp"
@@ -186,6 +187,37 @@ TEST(OffsetFreeTracking, AnAnnouncedEstimatorResetKeepsTheObserverAndSettlesInTh
   const Vec3<double> in_new_frame =
       with.plant.x.segment<3>(sx::kPos) + Vec3<double>(with.estimate_offset_x_m, 0.0, 0.0);
   EXPECT_LT((in_new_frame - with.setpoint).norm(), 0.05);
+}
+
+// The fallback's hover-hold law flies the learnt thrust scale: a vehicle 30 % heavier than the
+// model whose solver fails holds its height in the fallback; with the world-frame form (the
+// hover-hold law knows no force) it sinks.
+TEST(OffsetFreeTracking, AHeavyVehicleInTheHoverHoldFallbackHoldsItsHeight) {
+  Flight scale(true), world(true, false);
+  double lost_m[2] = {0.0, 0.0};  // height lost in the fallback: thrust scale, world-frame form
+  for (int which = 0; which < 2; ++which) {
+    Flight* f = which == 0 ? &scale : &world;
+    f->plant.thrust_scale = 1.0 / 1.3;
+    f->fly(3.0);
+    f->ctrl->injectSolverFailure(true);
+    PoiMeasurement<double> poi;
+    const double z0 = f->plant.x[sx::kPos + 2];
+    int hover_hold = 0;
+    for (int k = 0; k < 100; ++k) {  // 1 s: the replay runs out after 0.2 s, then hover-hold
+      poi.stamp_s = f->t;
+      const RateCommand<double> c = f->ctrl->feedback(f->estimate(), poi, f->t);
+      if (c.source == CommandSource::kHoverHold) ++hover_hold;
+      (void)f->ctrl->prepare(f->t);
+      f->plant.step(c, 0.01);
+      f->t += 0.01;
+    }
+    lost_m[which] = z0 - f->plant.x[sx::kPos + 2];
+    EXPECT_GT(hover_hold, 70);
+  }
+  std::printf("[ figures  ] 1 s of hover-hold, 30 %% heavier: height lost %.3f m (thrust scale), %.3f m (world)\n",
+              lost_m[0], lost_m[1]);
+  EXPECT_LT(std::fabs(lost_m[0]), 0.05);
+  EXPECT_GT(lost_m[1], 0.2);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "firmware/control/hover_hold_law.hpp"
 #include "firmware/model/quadrotor_dynamics.hpp"
@@ -76,6 +77,22 @@ TYPED_TEST(HoverHoldLawTest, VelocityDampingTiltsAgainstTheMotion) {
   const auto out = hoverHoldLaw(p, stateWith<S>(quat::identity<S>(), Vec3<S>(S(2), S(0), S(0))), true);
   EXPECT_LT(out.bodyrate_rad_s[1], S(0));
   EXPECT_NEAR(out.bodyrate_rad_s[0], S(0), S(1e-6));
+}
+
+// The observer's thrust scale k: hover thrust is the command that makes g on the real vehicle,
+// g / k, trusted estimate or not; a k that is not finite and positive is taken as 1.
+TYPED_TEST(HoverHoldLawTest, AThrustScaleGivesTheHoverThrustOfTheRealVehicle) {
+  using S = TypeParam;
+  ControllerParams<S> p;
+  const Vec<S, kNx> level = stateWith<S>(quat::fromYaw(S(0.3)), Vec3<S>::Zero());
+  EXPECT_NEAR(hoverHoldLaw(p, level, true, S(0.8)).thrust_m_s2, p.gravity_m_s2 / S(0.8), S(1e-5));
+  EXPECT_NEAR(hoverHoldLaw(p, level, false, S(0.8)).thrust_m_s2, p.gravity_m_s2 / S(0.8), S(1e-5));
+  const Vec<S, kNx> nan_state = Vec<S, kNx>::Constant(std::nan(""));
+  EXPECT_NEAR(hoverHoldLaw(p, nan_state, true, S(0.8)).thrust_m_s2, p.gravity_m_s2 / S(0.8), S(1e-5));
+  for (S bad : {S(0), S(-1), std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity()}) {
+    EXPECT_NEAR(hoverHoldLaw(p, level, true, bad).thrust_m_s2, p.gravity_m_s2, S(1e-5));
+  }
+  EXPECT_LE(hoverHoldLaw(p, level, true, S(0.1)).thrust_m_s2, p.bounds.max_thrust);  // still clamped
 }
 
 }  // namespace
