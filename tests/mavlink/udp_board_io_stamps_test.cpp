@@ -148,7 +148,9 @@ TEST(UdpBoardIoStamps, RefusesStampsFromTheFutureTooOldOrZeroAndKeepsTheLastGood
   ASSERT_TRUE(rig.odometryAt(good_ns).valid);
   const double good_s = static_cast<double>(good_ns) * 1e-9;
   const std::int64_t now = rig.clock.t_ns;
-  EXPECT_NEAR(rig.odometryAt(now + 6 * kMs).stamp_s, good_s, 2e-6) << "6 ms ahead: refused";
+  // the tolerance is 5 ms plus the sync's error bound, half the round trip in use (2 ms here)
+  ASSERT_EQ(rig.io.timeSync().bestRttNs(), 2 * kMs);
+  EXPECT_NEAR(rig.odometryAt(now + 6 * kMs + 1000).stamp_s, good_s, 2e-6) << "6 ms + 1 us ahead: refused";
   EXPECT_NEAR(rig.odometryAt(now - 600 * kMs).stamp_s, good_s, 2e-6) << "0.6 s old: refused";
   rig.fc.send(odometryValidAt(0), rig.io.boundPort());  // time_usec 0
   settle();
