@@ -97,9 +97,7 @@ class DisturbanceObserver {
     const S max_step = p.max_rate_m_s3 * dt_s;
     const S step_norm = step.norm();
     if (step_norm > max_step) step *= max_step / step_norm;
-    Vec3<S> d = d_ + step;
-    const S norm = d.norm();
-    if (norm > p.max_accel_m_s2) d *= p.max_accel_m_s2 / norm;
+    const Vec3<S> d = clampedAcceleration(d_ + step, p);
     if (!d.allFinite()) return false;
     d_ = d;
     return true;
@@ -127,9 +125,7 @@ class DisturbanceObserver {
     Vec3<S> dd = innovation - dk * thrust_accel_w_m_s2;  // dd_z = 0 up to rounding
     dd[2] = S(0);
     const S k = clampedScale(thrust_scale_ + step_scale * dk, p);
-    Vec3<S> d = d_ + step_scale * dd;
-    const S norm = d.norm();
-    if (norm > p.max_accel_m_s2) d *= p.max_accel_m_s2 / norm;
+    const Vec3<S> d = clampedAcceleration(d_ + step_scale * dd, p);
     if (!d.allFinite() || !std::isfinite(k) || !(k > S(0))) return false;
     d_ = d;
     thrust_scale_ = k;
@@ -143,14 +139,20 @@ class DisturbanceObserver {
   // New limits in force (a parameter set): d and k brought within them at once, not at the next
   // accepted update.
   void clampTo(const DisturbanceObserverParams<S>& p) {
-    const S norm = d_.norm();
-    if (norm > p.max_accel_m_s2) d_ *= p.max_accel_m_s2 / norm;
+    d_ = clampedAcceleration(d_, p);
     thrust_scale_ = clampedScale(thrust_scale_, p);
   }
 
   static constexpr S kMinVerticalThrustM_s2 = S(0.5 * 9.81);
 
  private:
+  // |d| at most max_accel_m_s2 (the direction kept).
+  static Vec3<S> clampedAcceleration(Vec3<S> d, const DisturbanceObserverParams<S>& p) {
+    const S norm = d.norm();
+    if (norm > p.max_accel_m_s2) d *= p.max_accel_m_s2 / norm;
+    return d;
+  }
+
   // k within 1 +- max_accel_m_s2 / g (the same acceleration bound at hover thrust), at least 0.1.
   static S clampedScale(S k, const DisturbanceObserverParams<S>& p) {
     const S k_dev_max = p.max_accel_m_s2 / S(9.81);

@@ -345,8 +345,8 @@ int main(int argc, char** argv) {
     link.thrust_map.gravity_m_s2 = g_params.staged().gravity_m_s2;  // the controller's hover thrust
     link.gcs_system = static_cast<std::uint8_t>(settings.gcs_system);
     // Stamps: the estimate's time of validity (docs/px4-offboard.md "What a stamp means").
-    link.stamp_source = static_cast<std::uint8_t>(settings.stamp_source);
-    link.poi_stamp_source = static_cast<std::uint8_t>(settings.poi_stamp_source);
+    link.stamp_source = static_cast<mavlink::StampSource>(settings.stamp_source);
+    link.poi_stamp_source = static_cast<mavlink::StampSource>(settings.poi_stamp_source);
     link.board_monotonic_epoch_ns = g_clock.epochRawNs();  // for a PAMPC_POI on CLOCK_MONOTONIC
     link.stamp_max_age_s = settings.stamp_max_age_s;
     link.stamp_future_tolerance_s = settings.stamp_future_tolerance_s;

@@ -83,7 +83,7 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& stdout_path
   return pid;
 }
 
-StampRun measure(Sender sender, std::uint8_t stamp_source, double seconds = 4.0) {
+StampRun measure(Sender sender, mavlink::StampSource stamp_source, double seconds = 4.0) {
   StampRun run;
   hal::rt::MonotonicClock clock;
   mavlink::UdpBoardIo<double> io(clock);
@@ -169,7 +169,7 @@ void expectTimeOfValidity(const StampRun& r) {
 }
 
 TEST(MavlinkTimeOfValidity, FakeVehicleWithAClockOffsetAndLatencyIsStampedAtItsTimeOfValidity) {
-  const StampRun r = measure(Sender::kFakeVehicle, 1);
+  const StampRun r = measure(Sender::kFakeVehicle, mavlink::StampSource::kSenderTimesync);
   print("fake vehicle, stamp_source 1", r);
   expectTimeOfValidity(r);
   // The board answered the vehicle's own requests (PX4 syncs with its companions).
@@ -178,7 +178,7 @@ TEST(MavlinkTimeOfValidity, FakeVehicleWithAClockOffsetAndLatencyIsStampedAtItsT
 }
 
 TEST(MavlinkTimeOfValidity, NodeMavlinkSenderWithAClockOffsetAndLatencyIsStampedAtItsTimeOfValidity) {
-  const StampRun r = measure(Sender::kNodeMavlink, 1);
+  const StampRun r = measure(Sender::kNodeMavlink, mavlink::StampSource::kSenderTimesync);
   print("node-mavlink sender, stamp_source 1", r);
   expectTimeOfValidity(r);
   EXPECT_GE(reported(r, "timesync_answers_in"), 2);
@@ -186,7 +186,7 @@ TEST(MavlinkTimeOfValidity, NodeMavlinkSenderWithAClockOffsetAndLatencyIsStamped
 }
 
 TEST(MavlinkTimeOfValidity, WithStampSourceZeroTheSameSenderIsThirtyMillisecondsOff) {
-  const StampRun r = measure(Sender::kFakeVehicle, 0, 2.0);
+  const StampRun r = measure(Sender::kFakeVehicle, mavlink::StampSource::kReception, 2.0);
   print("fake vehicle, stamp_source 0", r);
   ASSERT_TRUE(r.failure.empty()) << r.failure;
   EXPECT_TRUE(r.sender_errors_s.empty());

@@ -126,7 +126,7 @@ TEST(UdpBoardIoStamps, StampsAtReceptionBeforeTheSyncThirtyMillisecondsOff) {
 
 TEST(UdpBoardIoStamps, StampSourceZeroStampsAtReceptionAndAsksForNoTimesync) {
   UdpLinkParams<double> p = stampParams();
-  p.stamp_source = 0;
+  p.stamp_source = StampSource::kReception;
   Rig rig(p);
   for (int i = 0; i < 5; ++i) {
     rig.clock.advance(0.1);
@@ -225,7 +225,7 @@ PampcPoi poiValidAt(std::int64_t sender_ns) {
 TEST(UdpBoardIoStamps, PoiStampsOnTheBoardsMonotonicClockOrTheFlightControllersOrAtReception) {
   constexpr std::int64_t kEpochNs = 5'000'000'000'000LL;  // CLOCK_MONOTONIC at the HAL clock's 0
   UdpLinkParams<double> p = stampParams();
-  p.poi_stamp_source = 2;
+  p.poi_stamp_source = StampSource::kBoardMonotonic;
   p.board_monotonic_epoch_ns = kEpochNs;
   Rig board(p);
   const std::int64_t valid_ns = board.clock.t_ns - 20 * kMs;
@@ -234,7 +234,7 @@ TEST(UdpBoardIoStamps, PoiStampsOnTheBoardsMonotonicClockOrTheFlightControllersO
   EXPECT_NEAR(board.io.latestPoi().stamp_s, static_cast<double>(valid_ns) * 1e-9, 2e-6);
   EXPECT_EQ(board.io.counters().poi_stamped_sender, 1u);
 
-  p.poi_stamp_source = 1;  // on the flight controller's clock: reception until synced
+  p.poi_stamp_source = StampSource::kSenderTimesync;  // on the flight controller's clock: reception until synced
   Rig fc(p);
   fc.fc.send(poiValidAt(fc.clock.t_ns - 20 * kMs + kOffsetNs), fc.io.boundPort());
   settle();
@@ -265,8 +265,8 @@ TEST(UdpBoardIoStamps, MappedStampsFollowTheAppTimeEpoch) {
 TEST(UdpBoardIoStamps, RefusesStampParametersOutOfRange) {
   for (int k = 0; k < 5; ++k) {
     UdpLinkParams<double> p = stampParams();
-    if (k == 0) p.stamp_source = 2;  // the board's clock is no ODOMETRY source
-    if (k == 1) p.poi_stamp_source = 3;
+    if (k == 0) p.stamp_source = StampSource::kBoardMonotonic;  // the board's clock is no ODOMETRY source
+    if (k == 1) p.poi_stamp_source = static_cast<StampSource>(3);  // no such source
     if (k == 2) p.stamp_max_age_s = 0.0;
     if (k == 3) p.stamp_future_tolerance_s = -1.0;
     if (k == 4) p.time_sync.max_rtt_ns = 0;

@@ -35,8 +35,7 @@ Status UdpBoardIo<S>::open(const UdpLinkParams<S>& params) {
       !(params.vehicle_mode_timeout_s > 0.0) || !(params.ground_heartbeat_timeout_s > 0.0) ||
       (params.gcs_system != 0 && params.gcs_system == params.target_system) ||
       params.max_datagrams_per_poll <= 0 || params.receive_buffer_bytes < 0 ||
-      params.stamp_source > static_cast<std::uint8_t>(StampSource::kSenderTimesync) ||
-      params.poi_stamp_source > static_cast<std::uint8_t>(StampSource::kBoardMonotonic) ||
+      params.stamp_source > StampSource::kSenderTimesync || params.poi_stamp_source > StampSource::kBoardMonotonic ||
       !(params.stamp_future_tolerance_s > 0.0 && params.stamp_future_tolerance_s <= 1.0) ||
       !(params.stamp_max_age_s > 0.0 && params.stamp_max_age_s <= 10.0) || !params.time_sync.valid()) {
     return Status::kInvalidArgument;
@@ -163,7 +162,7 @@ void UdpBoardIo<S>::handleFrame(const Frame& frame, const sockaddr_in& from) {
     StateEstimate<S> est;
     bool from_sender = false;
     double stamp_s = 0.0;
-    if (!stampFor(static_cast<StampSource>(params_.stamp_source), odo.time_usec, now_ns, from_sender, stamp_s)) {
+    if (!stampFor(params_.stamp_source, odo.time_usec, now_ns, from_sender, stamp_s)) {
       ++counters_.odometry_rejected;  // and the reason's counter
     } else if (odometryToEstimate(odo, static_cast<S>(stamp_s), est) == Status::kOk) {
       estimate_ = est;
@@ -178,7 +177,7 @@ void UdpBoardIo<S>::handleFrame(const Frame& frame, const sockaddr_in& from) {
     PoiMeasurement<S> m;
     bool from_sender = false;
     double stamp_s = 0.0;
-    if (!stampFor(static_cast<StampSource>(params_.poi_stamp_source), poi.time_usec, now_ns, from_sender, stamp_s)) {
+    if (!stampFor(params_.poi_stamp_source, poi.time_usec, now_ns, from_sender, stamp_s)) {
       ++counters_.poi_rejected;
     } else if (poiToMeasurement(poi, static_cast<S>(stamp_s), m) == Status::kOk) {
       poi_ = m;
@@ -267,8 +266,8 @@ void UdpBoardIo<S>::handleTimesync(const Timesync& m, const Frame& frame, const 
 
 template <typename S>
 void UdpBoardIo<S>::sendTimesyncRequest(std::int64_t now_ns) {
-  const bool needed = params_.stamp_source == static_cast<std::uint8_t>(StampSource::kSenderTimesync) ||
-                      params_.poi_stamp_source == static_cast<std::uint8_t>(StampSource::kSenderTimesync);
+  const bool needed = params_.stamp_source == StampSource::kSenderTimesync ||
+                      params_.poi_stamp_source == StampSource::kSenderTimesync;
   // No peer yet: nothing to ask (and no request left pending that nobody received).
   if (!needed || !have_remote_ || !time_sync_.requestDue(now_ns)) return;
   Timesync request;

@@ -107,8 +107,8 @@ struct UdpLinkParams {
   int receive_buffer_bytes = 1 << 20;
   Px4ThrustMap<S> thrust_map{};
   // Stamps (the header's "Stamps"): StampSource values.
-  std::uint8_t stamp_source = 1;         // ODOMETRY: 0 reception, 1 time_usec via TIMESYNC
-  std::uint8_t poi_stamp_source = 0;     // PAMPC_POI: 0 reception, 1 via TIMESYNC, 2 board CLOCK_MONOTONIC
+  StampSource stamp_source = StampSource::kSenderTimesync;  // ODOMETRY: reception or time_usec via TIMESYNC
+  StampSource poi_stamp_source = StampSource::kReception;   // PAMPC_POI: also the board's CLOCK_MONOTONIC
   std::int64_t board_monotonic_epoch_ns = 0;  // CLOCK_MONOTONIC at the HAL clock's 0 (MonotonicClock::epochRawNs())
   double stamp_future_tolerance_s = 0.005;
   double stamp_max_age_s = 0.5;
